@@ -1,0 +1,182 @@
+"""Limit friction functions f(α): T = N f(α) on the limit surface, eqn (24).
+
+Each function is evaluated in the law's own (orthotropy) axes: ``alpha`` is the angle
+of the tangential force measured from orthotropy axis 1. ``f``, ``df`` and ``d2f``
+are f, f′ and f″ on arrays of angles.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Coulomb", "Elliptic", "Superelliptic", "Fourier", "AsperityLimit"]
+
+
+@dataclass(frozen=True)
+class Coulomb:
+    """Isotropic Coulomb friction, f(α) = μ."""
+
+    mu: float
+    name = "coulomb"
+
+    def f(self, alpha):
+        return np.full(np.shape(alpha), self.mu, dtype=float)
+
+    def df(self, alpha):
+        return np.zeros(np.shape(alpha))
+
+    def d2f(self, alpha):
+        return np.zeros(np.shape(alpha))
+
+
+@dataclass(frozen=True)
+class Elliptic:
+    """Elliptic limit surface, eqn (42)₁: [(T_x/c1)² + (T_y/c2)²]^½ = N.
+
+    In polar form f(α) = [cos²α/c1² + sin²α/c2²]^(-½).
+
+    >>> law = Elliptic(0.4, 0.2)
+    >>> float(law.f(0.0)), float(law.f(np.pi / 2))
+    (0.4, 0.2)
+    """
+
+    c1: float
+    c2: float
+    name = "elliptic"
+
+    def _q(self, alpha):
+        a = np.asarray(alpha, dtype=float)
+        k = 1.0 / self.c2**2 - 1.0 / self.c1**2
+        q = np.cos(a) ** 2 / self.c1**2 + np.sin(a) ** 2 / self.c2**2
+        return q, k * np.sin(2 * a), 2 * k * np.cos(2 * a)
+
+    def f(self, alpha):
+        q, _, _ = self._q(alpha)
+        return q**-0.5
+
+    def df(self, alpha):
+        q, dq, _ = self._q(alpha)
+        return -0.5 * q**-1.5 * dq
+
+    def d2f(self, alpha):
+        q, dq, d2q = self._q(alpha)
+        return 0.75 * q**-2.5 * dq**2 - 0.5 * q**-1.5 * d2q
+
+
+@dataclass(frozen=True)
+class Superelliptic:
+    """Superelliptic limit surface, eqns (58), (69): f = [|cos α/c1|ⁿ + |sin α/c2|ⁿ]^(-1/n).
+
+    1 ≤ n < ∞; n = 2 is the ellipse (42)₁. Written with A = |cos α|, B = |sin α| so that
+    every term stays finite for n ≥ 1 (f″ is −∞ at the tips of an n < 2 curve).
+
+    >>> law = Superelliptic(0.4, 0.2, 2.0)
+    >>> bool(np.isclose(law.f(0.7), Elliptic(0.4, 0.2).f(0.7)))
+    True
+    """
+
+    c1: float
+    c2: float
+    n: float
+    name = "superelliptic"
+
+    def _s(self, alpha):
+        a = np.asarray(alpha, dtype=float)
+        n, w1, w2 = self.n, self.c1**-self.n, self.c2**-self.n
+        cos, sin = np.cos(a), np.sin(a)
+        A, B = np.abs(cos), np.abs(sin)
+        s = w1 * A**n + w2 * B**n
+        # d/dα (A^n) = -n A^(n-1) sgn(cos) sin, d/dα (B^n) = n B^(n-1) sgn(sin) cos
+        ds = n * (-w1 * A ** (n - 1) * np.sign(cos) * sin + w2 * B ** (n - 1) * np.sign(sin) * cos)
+        t1, t2 = _tip_term(n, A, B), _tip_term(n, B, A)
+        d2s = n * (w1 * (t1 - A**n) + w2 * (t2 - B**n))
+        return s, ds, d2s
+
+    def f(self, alpha):
+        s, _, _ = self._s(alpha)
+        return s ** (-1.0 / self.n)
+
+    def df(self, alpha):
+        s, ds, _ = self._s(alpha)
+        return -(1.0 / self.n) * s ** (-1.0 / self.n - 1.0) * ds
+
+    def d2f(self, alpha):
+        s, ds, d2s = self._s(alpha)
+        k = 1.0 / self.n
+        with np.errstate(invalid="ignore"):
+            out = k * (k + 1.0) * s ** (-k - 2.0) * ds**2 - k * s ** (-k - 1.0) * d2s
+        return np.where(np.isinf(d2s), -np.inf, out)
+
+
+def _tip_term(n, x, y):
+    """(n − 1) x^(n−2) y², which is +∞ where x = 0 and n < 2 (a tip of the curve)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        value = (n - 1) * x ** (n - 2) * y**2
+    return np.where(x == 0.0, np.inf, value) if n < 2 else value
+
+
+@dataclass(frozen=True)
+class Fourier:
+    """Fourier-series limit function, eqn (70): f(α) = Σₖ a_k cos 2kα (sum up to K).
+
+    Fig. 10 uses a = (2, 0, 0.5); eqn (71) is a = (a1, 0, a2).
+
+    >>> float(Fourier((2.0, 0.0, 0.5)).f(np.pi / 4))
+    1.5
+    """
+
+    a: tuple
+    name = "fourier"
+
+    def _k(self):
+        return 2.0 * np.arange(len(self.a)), np.asarray(self.a, dtype=float)
+
+    def f(self, alpha):
+        k, a = self._k()
+        return np.cos(np.multiply.outer(np.asarray(alpha, dtype=float), k)) @ a
+
+    def df(self, alpha):
+        k, a = self._k()
+        return -np.sin(np.multiply.outer(np.asarray(alpha, dtype=float), k)) @ (k * a)
+
+    def d2f(self, alpha):
+        k, a = self._k()
+        return -np.cos(np.multiply.outer(np.asarray(alpha, dtype=float), k)) @ (k**2 * a)
+
+
+@dataclass(frozen=True)
+class AsperityLimit:
+    """Limit function of the symmetric asperity model (φ1 = φ2 = φ), eqn (19).
+
+    f(α) = μ/cos φ · √(cos²φ cos²α + sin²α) / (sin²α + [1 − (1+μ²) sin²φ] cos²α).
+    Written as f = c √P / Q, so that f′/f = P′/2P − Q′/Q.
+    """
+
+    mu: float
+    phi: float
+    name = "asperity"
+
+    def _parts(self, alpha):
+        a = np.asarray(alpha, dtype=float)
+        s2p = np.sin(self.phi) ** 2
+        kq = 1.0 - (1.0 + self.mu**2) * s2p
+        c2a, s2a = np.cos(2 * a), np.sin(2 * a)
+        p = np.cos(self.phi) ** 2 * np.cos(a) ** 2 + np.sin(a) ** 2
+        q = np.sin(a) ** 2 + kq * np.cos(a) ** 2
+        dp, d2p = s2p * s2a, 2 * s2p * c2a
+        dq, d2q = (1 - kq) * s2a, 2 * (1 - kq) * c2a
+        f = self.mu / np.cos(self.phi) * np.sqrt(p) / q
+        log_d = 0.5 * dp / p - dq / q
+        dlog_d = 0.5 * (d2p / p - (dp / p) ** 2) - (d2q / q - (dq / q) ** 2)
+        return f, log_d, dlog_d
+
+    def f(self, alpha):
+        return self._parts(alpha)[0]
+
+    def df(self, alpha):
+        f, ld, _ = self._parts(alpha)
+        return f * ld
+
+    def d2f(self, alpha):
+        f, ld, dld = self._parts(alpha)
+        return f * (ld**2 + dld)

@@ -1,0 +1,256 @@
+"""Build friction laws from the ``[friction]`` table of a law or scene file.
+
+Every parameter is checked, and a non-convex potential is rejected with the admissible
+range of p (ERRATA §2, §3.5). Errors are :class:`fefric.errors.InputError` naming the
+key, the value and what is allowed.
+"""
+
+import difflib
+import math
+import tomllib
+
+import numpy as np
+
+from ..errors import InputError, check_range
+from . import asperity
+from .law import AsperityLaw, PotentialLaw
+from .limits import AsperityLimit, Coulomb, Elliptic, Fourier, Superelliptic
+from .potentials import Associated, EllipticPotential, PowerPotential
+
+__all__ = ["law_from_table", "load_law", "admissible_p", "LIMIT_KEYS"]
+
+LIMIT_KEYS = {
+    "coulomb": ("mu",),
+    "elliptic": ("c1", "c2"),
+    "superelliptic": ("c1", "c2", "n"),
+    "fourier": ("a",),
+    "asperity": ("mu", "phi", "phi1", "phi2"),
+}
+COMMON_KEYS = ("limit", "theta", "potential", "p")
+POTENTIALS = ("associated", "elliptic", "power", "asperity")
+_GRID = np.linspace(0.0, 2.0 * np.pi, 4097)[:-1]
+_MARGIN_TOL = -1e-9
+
+
+def _number(table, key, prefix, default=None):
+    if key not in table:
+        if default is None:
+            raise InputError(f"{prefix}.{key}", "missing", "required")
+        return default
+    value = table[key]
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise InputError(f"{prefix}.{key}", value, "must be a number")
+    if not math.isfinite(value):
+        raise InputError(f"{prefix}.{key}", value, "must be a finite number")
+    return float(value)
+
+
+def unknown_key(key, value, allowed, prefix):
+    """InputError for an unknown key, suggesting the closest allowed one."""
+    close = difflib.get_close_matches(key, allowed, n=1)
+    hint = f"; did you mean '{close[0]}'?" if close else f"; allowed: {', '.join(allowed)}"
+    return InputError(f"{prefix}.{key}", value, f"unknown key{hint}")
+
+
+def _limit(table, name, prefix):
+    if name == "coulomb":
+        return Coulomb(
+            check_range(f"{prefix}.mu", _number(table, "mu", prefix), 0.0, low_open=True)
+        )
+    if name in ("elliptic", "superelliptic"):
+        c1 = check_range(f"{prefix}.c1", _number(table, "c1", prefix), 0.0, low_open=True)
+        c2 = check_range(f"{prefix}.c2", _number(table, "c2", prefix), 0.0, low_open=True)
+        if name == "elliptic":
+            return Elliptic(c1, c2)
+        n = check_range(f"{prefix}.n", _number(table, "n", prefix), 1.0)
+        return Superelliptic(c1, c2, n)
+    if name == "fourier":
+        a = table.get("a")
+        ok = isinstance(a, list) and len(a) > 0
+        ok = ok and all(isinstance(x, int | float) and not isinstance(x, bool) for x in a)
+        if not ok or not all(math.isfinite(x) for x in a):
+            raise InputError(f"{prefix}.a", a, "must be a list of numbers [a0, a1, ...]")
+        lim = Fourier(tuple(float(x) for x in a))
+        if lim.f(_GRID).min() <= 0.0:
+            raise InputError(f"{prefix}.a", a, "f(α) = Σ a_k cos 2kα must be > 0 for every α")
+        return lim
+    raise AssertionError(name)
+
+
+def _asperity_angles(table, prefix):
+    if "phi" in table and ("phi1" in table or "phi2" in table):
+        raise InputError(f"{prefix}.phi", table["phi"], "give either phi or phi1 and phi2")
+    if "phi" in table:
+        phi1 = phi2 = _number(table, "phi", prefix)
+        keys = ("phi", "phi")
+    else:
+        phi1, phi2 = _number(table, "phi1", prefix), _number(table, "phi2", prefix)
+        keys = ("phi1", "phi2")
+    for key, phi in zip(keys, (phi1, phi2), strict=True):
+        check_range(f"{prefix}.{key}", phi, 0.0, 0.5 * np.pi, high_open=True)
+    return phi1, phi2, keys
+
+
+def admissible_p(limit, n_grid=201):
+    """Intervals of p ∈ [0, 1] for which g = f^p is convex (ERRATA §2, §3.5).
+
+    The curvature margin is scanned on a grid of p and each change of sign refined by
+    bisection. Returns a list of (p_low, p_high).
+    """
+    from .law import convexity_margin
+
+    f, df, d2f = limit.f(_GRID), limit.df(_GRID), limit.d2f(_GRID)
+
+    def worst(p):
+        g = f**p
+        dg = p * f ** (p - 1) * df
+        d2g = p * (p - 1) * f ** (p - 2) * df**2 + p * f ** (p - 1) * d2f
+        return float(np.min(convexity_margin(g, dg, d2g)))
+
+    ps = np.linspace(0.0, 1.0, n_grid)
+    ok = np.array([worst(p) >= _MARGIN_TOL for p in ps])
+    intervals, start = [], None
+    for i, good in enumerate(ok):
+        if good and start is None:
+            start = ps[i] if i == 0 else _edge(worst, ps[i - 1], ps[i])
+        if not good and start is not None:
+            intervals.append((start, _edge(worst, ps[i], ps[i - 1])))
+            start = None
+    if start is not None:
+        intervals.append((start, 1.0))
+    return intervals
+
+
+def _edge(worst, bad, good):
+    for _ in range(50):
+        mid = 0.5 * (bad + good)
+        bad, good = (bad, mid) if worst(mid) >= _MARGIN_TOL else (mid, good)
+    return good
+
+
+def _format_intervals(intervals):
+    if not intervals:
+        return "none"
+    return " ∪ ".join(f"[{lo:.6g}, {hi:.6g}]" for lo, hi in intervals)
+
+
+def law_from_table(table, key="friction"):
+    """A friction law from a ``[friction]`` table (a dict).
+
+    >>> law = law_from_table({"limit": "coulomb", "mu": 0.3})
+    >>> law.in_plane_coefficients()
+    (0.3, 0.3)
+    >>> law_from_table({"limit": "elliptic", "c1": 0.4, "c2": -0.2})
+    Traceback (most recent call last):
+    ...
+    fefric.errors.InputError: friction.c2 = -0.2: must be > 0
+    """
+    prefix = key
+    if not isinstance(table, dict):
+        raise InputError(prefix, table, "must be a table")
+    name = table.get("limit")
+    if name not in LIMIT_KEYS:
+        raise InputError(f"{prefix}.limit", name, f"must be one of {', '.join(LIMIT_KEYS)}")
+    allowed = COMMON_KEYS + LIMIT_KEYS[name]
+    for k in table:
+        if k not in allowed:
+            raise unknown_key(k, table[k], allowed, prefix)
+    theta = _number(table, "theta", prefix, default=0.0)
+    default_pot = "asperity" if name == "asperity" else "associated"
+    pot_name = table.get("potential", default_pot)
+    if pot_name not in POTENTIALS:
+        raise InputError(f"{prefix}.potential", pot_name, f"must be one of {', '.join(POTENTIALS)}")
+    if pot_name == "asperity" and name != "asperity":
+        raise InputError(f"{prefix}.potential", pot_name, "only for limit = 'asperity'")
+    if pot_name == "elliptic" and name not in ("elliptic", "superelliptic"):
+        raise InputError(
+            f"{prefix}.potential", pot_name, "only for limit = 'elliptic' or 'superelliptic'"
+        )
+    p = None
+    if pot_name in ("elliptic", "power"):
+        p = check_range(f"{prefix}.p", _number(table, "p", prefix), 0.0, 1.0)
+    elif "p" in table:
+        raise InputError(f"{prefix}.p", table["p"], f"not used with potential = '{pot_name}'")
+
+    if name == "asperity":
+        mu = check_range(f"{prefix}.mu", _number(table, "mu", prefix), 0.0, low_open=True)
+        phi1, phi2, keys = _asperity_angles(table, prefix)
+        for k, phi in zip(keys, (phi1, phi2), strict=True):
+            mu_cr = asperity.critical_mu(phi)
+            if mu >= mu_cr:
+                raise InputError(
+                    f"{prefix}.mu", mu, f"must be < mu_cr = cot({k}) = {mu_cr:.6g} (eqn 6)"
+                )
+        if pot_name == "asperity":
+            law = AsperityLaw(mu, phi1, phi2, theta)
+            if not law.symmetric:
+                _check_monotone(law, prefix)
+            return law
+        if phi1 != phi2:
+            raise InputError(
+                f"{prefix}.potential",
+                pot_name,
+                "the asymmetric asperity surface (phi1 != phi2) has only its own rule; "
+                "omit potential",
+            )
+        limit = AsperityLimit(mu, phi1)
+    else:
+        limit = _limit(table, name, prefix)
+
+    if pot_name == "associated":
+        potential = Associated(limit)
+    elif pot_name == "elliptic":
+        m = limit.c2 / limit.c1
+        potential = EllipticPotential(limit.c1, limit.c1 * m**p)
+    else:
+        potential = PowerPotential(limit, p)
+    law = PotentialLaw(limit, potential, theta, p)
+    worst = float(np.min(law.potential_convexity_margin(_GRID)))
+    if worst < _MARGIN_TOL:
+        if pot_name == "power":
+            allowed_p = _format_intervals(admissible_p(limit))
+            raise InputError(
+                f"{prefix}.p", p, f"g = f^p is not convex for this limit; admissible p: {allowed_p}"
+            )
+        raise InputError(
+            f"{prefix}.potential",
+            pot_name,
+            f"the potential (g = f) is not convex (curvature margin {worst:.3g}); "
+            "use potential = 'power' with an admissible p",
+        )
+    return law
+
+
+def _check_monotone(law, prefix):
+    beta = _GRID
+    if np.min(law._dalpha_dbeta(beta)) <= 0.0:
+        raise InputError(
+            f"{prefix}.phi1",
+            law.phi1,
+            "the asperity rule is not monotone (non-convex potential) for these angles",
+        )
+
+
+def load_law(path):
+    """Read a law file (TOML with a ``[friction]`` and optional ``[wear]`` table).
+
+    Returns (friction_law, wear_law_or_None).
+    """
+    from .wear import wear_from_table
+
+    with open(path, "rb") as fh:
+        try:
+            data = tomllib.load(fh)
+        except tomllib.TOMLDecodeError as err:
+            raise InputError("toml", str(path), f"syntax error: {err}", file=str(path)) from None
+    for k in data:
+        if k not in ("friction", "wear"):
+            raise unknown_key(k, "[table]", ("friction", "wear"), "law").in_file(str(path))
+    if "friction" not in data:
+        raise InputError("friction", "missing", "a [friction] table is required", file=str(path))
+    try:
+        law = law_from_table(data["friction"])
+        wear = wear_from_table(data["wear"]) if "wear" in data else None
+    except InputError as err:
+        raise err.in_file(str(path)) from None
+    return law, wear

@@ -1,0 +1,73 @@
+"""Dissipation-driven anisotropic wear, section 4, eqns (33)–(37)."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError, check_range
+
+__all__ = ["WearLaw", "wear_from_table", "jacobs_fit"]
+
+WEAR_KEYS = ("gamma", "q", "counterface_fraction")
+
+
+@dataclass(frozen=True)
+class WearLaw:
+    """Wear rate φ̇_n = γ N v j(β), j = d̃(β)^q (eqns 35, 36); q = 1 is Archard's γ D (33).
+
+    ``counterface_fraction`` is γ⁻/γ of eqn (33): the share of the joint wear parameter
+    γ = γ⁺ + γ⁻ that wears the counterface; the block gets γ⁺ = (1 − fraction) γ.
+
+    >>> law = WearLaw(gamma=1e-3, q=2.0)
+    >>> float(law.rate(normal_force=2.0, speed=3.0, dissipation_factor=0.5))
+    0.0015
+    """
+
+    gamma: float
+    q: float = 1.0
+    counterface_fraction: float = 0.0
+
+    @property
+    def gamma_block(self):
+        """γ⁺, the block's share of γ."""
+        return self.gamma * (1.0 - self.counterface_fraction)
+
+    @property
+    def gamma_counterface(self):
+        """γ⁻, the counterface's share of γ."""
+        return self.gamma * self.counterface_fraction
+
+    def wear_function(self, dissipation_factor):
+        """j = d̃^q, eqn (35)."""
+        return np.asarray(dissipation_factor, dtype=float) ** self.q
+
+    def rate(self, normal_force, speed, dissipation_factor):
+        """Joint wear rate γ N v d̃^q, eqn (36) (per unit area when N is a pressure)."""
+        return self.gamma * normal_force * speed * self.wear_function(dissipation_factor)
+
+
+def wear_from_table(table, key="wear"):
+    """A :class:`WearLaw` from a ``[wear]`` table.
+
+    >>> wear_from_table({"gamma": 1e-4}).q
+    1.0
+    """
+    from .table import unknown_key
+
+    if not isinstance(table, dict):
+        raise InputError(key, table, "must be a table")
+    for k in table:
+        if k not in WEAR_KEYS:
+            raise unknown_key(k, table[k], WEAR_KEYS, key)
+    if "gamma" not in table:
+        raise InputError(f"{key}.gamma", "missing", "required (a number >= 0)")
+    gamma = check_range(f"{key}.gamma", table["gamma"], 0.0)
+    q = check_range(f"{key}.q", table.get("q", 1.0), 0.0, low_open=True)
+    share = check_range(f"{key}.counterface_fraction", table.get("counterface_fraction", 0.0), 0, 1)
+    return WearLaw(gamma, q, share)
+
+
+def jacobs_fit(beta, a1=0.111, a2=0.018, a3=6.72, q=2.78):
+    """Jacobs et al.'s fit, eqn (37) (ERRATA §3.9): t_n = a1 + a2(1 − cos β)³, rate = a3 t_n^q."""
+    t_n = a1 + a2 * (1.0 - np.cos(np.asarray(beta, dtype=float))) ** 3
+    return t_n, a3 * t_n**q
