@@ -35,7 +35,10 @@ def coulomb_traction(mu, beta):
 
 
 def elliptic_traction(c1, c2, p, beta):
-    """Eqn (45): T_x = c1 cos β / R, T_y = c1 m^(2p) sin β / R, R = [cos²β + (m^(2p−1) sin β)²]^½."""
+    """Eqn (45): T_x = c1 cos β / R, T_y = c1 m^(2p) sin β / R.
+
+    R = [cos²β + (m^(2p−1) sin β)²]^½.
+    """
     vx, vy = _dir(beta)
     m = c2 / c1
     r = np.sqrt(vx**2 + (m ** (2 * p - 1) * vy) ** 2)
