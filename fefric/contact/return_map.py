@@ -44,10 +44,15 @@ class ContactResponse:
 
 
 def normal_pressure(gap, penalty, multiplier=None):
-    """Penalty p = ε ⟨−g⟩, or augmented Lagrangian p = ⟨λ + ε(−g)⟩; returns (p, dp/dg)."""
+    """Penalty p = ε ⟨−g⟩, or augmented Lagrangian p = ⟨λ + ε(−g)⟩.
+
+    Returns (p, dp/dg, active); a node at exactly zero trial pressure counts as active
+    (p = 0 with the penalty stiffness), so that a block resting on the plane is held
+    from the first Newton iteration on.
+    """
     trial = -penalty * gap if multiplier is None else multiplier - penalty * gap
-    active = trial > 0.0
-    return np.where(active, trial, 0.0), np.where(active, -penalty, 0.0)
+    active = trial >= 0.0
+    return np.where(active, trial, 0.0), np.where(active, -penalty, 0.0), active
 
 
 def _rotation(theta):
@@ -70,20 +75,47 @@ def _slip_residual(law, s, trial, p):
 
 
 def _solve_slip(law, trial, p):
-    """Parameter s of the returned force for slipping nodes (law axes)."""
+    """Parameter s of the returned force for slipping nodes (law axes).
+
+    r(s) has two roots on the circle: the return (ε_T Δγ = a·m > 0) and a spurious one
+    behind the limit curve (a·m < 0). Candidate brackets are tried nearest to the radial
+    return first, and a root is accepted when a·m ≥ 0 (to rounding).
+    """
     alpha_trial = np.arctan2(trial[:, 1], trial[:, 0])
     # the radial return α = α_trial is often (Coulomb, axes) the root itself: keep it
     # mid-cell so that rounding cannot hide the change of sign
     offsets = np.linspace(0.0, 2 * np.pi, _N_BRACKET + 1) - np.pi / _N_BRACKET
     grid = alpha_trial[:, None] + offsets[None, :]
-    r, _, am, _, _, _ = _slip_residual(law, grid, trial, p)
-    change = (r[:, :-1] * r[:, 1:] <= 0.0) & ((am[:, :-1] > 0.0) | (am[:, 1:] > 0.0))
-    if not change.any(axis=1).all():
-        raise FloatingPointError("return map: no admissible slip direction bracketed")
-    k = np.argmax(change, axis=1)
+    r, _, _, _, _, _ = _slip_residual(law, grid, trial, p)
+    change = r[:, :-1] * r[:, 1:] <= 0.0
+    cells = np.arange(_N_BRACKET)
+    distance = np.where(change, np.minimum(cells, _N_BRACKET - cells), _N_BRACKET + 1)
+    order = np.argsort(distance, axis=1, kind="stable")
+    s = np.full(len(p), np.nan)
+    todo = np.ones(len(p), dtype=bool)
     rows = np.arange(len(p))
-    lo, hi = grid[rows, k], grid[rows, k + 1]
-    sign = np.where(r[rows, k] <= 0.0, 1.0, -1.0)  # orient r to increase on [lo, hi]
+    scale = np.hypot(trial[:, 0], trial[:, 1])
+    for attempt in range(_N_BRACKET):
+        k = order[rows, attempt]
+        valid = todo & (distance[rows, k] <= _N_BRACKET)
+        if not valid.any():
+            break
+        i = rows[valid]
+        s_i = _bracketed_root(law, grid[i, k[i]], grid[i, k[i] + 1], r[i, k[i]], trial[i], p[i])
+        _, _, am, _, _, _ = _slip_residual(law, s_i, trial[i], p[i])
+        ok = am >= -1e-12 * scale[i]
+        s[i[ok]] = s_i[ok]
+        todo[i[ok]] = False
+        if not todo.any():
+            break
+    if todo.any():
+        raise FloatingPointError("return map: no admissible slip direction bracketed")
+    return s
+
+
+def _bracketed_root(law, lo, hi, r_lo, trial, p):
+    """Safeguarded Newton for r(s) = 0 on [lo, hi] (a change of sign)."""
+    sign = np.where(r_lo <= 0.0, 1.0, -1.0)  # orient r to increase on [lo, hi]
     s = 0.5 * (lo + hi)
     for _ in range(100):
         rv, rs, _, _, _, _ = _slip_residual(law, s, trial, p)
@@ -119,21 +151,21 @@ def contact_response(
     gap = np.asarray(gap, dtype=float)
     nc = gap.size
     k = np.shape(slip_increment)[1]
-    p, dp_dg = normal_pressure(gap, penalty_normal, multiplier)
+    p, dp_dg, active = normal_pressure(gap, penalty_normal, multiplier)
     traction = np.zeros((nc, k))
     dT_dslip = np.zeros((nc, k, k))
     dT_dp = np.zeros((nc, k))
-    status = np.where(p > 0.0, STICK, OPEN)
+    status = np.where(active, STICK, OPEN)
     dslip = np.zeros((nc, k))
     if law is not None:
-        closed = p > 0.0
+        closed = active
         trial = np.where(closed[:, None], traction_old + penalty_tangential * slip_increment, 0.0)
         traction[closed] = trial[closed]
         dT_dslip[closed] = penalty_tangential * np.eye(k)
         if k == 1:
-            _return_1d(law, trial, p, penalty_tangential, traction, dT_dslip, dT_dp, status)
+            _return_1d(law, trial, p, closed, traction, dT_dslip, dT_dp, status)
         else:
-            _return_2d(law, trial, p, penalty_tangential, traction, dT_dslip, dT_dp, status)
+            _return_2d(law, trial, p, closed, traction, dT_dslip, dT_dp, status)
         slipping = status == SLIP
         dslip[slipping] = (trial[slipping] - traction[slipping]) / penalty_tangential
     return ContactResponse(
@@ -147,11 +179,11 @@ def contact_response(
     )
 
 
-def _return_1d(law, trial, p, eps, traction, dT_dslip, dT_dp, status):
+def _return_1d(law, trial, p, closed, traction, dT_dslip, dT_dp, status):
     """Plane strain: slip along ±t1 with t_n(β = 0) forward and t_n(β = π) backward."""
     mu_forward, mu_backward = law.in_plane_coefficients()
-    forward = (p > 0.0) & (trial[:, 0] > mu_forward * p)
-    backward = (p > 0.0) & (trial[:, 0] < -mu_backward * p)
+    forward = closed & (trial[:, 0] > mu_forward * p)
+    backward = closed & (trial[:, 0] < -mu_backward * p)
     for mask, mu in ((forward, mu_forward), (backward, -mu_backward)):
         traction[mask, 0] = mu * p[mask]
         dT_dslip[mask] = 0.0
@@ -159,8 +191,7 @@ def _return_1d(law, trial, p, eps, traction, dT_dslip, dT_dp, status):
         status[mask] = SLIP
 
 
-def _return_2d(law, trial, p, eps, traction, dT_dslip, dT_dp, status):
-    closed = p > 0.0
+def _return_2d(law, trial, p, closed, traction, dT_dslip, dT_dp, status):
     rot = _rotation(law.theta)
     trial_law = trial @ rot  # components in the law's axes (Qᵀ T)
     alpha = np.arctan2(trial_law[:, 1], trial_law[:, 0])
@@ -176,6 +207,6 @@ def _return_2d(law, trial, p, eps, traction, dT_dslip, dT_dp, status):
     dT_dtrial = -ps[:, None, None] * cp.dt[:, :, None] * m_perp[:, None, :] / r_s[:, None, None]
     dT_dp_law = cp.t + ps[:, None] * cp.dt * (np.sum(cp.t * m_perp, -1) / r_s)[:, None]
     traction[slip] = t_new @ rot.T
-    dT_dslip[slip] = eps * rot @ dT_dtrial @ rot.T
+    dT_dslip[slip] = dT_dslip[slip] @ (rot @ dT_dtrial @ rot.T)
     dT_dp[slip] = dT_dp_law @ rot.T
     status[slip] = SLIP

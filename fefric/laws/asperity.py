@@ -81,10 +81,14 @@ def ellipse_fit(mu, phi):
     True
     """
     mu1, mu2 = principal_coefficients(mu, phi)
-    if abs(phi) < 1e-6:  # 0/0: series of both logarithms
+    # both logarithms are log1p of small numbers for small φ: cos φ − 1 = −2 sin²(φ/2),
+    # μ2/μ1 − 1 = (cos φ − 1) − μ² sin²φ / cos φ (no cancellation)
+    cos_m1 = -2.0 * np.sin(0.5 * phi) ** 2
+    ratio_m1 = cos_m1 - mu**2 * np.sin(phi) ** 2 / np.cos(phi)
+    if abs(phi) < 1e-100:  # 0/0 at φ = 0 (and φ² underflows): the limit, error O(φ²)
         p = 1.0 / (1.0 + 2.0 * mu**2)
     else:
-        p = np.log(np.cos(phi)) / np.log(principal_ratio(mu, phi))
+        p = np.log1p(cos_m1) / np.log1p(ratio_m1)
     return float(mu1), float(mu2), float(p)
 
 

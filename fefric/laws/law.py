@@ -15,6 +15,7 @@ PotentialLaw, s = β for an AsperityLaw).
 """
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -82,6 +83,12 @@ class _LawBase:
         tx, ty = self.traction_local(local, method)
         c, s = np.cos(self.theta), np.sin(self.theta)
         return np.stack([c * tx - s * ty, s * tx + c * ty], axis=-1)
+
+    def rule_local(self, beta, method="auto"):
+        """(T_x/N, T_y/N, α) in the law's axes for slip directions β (law axes), computed
+        once (``point_rule`` needs both)."""
+        tx, ty = self.traction_local(beta, method)
+        return tx, ty, self.force_angle_local(beta, method)
 
     def in_plane_coefficients(self):
         """(μ⁺, μ⁻): t_n for slip along +t1 and −t1 (2D plane strain uses these)."""
@@ -163,17 +170,40 @@ class PotentialLaw(_LawBase):
             alpha = self._invert_slip_angle(beta)
         return np.where(on_axis, beta, alpha)
 
+    @cached_property
+    def _slip_table(self):
+        """β(α) of eqn (29) tabulated on α ∈ [−3π/2, 3π/2] (covers α(β) for β ∈ [−π, π))."""
+        alpha = np.linspace(-1.5 * np.pi, 1.5 * np.pi, 3 * 1024 + 1)
+        beta = self.slip_angle_local(alpha)
+        return alpha, np.maximum.accumulate(beta)
+
     def _invert_slip_angle(self, beta):
         beta = np.asarray(beta, dtype=float)
         flat = beta.reshape(-1)
+        base = wrap_pi(flat)  # α(β + 2πk) = α(β) + 2πk
 
         def residual(a, idx):
             h, dh = self.tan_delta(a)
-            return a - np.arctan(h) - flat[idx], 1.0 - dh / (1.0 + h**2)
+            return a - np.arctan(h) - base[idx], 1.0 - dh / (1.0 + h**2)
 
-        # β − α = −δ ∈ (−π/2, π/2): the root is bracketed by β ± π/2
-        alpha = monotone_root(residual, flat - 0.5 * np.pi, flat + 0.5 * np.pi, x0=flat)
-        return alpha.reshape(beta.shape)
+        # bracket from the table of the explicit, nondecreasing map β(α); the start is
+        # its linear interpolation (a few Newton steps then reach rounding level)
+        a_tab, b_tab = self._slip_table
+        i = np.clip(np.searchsorted(b_tab, base, side="left"), 1, a_tab.size - 1)
+        lo, hi = a_tab[i - 1], a_tab[i]
+        b_lo, b_hi = b_tab[i - 1], b_tab[i]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            w = np.clip((base - b_lo) / (b_hi - b_lo), 0.0, 1.0)
+        x0 = np.where(np.isfinite(w), lo + w * (hi - lo), 0.5 * (lo + hi))
+        alpha = monotone_root(residual, lo, hi, x0=x0)
+        return (alpha + (flat - base)).reshape(beta.shape)
+
+    def rule_local(self, beta, method="auto"):
+        if self._resolve(method) == "closed":
+            return super().rule_local(beta, method)
+        alpha = self.force_angle_local(beta, "general")
+        f = self.limit.f(alpha)
+        return f * np.cos(alpha), f * np.sin(alpha), alpha
 
     def traction_local(self, beta, method="auto"):
         """(T_x, T_y)/N in the law's axes for slip directions β (law axes)."""
@@ -260,6 +290,14 @@ class AsperityLaw(_LawBase):
         if method == "general" and self.symmetric:
             return self.general_law().traction_local(beta, "general")
         return self._t(np.asarray(beta, dtype=float))
+
+    def rule_local(self, beta, method="auto"):
+        if method == "general" and self.symmetric:
+            return self.general_law().rule_local(beta, "general")
+        beta, on_axis = snap_to_axes(beta)
+        tx, ty = self._t(beta)
+        alpha = beta + wrap_pi(np.arctan2(ty, tx) - beta)
+        return tx, ty, np.where(on_axis, beta, alpha)
 
     def curve(self, s):
         """Limit curve parametrised by the slip direction s = β (law axes)."""

@@ -50,8 +50,7 @@ def point_rule(law, beta, method="auto"):
     """
     beta = np.asarray(beta, dtype=float)
     local, _ = snap_to_axes(beta - law.theta)
-    tx, ty = law.traction_local(local, method)
-    alpha_local = law.force_angle_local(local, method)
+    tx, ty, alpha_local = law.rule_local(local, method)
     delta = wrap_pi(alpha_local - local)
     cb, sb = np.cos(local), np.sin(local)
     t_n = tx * cb + ty * sb

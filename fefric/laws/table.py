@@ -99,13 +99,33 @@ def admissible_p(limit, n_grid=201):
     """
     from .law import convexity_margin
 
-    f, df, d2f = limit.f(_GRID), limit.df(_GRID), limit.d2f(_GRID)
+    on_grid = limit.f(_GRID), limit.df(_GRID), limit.d2f(_GRID)
 
-    def worst(p):
+    def margins(p, alpha=None):
+        if alpha is None:
+            f, df, d2f = on_grid
+        else:
+            f, df, d2f = limit.f(alpha), limit.df(alpha), limit.d2f(alpha)
         g = f**p
         dg = p * f ** (p - 1) * df
         d2g = p * (p - 1) * f ** (p - 2) * df**2 + p * f ** (p - 1) * d2f
-        return float(np.min(convexity_margin(g, dg, d2g)))
+        return convexity_margin(g, dg, d2g)
+
+    def worst(p):
+        # the grid minimum, refined by zooming in around the lowest grid points (the
+        # worst angle can be sharply located, e.g. at the flat sides of a thin ellipse)
+        m = margins(p)
+        value = float(np.min(m))
+        step = _GRID[1] - _GRID[0]
+        for i in np.argsort(m)[:2]:
+            centre, half = _GRID[i], step
+            for _ in range(3):
+                alpha = centre + np.linspace(-half, half, 33)
+                local = margins(p, alpha)
+                j = int(np.argmin(local))
+                value = min(value, float(local[j]))
+                centre, half = alpha[j], half / 16
+        return value
 
     ps = np.linspace(0.0, 1.0, n_grid)
     ok = np.array([worst(p) >= _MARGIN_TOL for p in ps])

@@ -1,0 +1,106 @@
+"""Node-to-plane contact: nodal displacements → gaps and slips → nodal forces and tangent.
+
+The contact nodes of the block are tested against the rigid plane; lumped nodal areas
+turn pressures and tractions into nodal forces:
+
+    f_i = A_i (p_i n − R_Tᵀ T_i),      K_i = −∂f_i/∂u_i   (dim × dim per node),
+
+with R_T the rows (t1[, t2]) of the plane's tangent basis. The gap is
+g_i = n·(X_i + u_i − P(t)) + w_i, w_i a gap offset (the wear depth).
+"""
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .return_map import SLIP, contact_response
+
+__all__ = ["ContactState", "NodeToPlane"]
+
+
+@dataclass(frozen=True)
+class ContactState:
+    """Committed contact history of the contact nodes (local plane basis)."""
+
+    tangential_position: np.ndarray  # (nc, k) R_T (x − P(t)) at the last converged step
+    traction: np.ndarray  # (nc, k) tangential traction T
+    slip: np.ndarray  # (nc, k) accumulated irreversible slip
+    dissipation: np.ndarray  # (nc,) accumulated dissipated energy per area
+    status: np.ndarray  # (nc,) OPEN / STICK / SLIP of the last step
+    multiplier: np.ndarray | None = None  # (nc,) augmented-Lagrangian pressures
+    gap_offset: np.ndarray | None = None  # (nc,) wear depth entering the gap
+
+    @classmethod
+    def initial(cls, tangential_position, augmented=False, wear=False):
+        nc, k = tangential_position.shape
+        return cls(
+            tangential_position=tangential_position.copy(),
+            traction=np.zeros((nc, k)),
+            slip=np.zeros((nc, k)),
+            dissipation=np.zeros(nc),
+            status=np.zeros(nc, dtype=int),
+            multiplier=np.zeros(nc) if augmented else None,
+            gap_offset=np.zeros(nc) if wear else None,
+        )
+
+
+@dataclass(frozen=True)
+class NodeToPlane:
+    """The contact nodes of a block against a rigid plane."""
+
+    plane: object  # RigidPlane
+    coordinates: np.ndarray  # (nc, dim) reference positions
+    areas: np.ndarray  # (nc,) lumped areas
+    law: object | None  # friction law or None (frictionless)
+    penalty_normal: float
+    penalty_tangential: float
+
+    @property
+    def dim(self):
+        return self.coordinates.shape[1]
+
+    def gap(self, displacement, time, state):
+        g = self.plane.gap(self.coordinates + displacement, time)
+        return g if state.gap_offset is None else g + state.gap_offset
+
+    def evaluate(self, displacement, time, state):
+        """Forces (nc, dim), tangent blocks K = −∂f/∂u (nc, dim, dim) and the response."""
+        n, rt = self.plane.normal, self.plane.tangents
+        x = self.coordinates + displacement
+        gap = self.gap(displacement, time, state)
+        slip_increment = self.plane.tangential_position(x, time) - state.tangential_position
+        resp = contact_response(
+            gap,
+            slip_increment,
+            state.traction,
+            self.law,
+            self.penalty_normal,
+            self.penalty_tangential,
+            state.multiplier,
+        )
+        a = self.areas
+        forces = a[:, None] * (resp.pressure[:, None] * n - resp.traction @ rt)
+        nn = np.outer(n, n)
+        stiffness = -resp.dp_dgap[:, None, None] * nn
+        if self.law is not None:
+            stiffness = stiffness + np.einsum("ai,nab,bj->nij", rt, resp.dT_dslip, rt)
+            stiffness = stiffness + np.einsum("ai,na,j->nij", rt, resp.dT_dgap, n)
+        return forces, a[:, None, None] * stiffness, resp
+
+    def commit(self, displacement, time, state, resp):
+        """The state after a converged step (trial → committed)."""
+        x = self.coordinates + displacement
+        closed = resp.pressure > 0.0
+        dissipation = np.sum(resp.traction * resp.slip_increment, axis=1)
+        return replace(
+            state,
+            tangential_position=self.plane.tangential_position(x, time),
+            traction=np.where(closed[:, None], resp.traction, 0.0),
+            slip=state.slip + resp.slip_increment,
+            dissipation=state.dissipation + np.where(resp.status == SLIP, dissipation, 0.0),
+            status=resp.status,
+        )
+
+    def global_vectors(self, local):
+        """Local tangential vectors (nc, k) → global (nc, dim)."""
+        return local @ self.plane.tangents

@@ -1,0 +1,21 @@
+"""Finite-element layer: block meshes with named boundaries, elastic assembly, nodal
+areas, stress recovery and the reduced system of the loaded boundary's load modes."""
+
+from fefric.fem.areas import lumped_nodal_areas
+from fefric.fem.constraints import MODES, ConstrainedSystem
+from fefric.fem.elasticity import lame, nodal_stress, stiffness_matrix, von_mises
+from fefric.fem.mesh import ELEMENTS, BlockMesh, box_mesh, file_mesh
+
+__all__ = [
+    "BlockMesh",
+    "box_mesh",
+    "file_mesh",
+    "ELEMENTS",
+    "stiffness_matrix",
+    "nodal_stress",
+    "von_mises",
+    "lame",
+    "lumped_nodal_areas",
+    "ConstrainedSystem",
+    "MODES",
+]

@@ -1,0 +1,151 @@
+r"""Linear elastic stiffness (vectorised over all elements) and stress recovery.
+
+Small strain, isotropic: :math:`\sigma = \lambda\,\mathrm{tr}(\varepsilon) I + 2\mu\varepsilon`,
+with plane strain in 2D (:math:`\varepsilon_{zz} = 0`,
+:math:`\sigma_{zz} = \nu(\sigma_{xx} + \sigma_{yy})`). DOFs are node-major interleaved,
+``dof = dim * node + component``.
+
+The element matrices are
+
+.. math::
+    K^e_{ai,bj} = \sum_q w_q \left[\lambda\, N_{a,i} N_{b,j}
+        + \mu\,(\delta_{ij}\, N_{a,k} N_{b,k} + N_{a,j} N_{b,i})\right]
+
+evaluated with one ``einsum`` for all elements (quad 2x2, hex 2x2x2 Gauss points, tri
+and tet one point); scikit-fem supplies the mapped shape-function gradients.
+"""
+
+import numpy as np
+import scipy.sparse as sp
+import skfem as fem
+
+__all__ = ["lame", "scalar_basis", "stiffness_matrix", "nodal_stress", "von_mises"]
+
+#: element name -> (scalar skfem element, integration order of the fast path)
+_SCALAR = {
+    "quad1": (fem.ElementQuad1, 3),  # 2x2 Gauss
+    "tri1": (fem.ElementTriP1, 1),  # 1 point
+    "hex1": (fem.ElementHex1, 3),  # 2x2x2 Gauss
+    "tet1": (fem.ElementTetP1, 1),  # 1 point
+}
+
+
+def lame(E, nu):
+    """Lamé constants ``(lambda, mu)`` of Young's modulus E and Poisson's ratio nu.
+
+    >>> lame(1.0, 0.25)
+    (0.4, 0.4)
+    """
+    return E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), E / (2.0 * (1.0 + nu))
+
+
+def scalar_basis(block_mesh, intorder=None):
+    """The scalar (one component) skfem basis of the block's element.
+
+    Its local function ``a`` on element ``e`` belongs to node ``mesh.t[a, e]``.
+    """
+    element, order = _SCALAR[block_mesh.element]
+    return fem.Basis(block_mesh.mesh, element(), intorder=order if intorder is None else intorder)
+
+
+def _gradients(basis):
+    """Mapped gradients (nloc, dim, nel, nqp) and weights dx (nel, nqp)."""
+    grads = np.stack([phi[0].grad for phi in basis.basis])
+    return grads, basis.dx
+
+
+def _dofs(t, dim):
+    """Global DOFs (nel, nloc*dim) of each element, node-major interleaved."""
+    return (dim * t.T[:, :, None] + np.arange(dim)).reshape(t.shape[1], -1)
+
+
+def stiffness_matrix(block_mesh, E, nu, basis=None):
+    """Global stiffness matrix of the block (plane strain in 2D).
+
+    Parameters
+    ----------
+    block_mesh : BlockMesh
+    E, nu : float
+        Young's modulus and Poisson's ratio.
+    basis : skfem.CellBasis, optional
+        Scalar basis to integrate with (default :func:`scalar_basis`).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix
+        Symmetric, shape (ndof, ndof), ``dof = dim * node + component``.
+
+    Examples
+    --------
+    >>> from fefric.fem.mesh import box_mesh
+    >>> K = stiffness_matrix(box_mesh([1.0, 1.0], [1, 1], "quad1"), 1.0, 0.0)
+    >>> K.shape, bool(abs(K @ np.tile([1.0, 0.0], 4)).max() < 1e-14)
+    ((8, 8), True)
+    """
+    basis = scalar_basis(block_mesh) if basis is None else basis
+    lam, mu = lame(E, nu)
+    G, dx = _gradients(basis)
+    nloc, dim, nel, _ = G.shape
+    Gw = G * dx  # weights folded into one factor
+    ke = lam * np.einsum("aieq,bjeq->eaibj", Gw, G, optimize=True)
+    ke += mu * np.einsum("ajeq,bieq->eaibj", Gw, G, optimize=True)
+    kdiag = mu * np.einsum("akeq,bkeq->eab", Gw, G, optimize=True)
+    for i in range(dim):
+        ke[:, :, i, :, i] += kdiag
+    dofs = _dofs(block_mesh.mesh.t, dim)
+    m = nloc * dim
+    rows = np.repeat(dofs, m, axis=1).ravel()
+    cols = np.tile(dofs, (1, m)).ravel()
+    n = dim * block_mesh.mesh.p.shape[1]
+    K = sp.coo_matrix((ke.reshape(-1), (rows, cols)), shape=(n, n)).tocsr()
+    K.sum_duplicates()
+    return K
+
+
+def _quadrature_stress(block_mesh, u, E, nu, basis):
+    """Stress (3, 3, nel, nqp) at the quadrature points."""
+    lam, mu = lame(E, nu)
+    G, _ = _gradients(basis)
+    dim = block_mesh.dim
+    ue = np.asarray(u, dtype=float).reshape(-1, dim)[block_mesh.mesh.t]  # (nloc, nel, dim)
+    grad_u = np.einsum("aec,aieq->cieq", ue, G)  # du_c/dx_i
+    eps = np.zeros((3, 3) + grad_u.shape[2:])
+    eps[:dim, :dim] = 0.5 * (grad_u + grad_u.transpose(1, 0, 2, 3))
+    tr = np.trace(eps)
+    sigma = 2.0 * mu * eps
+    for i in range(3):
+        sigma[i, i] += lam * tr
+    return sigma
+
+
+def nodal_stress(block_mesh, u, E, nu):
+    """Cauchy stress at the nodes, shape (nnodes, 3, 3).
+
+    Quadrature-point stresses are averaged to the nodes with the weights
+    :math:`\\int N_a\\,dV` (a lumped L2 projection, i.e. volume weighted); a uniform
+    stress is recovered exactly. In 2D (plane strain) :math:`\\sigma_{zz} =
+    \\nu(\\sigma_{xx} + \\sigma_{yy})` and the out-of-plane shears are zero.
+    """
+    basis = scalar_basis(block_mesh)
+    sigma = _quadrature_stress(block_mesh, u, E, nu, basis)
+    phi = np.stack([np.asarray(b[0]) for b in basis.basis])  # (nloc, nel, nqp)
+    w = phi * basis.dx  # (nloc, nel, nqp)
+    t = block_mesh.mesh.t
+    nn = block_mesh.mesh.p.shape[1]
+    weight = np.bincount(t.ravel(), w.sum(axis=2).ravel(), minlength=nn)
+    contrib = np.einsum("ijeq,aeq->aeij", sigma, w).reshape(-1, 9)
+    out = np.zeros((nn, 9))
+    np.add.at(out, t.ravel(), contrib)
+    return (out / weight[:, None]).reshape(nn, 3, 3)
+
+
+def von_mises(stress):
+    """Von Mises equivalent stress of (..., 3, 3) stresses.
+
+    >>> float(von_mises(np.diag([1.0, 0.0, 0.0])))
+    1.0
+    """
+    stress = np.asarray(stress, dtype=float)
+    tr = np.trace(stress, axis1=-2, axis2=-1)
+    s = stress - tr[..., None, None] / 3.0 * np.eye(3)
+    return np.sqrt(1.5 * np.einsum("...ij,...ij->...", s, s))

@@ -1,0 +1,347 @@
+"""Results on disk, written so that a kill at any moment leaves a readable series.
+
+Every file is written to a temporary file in the same folder and moved into place
+with ``os.replace`` (atomic on POSIX and Windows), after ``fsync``:
+
+- ``step_00012.vtu``: the fields of one step (meshio, binary);
+- ``results.pvd``: the ParaView collection of the written steps and their times;
+- ``history.csv``: one row per converged step, flushed and fsynced per row;
+- ``checkpoint.json`` + ``checkpoint_00012.npz``: the state to resume from. The JSON
+  is written last and names its npz, so it is the commit point of a checkpoint.
+"""
+
+import csv
+import io
+import json
+import os
+import re
+import tempfile
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+__all__ = [
+    "SeriesWriter",
+    "HistoryWriter",
+    "write_checkpoint",
+    "read_checkpoint",
+    "read_series",
+    "read_pvd",
+    "last_step",
+    "atomic_write",
+    "remove_stale_temporaries",
+    "clear_results",
+    "step_file",
+]
+
+PVD_NAME = "results.pvd"
+HISTORY_NAME = "history.csv"
+CHECKPOINT_NAME = "checkpoint.json"
+_TMP_PREFIX = ".tmp-"
+_UMASK = os.umask(0)
+os.umask(_UMASK)
+
+
+def step_file(step):
+    """The VTU file name of a step, e.g. ``step_00012.vtu``."""
+    return f"step_{step:05d}.vtu"
+
+
+def _fsync_dir(folder):
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:  # e.g. Windows: directories cannot be opened
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def atomic_write(path, write):
+    """Write ``path`` atomically: ``write(tmp_path)`` writes a temporary file, then it
+    is fsynced and moved over ``path``. A leftover temporary file after a kill is
+    named ``.tmp-*`` and is ignored by every reader.
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=_TMP_PREFIX + path.name + ".", dir=path.parent)
+    os.close(fd)
+    try:
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; results are ordinary files
+        write(tmp)
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+    _fsync_dir(path.parent)
+
+
+def _atomic_text(path, text):
+    def write(tmp):
+        with open(tmp, "w", encoding="utf-8", newline="") as f:
+            f.write(text)
+
+    atomic_write(path, write)
+
+
+def remove_stale_temporaries(out_dir):
+    """Delete temporary files left by a killed run."""
+    for p in Path(out_dir).glob(_TMP_PREFIX + "*"):
+        p.unlink(missing_ok=True)
+
+
+def clear_results(out_dir):
+    """Delete the files of an earlier run in ``out_dir`` (only fefric's own names:
+    ``step_*.vtu``, ``results.pvd``, ``history.csv``, ``checkpoint*``, temporaries)."""
+    out_dir = Path(out_dir)
+    if not out_dir.is_dir():
+        return
+    patterns = ("step_*.vtu", PVD_NAME, HISTORY_NAME, "checkpoint*.npz", CHECKPOINT_NAME)
+    for pattern in (*patterns, _TMP_PREFIX + "*"):
+        for p in out_dir.glob(pattern):
+            p.unlink(missing_ok=True)
+
+
+def _pad3(points):
+    points = np.asarray(points, dtype=float)
+    if points.shape[1] == 3:
+        return points
+    return np.hstack([points, np.zeros((points.shape[0], 3 - points.shape[1]))])
+
+
+def _pad_field(values, dim):
+    """Arrays as ParaView reads them: 2D vectors (n, 2) → (n, 3); tensors (n, d, d) →
+    (n, 9) row-major with zeros out of plane (ParaView's tensor layout; meshio's VTU
+    writer cannot write 3-index arrays)."""
+    a = np.asarray(values)
+    if dim == 2 and a.ndim == 2 and a.shape[1] == 2:
+        return np.hstack([a, np.zeros((a.shape[0], 1), dtype=a.dtype)])
+    if a.ndim == 3 and a.shape[1] == a.shape[2] and a.shape[1] in (2, 3):
+        out = np.zeros((a.shape[0], 3, 3), dtype=a.dtype)
+        out[:, : a.shape[1], : a.shape[2]] = a
+        return out.reshape(a.shape[0], 9)
+    return a
+
+
+def read_pvd(out_dir):
+    """The entries ``[(time, file name), ...]`` of ``out_dir/results.pvd`` ([] if none)."""
+    path = Path(out_dir) / PVD_NAME
+    if not path.exists():
+        return []
+    root = ET.parse(path).getroot()
+    return [(float(e.get("timestep")), e.get("file")) for e in root.iter("DataSet")]
+
+
+def _pvd_text(entries):
+    lines = [
+        '<?xml version="1.0"?>',
+        '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">',
+        "  <Collection>",
+    ]
+    for time, name in entries:
+        lines.append(f'    <DataSet timestep="{time!r}" group="" part="0" file="{name}"/>')
+    lines += ["  </Collection>", "</VTKFile>", ""]
+    return "\n".join(lines)
+
+
+def _step_of(name):
+    match = re.fullmatch(r"step_(\d+)\.vtu", name)
+    return int(match.group(1)) if match else None
+
+
+class SeriesWriter:
+    """A time series of VTU files with a ParaView collection (``results.pvd``).
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        Folder (created if missing). An existing ``results.pvd`` is continued.
+    mesh_points : (n, dim) array
+        Undeformed node coordinates; 2D points are written with z = 0.
+    cells : (n_cells, k) int array
+        Connectivity of the cells.
+    cell_type : str
+        meshio cell type, e.g. ``"hexahedron"``, ``"quad"``, ``"tetra"``.
+    """
+
+    def __init__(self, out_dir, mesh_points, cells, cell_type):
+        self.out_dir = Path(out_dir)
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        remove_stale_temporaries(self.out_dir)
+        self.dim = np.asarray(mesh_points).shape[1]
+        self.points = _pad3(mesh_points)
+        self.cells = [(cell_type, np.asarray(cells))]
+        self.entries = read_pvd(self.out_dir)
+
+    def write_step(self, step, time, point_data, cell_data=None):
+        """Write ``step_NNNNN.vtu`` and add (or replace) it in ``results.pvd``.
+
+        ``cell_data`` maps names to one array (one value per cell).
+        """
+        import meshio
+
+        name = step_file(step)
+        mesh = meshio.Mesh(
+            self.points,
+            self.cells,
+            point_data={k: _pad_field(v, self.dim) for k, v in point_data.items()},
+            cell_data={k: [_pad_field(v, self.dim)] for k, v in (cell_data or {}).items()},
+        )
+        atomic_write(
+            self.out_dir / name,
+            lambda tmp: meshio.write(tmp, mesh, file_format="vtu", binary=True),
+        )
+        self.entries = [e for e in self.entries if e[1] != name] + [(float(time), name)]
+        _atomic_text(self.out_dir / PVD_NAME, _pvd_text(self.entries))
+
+    def truncate_after(self, step):
+        """Drop the entries of steps after ``step`` (on resume) and their files."""
+        keep = []
+        for time, name in self.entries:
+            s = _step_of(name)
+            if s is not None and s > step:
+                (self.out_dir / name).unlink(missing_ok=True)
+            else:
+                keep.append((time, name))
+        self.entries = keep
+        _atomic_text(self.out_dir / PVD_NAME, _pvd_text(self.entries))
+
+
+def read_series(out_dir):
+    """The written series as ``[(time, meshio.Mesh), ...]``, in the order of the PVD."""
+    import meshio
+
+    out_dir = Path(out_dir)
+    return [(t, meshio.read(out_dir / name)) for t, name in read_pvd(out_dir)]
+
+
+class HistoryWriter:
+    """``history.csv``: one row per step, each flushed and fsynced before returning.
+
+    Parameters
+    ----------
+    out_dir : str or Path
+        Folder (created if missing).
+    columns : sequence of str
+        Column names; ``"step"`` should be one of them for :meth:`truncate_after`.
+        An existing file must have the same header; its rows are kept.
+    """
+
+    def __init__(self, out_dir, columns):
+        self.out_dir = Path(out_dir)
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.path = self.out_dir / HISTORY_NAME
+        self.columns = list(columns)
+        if self.path.exists() and self.path.stat().st_size > 0:
+            with open(self.path, newline="", encoding="utf-8") as f:
+                header = next(csv.reader(f), [])
+            if header != self.columns:
+                raise ValueError(
+                    f"{self.path}: header {header} differs from the columns {self.columns}"
+                )
+        else:
+            _atomic_text(self.path, self._line(self.columns))
+
+    @staticmethod
+    def _line(values):
+        buf = io.StringIO()
+        csv.writer(buf, lineterminator="\n").writerow(values)
+        return buf.getvalue()
+
+    @staticmethod
+    def _format(v):
+        if isinstance(v, float | np.floating):
+            return repr(float(v))
+        if isinstance(v, np.integer):
+            return str(int(v))
+        return v
+
+    def append(self, row):
+        """Append ``row`` (a dict; missing columns are left empty)."""
+        unknown = set(row) - set(self.columns)
+        if unknown:
+            raise KeyError(f"history row has unknown columns {sorted(unknown)}")
+        line = self._line([self._format(row.get(c, "")) for c in self.columns])
+        with open(self.path, "a", encoding="utf-8", newline="") as f:
+            f.write(line)
+            f.flush()
+            os.fsync(f.fileno())
+
+    def rows(self):
+        """The rows as a list of dicts of strings."""
+        with open(self.path, newline="", encoding="utf-8") as f:
+            return list(csv.DictReader(f))
+
+    def truncate_after(self, step):
+        """Keep the header and the rows with ``step <= step`` (rewritten atomically).
+
+        A last line cut short by a kill is dropped too.
+        """
+        with open(self.path, encoding="utf-8", newline="") as f:
+            lines = f.read().splitlines(keepends=True)
+        keep = [lines[0]]
+        i_step = self.columns.index("step")
+        for line in lines[1:]:
+            if not line.endswith("\n"):
+                break
+            values = next(csv.reader([line]))
+            if len(values) == len(self.columns) and int(values[i_step]) <= step:
+                keep.append(line)
+        _atomic_text(self.path, "".join(keep))
+
+
+def write_checkpoint(out_dir, arrays, meta):
+    """Write the arrays (npz) and ``meta`` (JSON, must contain ``"step"``) atomically.
+
+    The npz is ``checkpoint_NNNNN.npz``; ``checkpoint.json`` names it and is replaced
+    last, so a kill leaves the previous checkpoint intact. Older npz files are removed.
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    step = int(meta["step"])
+    name = f"checkpoint_{step:05d}.npz"
+    arrays = {k: np.asarray(v) for k, v in arrays.items()}
+
+    def write_npz(tmp):
+        with open(tmp, "wb") as f:
+            np.savez(f, **arrays)
+
+    atomic_write(out_dir / name, write_npz)
+    _atomic_text(out_dir / CHECKPOINT_NAME, json.dumps({"arrays": name, "meta": meta}, indent=1))
+    for old in out_dir.glob("checkpoint_*.npz"):
+        if old.name != name:
+            old.unlink(missing_ok=True)
+
+
+def read_checkpoint(out_dir):
+    """``(arrays, meta)`` of the last checkpoint in ``out_dir``, or None if there is none."""
+    path = Path(out_dir) / CHECKPOINT_NAME
+    if not path.exists():
+        return None
+    index = json.loads(path.read_text(encoding="utf-8"))
+    with np.load(Path(out_dir) / index["arrays"], allow_pickle=False) as data:
+        arrays = {k: data[k] for k in data.files}
+    return arrays, index["meta"]
+
+
+def last_step(out_dir):
+    """The last step recorded in ``out_dir`` (checkpoint, else history.csv), or None."""
+    try:
+        checkpoint = Path(out_dir) / CHECKPOINT_NAME
+        if checkpoint.exists():
+            return int(json.loads(checkpoint.read_text(encoding="utf-8"))["meta"]["step"])
+        history = Path(out_dir) / HISTORY_NAME
+        if history.exists():
+            with open(history, newline="", encoding="utf-8") as f:
+                rows = list(csv.DictReader(f))
+            steps = [int(r["step"]) for r in rows if r.get("step", "").strip().isdigit()]
+            return steps[-1] if steps else None
+    except (OSError, ValueError, KeyError):
+        return None
+    return None

@@ -1,0 +1,111 @@
+"""Progress of a run: a bar updated in place on a terminal, one line per step otherwise.
+
+>>> import io
+>>> out = io.StringIO()
+>>> p = Progress(2, stream=out, clock=iter(range(10)).__next__)
+>>> p.update(1, time=0.5, iterations=3)
+>>> p.update(2, time=1.0, iterations=2)
+>>> p.close()
+>>> print(out.getvalue(), end="")
+step 1/2  t = 0.5  Newton 3  ETA 0:00:01
+step 2/2  t = 1  Newton 2  ETA 0:00:00
+"""
+
+import sys
+import time as _time
+
+__all__ = ["Progress", "format_duration"]
+
+
+def format_duration(seconds):
+    """``h:mm:ss`` of a number of seconds.
+
+    >>> format_duration(3725.2)
+    '1:02:05'
+    """
+    s = int(round(max(0.0, seconds)))
+    return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
+
+
+class Progress:
+    """Report converged steps of a run.
+
+    Parameters
+    ----------
+    total_steps : int
+        Steps of the whole run.
+    quiet : bool
+        Print nothing.
+    stream : file
+        Where to print (default ``sys.stderr``); a bar if ``stream.isatty()``.
+    start_step : int
+        Steps already done (on resume); the ETA uses only the steps of this session.
+    clock : callable
+        Seconds since some origin (default ``time.monotonic``; tests pass their own).
+    """
+
+    width = 24
+
+    def __init__(self, total_steps, quiet=False, stream=None, start_step=0, clock=None):
+        self.total = int(total_steps)
+        self.quiet = quiet
+        self.stream = sys.stderr if stream is None else stream
+        self.clock = clock or _time.monotonic
+        self.start_step = int(start_step)
+        self.t0 = self.clock()
+        self.step = self.start_step
+        self._bar_open = False
+        try:
+            self.tty = bool(self.stream.isatty())
+        except (AttributeError, ValueError):
+            self.tty = False
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    def eta(self):
+        """Estimated seconds to the end from the mean time per step of this session."""
+        done = self.step - self.start_step
+        if done <= 0:
+            return None
+        return (self.clock() - self.t0) / done * (self.total - self.step)
+
+    def update(self, step, time, iterations, residual=None):
+        """A step converged: its number (1-based), time, Newton iterations, residual."""
+        self.step = int(step)
+        if self.quiet:
+            return
+        eta = self.eta()
+        text = f"step {self.step}/{self.total}  t = {time:.6g}  Newton {iterations}"
+        if residual is not None:
+            text += f"  residual {residual:.2e}"
+        text += f"  ETA {format_duration(eta) if eta is not None else '?'}"
+        if self.tty:
+            filled = round(self.width * self.step / max(self.total, 1))
+            bar = "#" * filled + "." * (self.width - filled)
+            self.stream.write(f"\r[{bar}] {text}\x1b[K")
+            self._bar_open = True
+        else:
+            self.stream.write(text + "\n")
+        self.stream.flush()
+
+    def message(self, text):
+        """A line of its own (a step cut, a warning), not overwritten by the bar."""
+        if self.quiet:
+            return
+        if self._bar_open:
+            self.stream.write("\r\x1b[K")
+        self.stream.write(text + "\n")
+        self._bar_open = False
+        self.stream.flush()
+
+    def close(self):
+        """End the bar's line."""
+        if self._bar_open and not self.quiet:
+            self.stream.write("\n")
+            self.stream.flush()
+        self._bar_open = False

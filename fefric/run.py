@@ -1,0 +1,194 @@
+"""Run a scene: load steps, outputs after every converged step, checkpoints, resume.
+
+Each converged step is written (VTU + PVD entry, history.csv row, checkpoint) before the
+next begins, so an interrupted or failed run keeps everything computed so far, and
+``resume`` continues from the last checkpoint with identical results.
+"""
+
+import signal
+import time as _time
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
+
+import numpy as np
+
+from .contact.nodes import ContactState
+from .errors import ConvergenceError, InputError
+from .io.output import (
+    HistoryWriter,
+    SeriesWriter,
+    read_checkpoint,
+    write_checkpoint,
+)
+from .solve.fields import point_fields, resultants
+from .solve.model import build_model
+from .solve.newton import make_solver
+from .solve.schedule import schedule
+from .solve.stepping import StepSolver
+
+__all__ = ["run_scene", "RunSummary", "HISTORY_COLUMNS"]
+
+HISTORY_COLUMNS = (
+    "step",
+    "time",
+    "Fx",
+    "Fy",
+    "Fz",
+    "Fn",
+    "Ft1",
+    "Ft2",
+    "n_contact",
+    "n_slip",
+    "newton_iterations",
+    "residual",
+    "wall_s",
+)
+_CELL_TYPES = {"quad1": "quad", "tri1": "triangle", "hex1": "hexahedron", "tet1": "tetra"}
+
+
+@dataclass
+class RunSummary:
+    """What a run did."""
+
+    out_dir: Path
+    steps: int
+    newton_iterations: list
+    residual_histories: list
+    wall_seconds: float
+    setup_seconds: float
+    solver: str
+    interrupted: bool = False
+
+
+@contextmanager
+def _sigterm_as_interrupt():
+    """SIGTERM raises KeyboardInterrupt, so a killed run ends like Ctrl-C."""
+
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _state_arrays(state):
+    return {
+        f.name: getattr(state, f.name) for f in fields(state) if getattr(state, f.name) is not None
+    }
+
+
+def _state_from_arrays(arrays, template):
+    return replace(template, **{k: arrays[k] for k in _state_arrays(template)})
+
+
+def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=True):
+    """Run ``scene``, writing into ``out_dir``.
+
+    Parameters
+    ----------
+    scene : fefric.io.scene.Scene
+    out_dir : path
+    resume : continue from the checkpoint in ``out_dir``
+    progress : a fefric.io.progress.Progress or None
+    solver : "condensed" | "full" | "auto" (default: the scene's ``solver.linear``)
+    write : write VTU files (history and checkpoints are always written)
+    """
+    wall_start = _time.perf_counter()
+    out_dir = Path(out_dir)
+    model = build_model(scene)
+    kind = solver or scene.solver.linear
+    newton = make_solver(
+        kind, model.system.reduced_stiffness, model.contact_index, symmetric=model.frictionless
+    )
+    setup_seconds = _time.perf_counter() - wall_start
+    message = progress.message if progress is not None else None
+    stepper = StepSolver(model, newton, scene.solver, scene.contact, on_message=message)
+    steps = schedule(scene.loads, model.dim)
+    contact = model.contact
+    state = ContactState.initial(
+        contact.plane.tangential_position(contact.coordinates, 0.0),
+        augmented=scene.contact.method == "augmented",
+        wear=scene.wear_law is not None,
+    )
+    z = np.zeros(model.system.nz)
+    time_old, values_old, first = 0.0, np.zeros(model.dim), 0
+    series = SeriesWriter(
+        out_dir,
+        model.block.points,
+        model.block.mesh.t.T,
+        _CELL_TYPES.get(model.block.element, model.block.element),
+    )
+    history = HistoryWriter(out_dir, HISTORY_COLUMNS)
+    if resume:
+        checkpoint = read_checkpoint(out_dir)
+        if checkpoint is None:
+            raise InputError("--resume", str(out_dir), "no checkpoint found in that folder")
+        arrays, meta = checkpoint
+        first = int(meta["step"])
+        z = arrays["z"]
+        state = _state_from_arrays(arrays, state)
+        time_old, values_old = (
+            float(meta["time"]),
+            np.array([np.nan if v is None else v for v in meta["values"]], dtype=float),
+        )
+        series.truncate_after(first)
+        history.truncate_after(first)
+    summary = RunSummary(out_dir, first, [], [], 0.0, setup_seconds, newton.name)
+    every = scene.output.every
+    try:
+        with _sigterm_as_interrupt():
+            for step in steps[first:]:
+                t_step = _time.perf_counter()
+                result = stepper.step(
+                    z, time_old, values_old, step.time, step.values, state, step.number
+                )
+                z, state = result.z, result.state
+                time_old, values_old = step.time, step.values
+                if write and (step.number % every == 0 or step.number == len(steps)):
+                    series.write_step(step.number, step.time, point_fields(model, result))
+                row = {"step": step.number, "time": step.time, **resultants(model, result)}
+                row.update(
+                    newton_iterations=result.iterations,
+                    residual=result.residuals[-1],
+                    wall_s=_time.perf_counter() - t_step,
+                )
+                history.append(row)
+                write_checkpoint(
+                    out_dir,
+                    {"z": z, **_state_arrays(state)},
+                    {
+                        "step": step.number,
+                        "time": step.time,
+                        "values": [None if np.isnan(v) else float(v) for v in step.values],
+                    },
+                )
+                summary.steps = step.number
+                summary.newton_iterations.append(result.iterations)
+                summary.residual_histories.append(result.residuals)
+                if progress is not None:
+                    progress.update(step.number, step.time, result.iterations, result.residuals[-1])
+    except KeyboardInterrupt:
+        summary.interrupted = True
+        raise
+    except ConvergenceError as err:
+        raise ConvergenceError(
+            f"{err}; results up to step {summary.steps} kept in {out_dir}"
+        ) from None
+    finally:
+        summary.wall_seconds = _time.perf_counter() - wall_start
+    return summary
+
+
+def summary_dict(summary):
+    """A JSON-friendly summary."""
+    d = asdict(summary)
+    d["out_dir"] = str(summary.out_dir)
+    return d

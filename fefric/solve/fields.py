@@ -1,0 +1,65 @@
+"""Output fields and resultant forces of a converged step."""
+
+import numpy as np
+
+from ..contact.return_map import SLIP
+from ..fem import nodal_stress, von_mises
+
+__all__ = ["point_fields", "resultants"]
+
+
+def _on_contact(model, values, width=None):
+    n = model.block.nnodes
+    shape = (n,) if width is None else (n, width)
+    out = np.zeros(shape, dtype=np.asarray(values).dtype)
+    out[model.block.contact_nodes] = values
+    return out
+
+
+def point_fields(model, step_result):
+    """Point data of a step (arrays over all nodes); only what the scene has.
+
+    A frictionless scene has no slip, dissipation or stick/slip state; wear fields
+    appear only with wear.
+    """
+    dim, block = model.dim, model.block
+    u = step_result.displacement.reshape(-1, dim)
+    stress = nodal_stress(block, step_result.displacement, model.E, model.nu)
+    resp, state = step_result.response, step_result.state
+    contact = model.contact
+    pressure = resp.pressure
+    traction = pressure[:, None] * contact.plane.normal - contact.global_vectors(resp.traction)
+    fields = {
+        "displacement": u,
+        "stress": stress,
+        "von_mises": von_mises(stress),
+        "contact_pressure": _on_contact(model, pressure),
+        "contact_traction": _on_contact(model, traction, dim),
+        "contact_status": _on_contact(model, resp.status.astype(np.int32)),
+    }
+    if not model.frictionless:
+        fields["slip"] = _on_contact(model, contact.global_vectors(state.slip), dim)
+        fields["dissipation"] = _on_contact(model, state.dissipation)
+    if state.gap_offset is not None:
+        fields["wear_depth"] = _on_contact(model, state.gap_offset)
+    return fields
+
+
+def resultants(model, step_result):
+    """History columns of a step: the plane's resultant force on the block and counts."""
+    plane = model.contact.plane
+    total = step_result.forces.sum(axis=0)
+    tangential = plane.tangents @ total
+    force = np.zeros(3)
+    force[: model.dim] = total
+    resp = step_result.response
+    return {
+        "Fx": force[0],
+        "Fy": force[1],
+        "Fz": force[2],
+        "Fn": float(total @ plane.normal),
+        "Ft1": float(tangential[0]),
+        "Ft2": float(tangential[1]) if model.dim == 3 else 0.0,
+        "n_contact": int(np.count_nonzero(resp.pressure > 0.0)),
+        "n_slip": int(np.count_nonzero(resp.status == SLIP)),
+    }

@@ -1,0 +1,281 @@
+r"""Sparse direct solvers behind one interface, and the contact flexibility.
+
+``factorize(A)`` returns a factor with ``.solve(b)`` (``b`` of shape (n,) or (n, k)) and
+``.n``, from scipy's SuperLU or, when ``pypardiso`` is importable, MKL PARDISO (used
+through its ctypes handle to ``pardiso``; pypardiso stays optional).
+
+Factor once, solve on the contact DOFs
+---------------------------------------
+The elastic stiffness :math:`\bar K` of the reduced system (see
+:class:`fefric.fem.constraints.ConstrainedSystem`) is constant; only the contact forces
+:math:`f_c(u_c)`, acting on the contact DOFs ``c``, are nonlinear. With :math:`\bar F`
+the load, the equilibrium :math:`\bar K z = \bar F + P f_c(u_c)` (:math:`P` scatters
+``c`` into ``z``) gives, on the contact DOFs only,
+
+.. math::
+    u_c = u_{c0} + S\, f_c(u_c), \qquad u_{c0} = (\bar K^{-1}\bar F)_c, \qquad
+    S = (\bar K^{-1})_{cc},
+
+with :math:`S` the contact flexibility (the inverse of the elastic Schur complement
+on ``c``; symmetric positive definite). Newton on
+:math:`r(u_c) = u_c - u_{c0} - S f_c(u_c)` has the Jacobian
+:math:`I - S\,\partial f_c/\partial u_c`, a small dense nonsymmetric matrix (LU with
+``scipy.linalg.lu_factor``). Afterwards :math:`z = \bar K^{-1}(\bar F + P f_c)` is one
+more back-substitution. :func:`contact_flexibility` builds :math:`S` from one
+multi-RHS solve; :func:`pardiso_schur_flexibility` gets it from PARDISO's Schur
+complement (``iparm[35]``), which is much faster for many contact DOFs.
+"""
+
+import ctypes
+import time
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+__all__ = [
+    "BACKENDS",
+    "pardiso_available",
+    "factorize",
+    "SuperLUFactor",
+    "PardisoFactor",
+    "contact_flexibility",
+    "pardiso_schur_flexibility",
+]
+
+BACKENDS = ("auto", "superlu", "pardiso")
+
+
+def _mkl_pardiso():
+    """The ctypes ``pardiso`` function of MKL (via pypardiso) or None."""
+    try:
+        import pypardiso
+    except ImportError:
+        return None
+    try:
+        return pypardiso.PyPardisoSolver()._mkl_pardiso  # argtypes already set
+    except Exception:  # mkl_rt not found
+        return None
+
+
+_PARDISO = None
+
+
+def pardiso_available():
+    """True if MKL PARDISO can be used (``pip install pypardiso``)."""
+    global _PARDISO
+    if _PARDISO is None:
+        _PARDISO = _mkl_pardiso() or False
+    return bool(_PARDISO)
+
+
+class SuperLUFactor:
+    """A SuperLU factorization (scipy). For symmetric matrices the ordering is
+    minimum degree on A^T + A with diagonal pivoting preferred (SymmetricMode)."""
+
+    backend = "superlu"
+
+    def __init__(self, A, symmetric=False):
+        A = sp.csc_matrix(A)
+        self.n = A.shape[0]
+        t = time.perf_counter()
+        if symmetric:
+            self._lu = spla.splu(
+                A,
+                permc_spec="MMD_AT_PLUS_A",
+                diag_pivot_thresh=0.0,
+                options=dict(SymmetricMode=True),
+            )
+        else:
+            self._lu = spla.splu(A)
+        self.factor_time = time.perf_counter() - t
+
+    def solve(self, b):
+        """Solve ``A x = b``; ``b`` of shape (n,) or (n, k)."""
+        return self._lu.solve(np.asarray(b, dtype=float))
+
+
+class _Pardiso:
+    """Minimal MKL PARDISO session: one matrix, phases 11/12/33/-1."""
+
+    def __init__(self, A, mtype):
+        self.fn = _PARDISO
+        self.mtype = mtype
+        A = sp.csr_matrix(A, dtype=float)
+        if mtype in (2, -2):
+            A = sp.triu(A, format="csr")  # symmetric types take the upper triangle
+        A.sort_indices()
+        if not np.all(np.diff(A.indptr)):
+            raise ValueError("matrix has an empty row (singular)")
+        self.A = A
+        self.n = A.shape[0]
+        self.ia = A.indptr.astype(np.int32)
+        self.ja = A.indices.astype(np.int32)
+        self.pt = np.zeros(64, dtype=np.int64)
+        self.iparm = np.zeros(64, dtype=np.int32)
+        self.iparm[0] = 1  # no solver defaults: set what we use
+        self.iparm[1] = 3  # parallel nested dissection (METIS)
+        self.iparm[7] = 2  # max. iterative refinement steps
+        self.iparm[9] = 13 if mtype == 11 else 8  # pivot perturbation 1e-13 / 1e-8
+        self.iparm[10] = 1 if mtype == 11 else 0  # scaling
+        self.iparm[12] = 1 if mtype == 11 else 0  # weighted matching
+        self.iparm[34] = 1  # zero-based indexing
+        self.perm = np.zeros(self.n, dtype=np.int32)
+
+    def call(self, phase, b=None, x=None, nrhs=1):
+        i32 = ctypes.POINTER(ctypes.c_int32)
+        f64 = ctypes.POINTER(ctypes.c_double)
+        b = np.zeros(1) if b is None else b
+        x = np.zeros(1) if x is None else x
+        err = ctypes.c_int32(0)
+        self.fn(
+            self.pt.ctypes.data_as(ctypes.POINTER(ctypes.c_int64)),
+            ctypes.byref(ctypes.c_int32(1)),
+            ctypes.byref(ctypes.c_int32(1)),
+            ctypes.byref(ctypes.c_int32(self.mtype)),
+            ctypes.byref(ctypes.c_int32(phase)),
+            ctypes.byref(ctypes.c_int32(self.n)),
+            self.A.data.ctypes.data_as(f64),
+            self.ia.ctypes.data_as(i32),
+            self.ja.ctypes.data_as(i32),
+            self.perm.ctypes.data_as(i32),
+            ctypes.byref(ctypes.c_int32(nrhs)),
+            self.iparm.ctypes.data_as(i32),
+            ctypes.byref(ctypes.c_int32(0)),
+            b.ctypes.data_as(f64),
+            x.ctypes.data_as(f64),
+            ctypes.byref(err),
+        )
+        if err.value != 0:
+            raise RuntimeError(f"PARDISO phase {phase} failed with error {err.value}")
+
+    def __del__(self):
+        try:
+            if self.pt.any():
+                self.call(-1)
+        except Exception:
+            pass
+
+
+class PardisoFactor:
+    """An MKL PARDISO factorization (real nonsymmetric, or symmetric indefinite
+    with ``symmetric=True``)."""
+
+    backend = "pardiso"
+
+    def __init__(self, A, symmetric=False):
+        if not pardiso_available():
+            raise ImportError("PARDISO needs the optional package pypardiso")
+        t = time.perf_counter()
+        self._p = _Pardiso(A, -2 if symmetric else 11)
+        self._p.call(12)
+        self.n = self._p.n
+        self.factor_time = time.perf_counter() - t
+
+    def solve(self, b):
+        """Solve ``A x = b``; ``b`` of shape (n,) or (n, k)."""
+        b = np.asarray(b, dtype=float)
+        nrhs = 1 if b.ndim == 1 else b.shape[1]
+        bf = np.asfortranarray(b)
+        x = np.zeros_like(bf, order="F")
+        self._p.call(33, bf, x, nrhs)
+        return np.ascontiguousarray(x)
+
+
+def factorize(A, symmetric=False, backend="auto"):
+    """Factorize a square sparse matrix.
+
+    Parameters
+    ----------
+    A : sparse matrix (n, n)
+    symmetric : bool
+        ``A`` is symmetric (enables a symmetric ordering / factorization).
+    backend : {"auto", "superlu", "pardiso"}
+        ``auto`` takes PARDISO when pypardiso is importable, else SuperLU.
+
+    Returns
+    -------
+    SuperLUFactor or PardisoFactor
+        With ``.solve(b)``, ``.n``, ``.backend`` and ``.factor_time`` (seconds).
+
+    Examples
+    --------
+    >>> A = sp.csr_matrix([[4.0, 1.0], [1.0, 3.0]])
+    >>> factorize(A, symmetric=True, backend="superlu").solve([1.0, 2.0]).round(6).tolist()
+    [0.090909, 0.636364]
+    """
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    if backend == "pardiso" or (backend == "auto" and pardiso_available()):
+        return PardisoFactor(A, symmetric)
+    return SuperLUFactor(A, symmetric)
+
+
+def contact_flexibility(factor, idx):
+    """Contact flexibility :math:`S = (A^{-1})_{idx,idx}` from one multi-RHS solve.
+
+    Parameters
+    ----------
+    factor : factor from :func:`factorize`
+    idx : array of int
+        The contact DOFs (indices into the factorized system).
+
+    Returns
+    -------
+    ndarray (k, k)
+
+    Examples
+    --------
+    >>> A = sp.csr_matrix([[2.0, -1.0, 0.0], [-1.0, 2.0, -1.0], [0.0, -1.0, 2.0]])
+    >>> S = contact_flexibility(factorize(A, backend="superlu"), [0, 2])
+    >>> np.allclose(S, np.linalg.inv(A.toarray())[np.ix_([0, 2], [0, 2])])
+    True
+    """
+    idx = np.asarray(idx, dtype=np.int64)
+    E = np.zeros((factor.n, len(idx)), order="F")
+    E[idx, np.arange(len(idx))] = 1.0
+    return np.ascontiguousarray(factor.solve(E)[idx])
+
+
+def pardiso_schur_flexibility(A, idx, symmetric=True):
+    """Contact flexibility from MKL PARDISO's Schur complement (``iparm[35]``).
+
+    PARDISO factorizes ``A`` with the rows ``idx`` ordered last and returns the
+    Schur complement :math:`C = A_{cc} - A_{ci} A_{ii}^{-1} A_{ic}` (dense); then
+    :math:`S = C^{-1}` (a dense Cholesky / LU of size len(idx)).
+
+    Parameters
+    ----------
+    A : sparse matrix (n, n)
+    idx : array of int
+        The contact DOFs.
+    symmetric : bool
+        ``A`` symmetric (default, the elastic stiffness).
+
+    Returns
+    -------
+    ndarray (k, k)
+        Equal to :func:`contact_flexibility` up to round-off.
+    """
+    if not pardiso_available():
+        raise ImportError("the Schur complement needs the optional package pypardiso")
+    idx = np.asarray(idx, dtype=np.int64)
+    k = len(idx)
+    p = _Pardiso(A, -2 if symmetric else 11)
+    p.perm[idx] = 1
+    p.iparm[35] = 1  # compute the Schur complement of the rows marked in perm
+    if not symmetric:
+        p.iparm[12] = 0  # matching is not available with the Schur complement
+    x = np.zeros(k * k)
+    p.call(12, np.zeros(p.n), x)
+    # the Schur complement comes back dense, rows/columns in increasing order of idx
+    order = np.argsort(np.argsort(idx))
+    C = x.reshape(k, k)[np.ix_(order, order)]
+    if symmetric:
+        C = 0.5 * (C + C.T)
+        try:
+            return sla.cho_solve(sla.cho_factor(C), np.eye(k))
+        except np.linalg.LinAlgError:
+            pass
+    return np.linalg.solve(C, np.eye(k))

@@ -1,0 +1,50 @@
+"""The laws examples run on small sizes and give the paper's physical results."""
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fefric.laws import load_law
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def _load(name):
+    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_fundamental_diagrams():
+    results = _load("fundamental_diagrams").main(n_beta=37)
+    assert set(results) == {"fig7", "fig9", "fig10"}
+    for label, _, table in results["fig7"]:  # t_n(0) = c1, t_n(π/2) = c2, Fig. 7(c)
+        assert table["t_n"][0] == pytest.approx(0.4, rel=1e-14), label
+        assert table["t_n"][9] == pytest.approx(0.2, rel=1e-14), label
+    p0 = results["fig7"][0][2]
+    np.testing.assert_allclose(p0["delta"], 0.0, atol=1e-15)  # p = 0: α = β
+    for _, _, table in results["fig9"]:  # superellipse: same principal coefficients
+        assert (table["t_n"][0], table["t_n"][9]) == pytest.approx((0.4, 0.2), rel=1e-13)
+    for _, law, table in results["fig10"]:  # f(0) = 2.5, f(π/4) = 1.5; p ≤ 3/16
+        assert law.p <= 3 / 16
+        assert table["t_n"][0] == pytest.approx(2.5, rel=1e-14)
+
+
+def test_fit_jacobs_recovers_eqn_37():
+    results = _load("fit_jacobs").main(n_points=15, noise=0.01)
+    exact = results["exact"]
+    for key, value in {"a1": 0.111, "a2": 0.018, "a3": 6.72, "q": 2.78}.items():
+        assert exact[key] == pytest.approx(value, rel=1e-6), key
+        assert results["noisy"][key] == pytest.approx(value, rel=0.1), key
+    assert results["wear_only"]["q"] == pytest.approx(2.78, rel=1e-6)
+
+
+@pytest.mark.parametrize("path", sorted((EXAMPLES / "laws").glob("*.toml")), ids=lambda p: p.stem)
+def test_law_files_load(path):
+    law, wear = load_law(path)
+    assert law.traction(np.array([0.0])).shape == (1, 2)
+    if path.stem == "elliptic":
+        assert wear is not None and wear.q == 2.0
