@@ -77,6 +77,7 @@ class NodeToPlane:
             self.penalty_normal,
             self.penalty_tangential,
             state.multiplier,
+            slipping_before=state.status == SLIP,
         )
         a = self.areas
         forces = a[:, None] * (resp.pressure[:, None] * n - resp.traction @ rt)

@@ -134,7 +134,14 @@ def _bracketed_root(law, lo, hi, r_lo, trial, p):
 
 
 def contact_response(
-    gap, slip_increment, traction_old, law, penalty_normal, penalty_tangential, multiplier=None
+    gap,
+    slip_increment,
+    traction_old,
+    law,
+    penalty_normal,
+    penalty_tangential,
+    multiplier=None,
+    slipping_before=None,
 ):
     """The contact response of all nodes (see module docstring).
 
@@ -147,6 +154,11 @@ def contact_response(
     law : friction law (``fefric.laws``) or None for frictionless contact
     penalty_normal, penalty_tangential : penalties (pressure per unit length)
     multiplier : (nc,) augmented-Lagrangian pressures λ, or None for penalty
+    slipping_before : (nc,) bool, nodes that slipped in the last converged step. A trial
+        force on the limit surface (to rounding) is stick or slip with the same traction;
+        such nodes take the slip branch's tangent, the others the stick tangent. At the
+        start of a step every slipping node sits exactly there, so the first Newton
+        iteration continues the slip of the last step instead of predicting stick.
     """
     gap = np.asarray(gap, dtype=float)
     nc = gap.size
@@ -162,10 +174,9 @@ def contact_response(
         trial = np.where(closed[:, None], traction_old + penalty_tangential * slip_increment, 0.0)
         traction[closed] = trial[closed]
         dT_dslip[closed] = penalty_tangential * np.eye(k)
-        if k == 1:
-            _return_1d(law, trial, p, closed, traction, dT_dslip, dT_dp, status)
-        else:
-            _return_2d(law, trial, p, closed, traction, dT_dslip, dT_dp, status)
+        on_limit = np.zeros(nc, dtype=bool) if slipping_before is None else slipping_before
+        args = (law, trial, p, closed, on_limit, traction, dT_dslip, dT_dp, status)
+        (_return_1d if k == 1 else _return_2d)(*args)
         slipping = status == SLIP
         dslip[slipping] = (trial[slipping] - traction[slipping]) / penalty_tangential
     return ContactResponse(
@@ -179,11 +190,18 @@ def contact_response(
     )
 
 
-def _return_1d(law, trial, p, closed, traction, dT_dslip, dT_dp, status):
+_ON_LIMIT = 1.0 - 1e-12
+
+
+def _return_1d(law, trial, p, closed, on_limit, traction, dT_dslip, dT_dp, status):
     """Plane strain: slip along ±t1 with t_n(β = 0) forward and t_n(β = π) backward."""
     mu_forward, mu_backward = law.in_plane_coefficients()
-    forward = closed & (trial[:, 0] > mu_forward * p)
-    backward = closed & (trial[:, 0] < -mu_backward * p)
+    tr = trial[:, 0]
+    forward = closed & ((tr > mu_forward * p) | (on_limit & (tr >= _ON_LIMIT * mu_forward * p)))
+    backward = closed & (
+        (tr < -mu_backward * p) | (on_limit & (tr <= -_ON_LIMIT * mu_backward * p))
+    )
+    backward &= ~forward
     for mask, mu in ((forward, mu_forward), (backward, -mu_backward)):
         traction[mask, 0] = mu * p[mask]
         dT_dslip[mask] = 0.0
@@ -191,12 +209,13 @@ def _return_1d(law, trial, p, closed, traction, dT_dslip, dT_dp, status):
         status[mask] = SLIP
 
 
-def _return_2d(law, trial, p, closed, traction, dT_dslip, dT_dp, status):
+def _return_2d(law, trial, p, closed, on_limit, traction, dT_dslip, dT_dp, status):
     rot = _rotation(law.theta)
     trial_law = trial @ rot  # components in the law's axes (Qᵀ T)
     alpha = np.arctan2(trial_law[:, 1], trial_law[:, 0])
     limit = p * law.f_local(alpha)
-    slip = closed & (np.hypot(trial_law[:, 0], trial_law[:, 1]) > limit)
+    size = np.hypot(trial_law[:, 0], trial_law[:, 1])
+    slip = closed & ((size > limit) | (on_limit & (size >= _ON_LIMIT * limit) & (limit > 0.0)))
     if not slip.any():
         return
     tr, ps = trial_law[slip], p[slip]

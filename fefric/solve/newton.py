@@ -56,6 +56,8 @@ def _line_search(norm_at, x, step, norm0, max_halvings=10):
     step is always accepted, so quadratic convergence is kept.
     """
     length = 1.0
+    if max_halvings == 0:
+        return length
     for _ in range(max_halvings):
         if norm_at(x - length * step) < norm0:
             return length
@@ -64,7 +66,13 @@ def _line_search(norm_at, x, step, norm0, max_halvings=10):
 
 
 class FullNewton:
-    """Reference path: the full reduced system solved every iteration."""
+    """Reference path: the full reduced system J = K̄ + P K_c Pᵀ solved every iteration.
+
+    Each step starts by equilibrating the interior DOFs for the contact DOFs where they
+    are (one solve with the interior stiffness K̄_oo, factorised once). Interior
+    equilibrium is linear, so every Newton update, damped or not, keeps it; the iterates
+    are then those of :class:`CondensedNewton`, computed the plain way.
+    """
 
     name = "full"
 
@@ -73,6 +81,11 @@ class FullNewton:
         self.contact_index = np.asarray(contact_index)  # (nc, dim) z-indices
         self.symmetric = symmetric
         self.backend = backend
+        interior = np.ones(self.stiffness.shape[0], dtype=bool)
+        interior[self.contact_index.ravel()] = False
+        self.interior = np.flatnonzero(interior)
+        k_oo = self.stiffness[self.interior][:, self.interior]
+        self.interior_factor = factorize(k_oo, symmetric=True, backend=backend)
         nc, dim = self.contact_index.shape
         self._rows = np.broadcast_to(self.contact_index[:, :, None], (nc, dim, dim)).ravel()
         self._cols = np.broadcast_to(self.contact_index[:, None, :], (nc, dim, dim)).ravel()
@@ -80,6 +93,8 @@ class FullNewton:
     def solve(self, load, contact, z0, tol, max_iter):
         z = np.array(z0, dtype=float, copy=True)
         idx = self.contact_index
+        interior_residual = (self.stiffness @ z - load)[self.interior]
+        z[self.interior] -= self.interior_factor.solve(interior_residual)
         result = NewtonResult(False, z, 0)
         for it in range(max_iter + 1):
             forces, stiffness, resp = contact(z[idx])
@@ -182,6 +197,9 @@ class CondensedNewton:
         rhs = np.array(load, dtype=float, copy=True)
         np.add.at(rhs, idx.ravel(), result.forces.ravel() + k * uc)
         result.z = self.factor.solve(rhs)
+        # the contact DOFs equal u_c up to the residual; keep them exactly, so that the
+        # committed state and the response belong to the same displacement
+        result.z[idx.ravel()] = uc
         return result
 
 
