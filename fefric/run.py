@@ -23,11 +23,10 @@ from .io.output import (
 )
 from .solve.fields import point_fields, resultants
 from .solve.model import build_model
-from .solve.newton import make_solver
 from .solve.schedule import schedule
 from .solve.stepping import StepSolver
 
-__all__ = ["run_scene", "RunSummary", "HISTORY_COLUMNS"]
+__all__ = ["run_scene", "RunSummary", "HISTORY_COLUMNS", "WEAR_COLUMNS"]
 
 HISTORY_COLUMNS = (
     "step",
@@ -44,6 +43,7 @@ HISTORY_COLUMNS = (
     "residual",
     "wall_s",
 )
+WEAR_COLUMNS = ("wear_volume", "max_wear_depth", "dissipated_energy")
 _CELL_TYPES = {"quad1": "quad", "tri1": "triangle", "hex1": "hexahedron", "tet1": "tetra"}
 
 
@@ -89,6 +89,12 @@ def _state_from_arrays(arrays, template):
     return replace(template, **{k: arrays[k] for k in _state_arrays(template)})
 
 
+def _columns(scene):
+    if scene.wear_law is None:
+        return HISTORY_COLUMNS
+    return HISTORY_COLUMNS + WEAR_COLUMNS
+
+
 def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=True):
     """Run ``scene``, writing into ``out_dir``.
 
@@ -103,55 +109,51 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
     """
     wall_start = _time.perf_counter()
     out_dir = Path(out_dir)
-    model = build_model(scene)
-    kind = solver or scene.solver.linear
-    newton = make_solver(
-        kind, model.system.reduced_stiffness, model.contact_index, symmetric=model.frictionless
-    )
-    setup_seconds = _time.perf_counter() - wall_start
+    model = build_model(scene, solver)
     message = progress.message if progress is not None else None
-    stepper = StepSolver(model, newton, scene.solver, scene.contact, on_message=message)
-    steps = schedule(scene.loads, model.dim)
+    stepper = StepSolver(model, scene.solver, scene.contact, scene.wear_law, on_message=message)
+    cycles = None if scene.cycles is None else tuple(vars(scene.cycles).values())
+    steps = schedule(scene.loads, model.dim, cycles)
     contact = model.contact
     state = ContactState.initial(
         contact.plane.tangential_position(contact.coordinates, 0.0),
         augmented=scene.contact.method == "augmented",
         wear=scene.wear_law is not None,
     )
-    z = np.zeros(model.system.nz)
-    time_old, values_old, first = 0.0, np.zeros(model.dim), 0
+    model.system_for(steps[0].modes)  # factorise before the clock of step 1 starts
+    setup_seconds = _time.perf_counter() - wall_start
+    u = np.zeros(model.block.ndof)
+    time_old, values_old, first, wear_volume = 0.0, np.zeros(model.dim), 0, 0.0
     series = SeriesWriter(
         out_dir,
         model.block.points,
         model.block.mesh.t.T,
         _CELL_TYPES.get(model.block.element, model.block.element),
     )
-    history = HistoryWriter(out_dir, HISTORY_COLUMNS)
+    history = HistoryWriter(out_dir, _columns(scene))
     if resume:
         checkpoint = read_checkpoint(out_dir)
         if checkpoint is None:
             raise InputError("--resume", str(out_dir), "no checkpoint found in that folder")
         arrays, meta = checkpoint
         first = int(meta["step"])
-        z = arrays["z"]
+        u = arrays["displacement"]
         state = _state_from_arrays(arrays, state)
-        time_old, values_old = (
-            float(meta["time"]),
-            np.array([np.nan if v is None else v for v in meta["values"]], dtype=float),
-        )
+        time_old = float(meta["time"])
+        values_old = np.array([np.nan if v is None else v for v in meta["values"]], dtype=float)
+        wear_volume = float(meta.get("wear_volume", 0.0))
         series.truncate_after(first)
         history.truncate_after(first)
-    summary = RunSummary(out_dir, first, [], [], 0.0, setup_seconds, newton.name)
+    summary = RunSummary(out_dir, first, [], [], 0.0, setup_seconds, model.solver_kind)
     every = scene.output.every
     try:
         with _sigterm_as_interrupt():
             for step in steps[first:]:
                 t_step = _time.perf_counter()
-                result = stepper.step(
-                    z, time_old, values_old, step.time, step.values, state, step.number
-                )
-                z, state = result.z, result.state
+                result = stepper.step(u, time_old, values_old, step, state)
+                u, state = result.displacement, result.state
                 time_old, values_old = step.time, step.values
+                wear_volume += result.wear_volume_increment
                 if write and (step.number % every == 0 or step.number == len(steps)):
                     series.write_step(step.number, step.time, point_fields(model, result))
                 row = {"step": step.number, "time": step.time, **resultants(model, result)}
@@ -160,14 +162,22 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
                     residual=result.residuals[-1],
                     wall_s=_time.perf_counter() - t_step,
                 )
+                if scene.wear_law is not None:
+                    row.update(
+                        wear_volume=wear_volume,
+                        max_wear_depth=float(np.max(state.gap_offset)),
+                        dissipated_energy=float(state.dissipation @ contact.areas),
+                    )
                 history.append(row)
+                values = [None if np.isnan(v) else float(v) for v in step.values]
                 write_checkpoint(
                     out_dir,
-                    {"z": z, **_state_arrays(state)},
+                    {"displacement": u, **_state_arrays(state)},
                     {
                         "step": step.number,
                         "time": step.time,
-                        "values": [None if np.isnan(v) else float(v) for v in step.values],
+                        "values": values,
+                        "wear_volume": wear_volume,
                     },
                 )
                 summary.steps = step.number

@@ -117,7 +117,9 @@ BAD = [
     ("steps_fraction", _set("load.1.steps", 1.5), ["load[1].steps = 1.5", "integer >= 1"]),
     ("steps_missing", _delete("load.1.steps"), ["load[1].steps = missing", "required"]),
     ("duration_zero", _set("load.0.duration", 0.0), ["load[0].duration = 0.0", "must be > 0"]),
-    ("cycles_zero", _set("load.0.cycles", 0), ["load[0].cycles = 0", "integer >= 1"]),
+    ("cycles_zero", _set("cycles.count", 0), ["cycles.count = 0", "integer >= 1"]),
+    ("cycles_first", _set("cycles.first", 7), ["cycles.first = 7", "1..2"]),
+    ("accelerate", _set("cycles.accelerate", 0.5), ["cycles.accelerate = 0.5", ">= 1"]),
     (
         "displacement_length",
         _set("load.1.displacement", [0.05, -0.01]),
@@ -257,7 +259,7 @@ def test_defaults_filled():
     assert s.output.every == 1
     assert s.friction is None and s.law is None and s.wear_law is None
     seg = s.loads[0]
-    assert seg.duration == 1.0 and seg.cycles == 1
+    assert seg.duration == 1.0 and seg.arc is None and s.cycles is None
 
 
 def test_2d_defaults_and_modes():

@@ -170,10 +170,13 @@ def contact_response(
     status = np.where(active, STICK, OPEN)
     dslip = np.zeros((nc, k))
     if law is not None:
-        closed = active
+        # friction needs pressure; a node just touching (p = 0) carries no traction but
+        # takes the stick tangent: it is about to be pressed, and the slip tangent at
+        # p = 0 (dT/dp = t(s) in a direction set by rounding) is a poor predictor
+        closed = active & (p > 0.0)
         trial = np.where(closed[:, None], traction_old + penalty_tangential * slip_increment, 0.0)
         traction[closed] = trial[closed]
-        dT_dslip[closed] = penalty_tangential * np.eye(k)
+        dT_dslip[active] = penalty_tangential * np.eye(k)
         on_limit = np.zeros(nc, dtype=bool) if slipping_before is None else slipping_before
         args = (law, trial, p, closed, on_limit, traction, dT_dslip, dT_dp, status)
         (_return_1d if k == 1 else _return_2d)(*args)

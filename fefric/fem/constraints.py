@@ -139,6 +139,15 @@ class ConstrainedSystem:
                 rhs[i] += forces[c]
         return rhs
 
+    def restrict(self, u):
+        """Reduced unknowns z of a full displacement u (the inverse of :meth:`expand` on
+        displacements that satisfy the ties); used when the load modes change.
+        """
+        z = np.zeros(self.nz)
+        mapped = self._z_of >= 0
+        z[self._z_of[mapped]] = np.asarray(u, dtype=float)[mapped]
+        return z
+
     def reduced_index(self, dofs):
         """z-index of full DOFs (a ``"force"`` DOF maps to its master).
 

@@ -114,7 +114,18 @@ DEFAULT_SCENE = {
     ],
 }
 
-_TOP_KEYS = ("mesh", "material", "plane", "contact", "friction", "wear", "load", "solver", "output")
+_TOP_KEYS = (
+    "mesh",
+    "material",
+    "plane",
+    "contact",
+    "friction",
+    "wear",
+    "load",
+    "cycles",
+    "solver",
+    "output",
+)
 
 
 @dataclass(frozen=True)
@@ -179,7 +190,17 @@ class LoadSegment:
     duration: float
     modes: tuple[str, ...]
     values: tuple[float | None, ...]
-    cycles: int = 1
+    arc: tuple | None = None  # ((cx, cy), turns): components 0, 1 turn about the centre
+
+
+@dataclass(frozen=True)
+class Cycles:
+    """``[cycles]``: the segments ``first``..last (1-based) repeated ``count`` times; the
+    wear of each computed cycle stands for ``accelerate`` cycles (cycle jumping)."""
+
+    count: int = 1
+    first: int = 1
+    accelerate: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -190,6 +211,7 @@ class SolverSettings:
     max_iterations: int = 25
     max_cuts: int = 6
     linear: str = "auto"
+    max_wear_increment: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -214,6 +236,7 @@ class Scene:
     loads: tuple[LoadSegment, ...]
     solver: SolverSettings = field(default_factory=SolverSettings)
     output: OutputSettings = field(default_factory=OutputSettings)
+    cycles: Cycles | None = None
     friction: dict | None = None
     wear: dict | None = None
     law: object = field(default=None, compare=False)
@@ -228,7 +251,11 @@ class Scene:
     @property
     def total_steps(self):
         """Steps over all load segments and their cycles."""
-        return sum(seg.steps * seg.cycles for seg in self.loads)
+        if self.cycles is None:
+            return sum(seg.steps for seg in self.loads)
+        first = self.cycles.first - 1
+        once = sum(seg.steps for seg in self.loads[:first])
+        return once + self.cycles.count * sum(seg.steps for seg in self.loads[first:])
 
 
 class TomlSyntaxError(InputError):
@@ -315,12 +342,20 @@ def _scene(d, file, base_dir):
     wear = d.get("wear")
     law = _build_law(friction, "friction", "law_from_table")
     wear_law = _build_law(wear, "wear", "wear_from_table")
+    if wear is not None and friction is None:
+        raise InputError(
+            "wear",
+            Shown("[wear]"),
+            "wear is driven by the frictional dissipation: it needs a [friction] table",
+        )
+    loads = _loads(d.get("load"), dim)
     return Scene(
         mesh=mesh,
         material=_material(check_table(d.get("material", {}), "material")),
         plane=_plane(check_table(d.get("plane", {}), "plane"), dim),
         contact=_contact(check_table(d.get("contact", {}), "contact")),
-        loads=_loads(d.get("load"), dim),
+        loads=loads,
+        cycles=_cycles(d.get("cycles"), len(loads)),
         solver=_solver(check_table(d.get("solver", {}), "solver")),
         output=_output(check_table(d.get("output", {}), "output")),
         friction=friction,
@@ -524,13 +559,43 @@ def _loads(value, dim):
     return tuple(segments)
 
 
+def _cycles(t, n_segments):
+    if t is None:
+        return None
+    check_table(t, "cycles")
+    check_keys(t, ("count", "first", "accelerate"), "cycles")
+    count = integer(t.get("count", 1), "cycles.count", low=1)
+    first = integer(t.get("first", 1), "cycles.first", low=1)
+    if first > n_segments:
+        raise InputError("cycles.first", first, f"must be a load segment, 1..{n_segments}")
+    accelerate = number(t.get("accelerate", 1.0), "cycles.accelerate")
+    if not accelerate >= 1.0:
+        raise InputError("cycles.accelerate", accelerate, "must be >= 1")
+    return Cycles(count=count, first=first, accelerate=accelerate)
+
+
+def _arc(t, key, modes):
+    if t is None:
+        return None
+    check_table(t, key)
+    check_keys(t, ("center", "turns"), key)
+    centre = vector(t.get("center", [0.0, 0.0]), f"{key}.center", length=2)
+    turns = number(t.get("turns", 1.0), f"{key}.turns")
+    if modes[0] != "displacement" or modes[1] != "displacement":
+        raise InputError(
+            key,
+            Shown("{...}"),
+            "needs components 0 and 1 in displacement mode (their values are then set by the arc)",
+        )
+    return (tuple(centre), turns)
+
+
 def _segment(t, key, dim):
-    check_keys(t, ("steps", "duration", "displacement", "force", "cycles"), key)
+    check_keys(t, ("steps", "duration", "displacement", "force", "arc"), key)
     if "steps" not in t:
         raise InputError(f"{key}.steps", Shown("missing"), "required: an integer >= 1")
     steps = integer(t["steps"], f"{key}.steps", low=1)
     duration = positive(t.get("duration", 1.0), f"{key}.duration")
-    cycles = integer(t.get("cycles", 1), f"{key}.cycles", low=1)
     free = ["free"] * dim
     disp = vector(t.get("displacement", free), f"{key}.displacement", length=dim, item=_load_value)
     force = vector(t.get("force", free), f"{key}.force", length=dim, item=_load_value)
@@ -553,13 +618,15 @@ def _segment(t, key, dim):
         else:
             modes.append("free")
             values.append(None)
+    arc = _arc(t.get("arc"), f"{key}.arc", modes)
     return LoadSegment(
-        steps=steps, duration=duration, modes=tuple(modes), values=tuple(values), cycles=cycles
+        steps=steps, duration=duration, modes=tuple(modes), values=tuple(values), arc=arc
     )
 
 
 def _solver(t):
-    check_keys(t, ("tolerance", "max_iterations", "max_cuts", "linear"), "solver")
+    keys = ("tolerance", "max_iterations", "max_cuts", "linear", "max_wear_increment")
+    check_keys(t, keys, "solver")
     d = SolverSettings()
     tol = positive(t.get("tolerance", d.tolerance), "solver.tolerance")
     if not tol < 1:
@@ -571,6 +638,9 @@ def _solver(t):
         ),
         max_cuts=integer(t.get("max_cuts", d.max_cuts), "solver.max_cuts", low=0),
         linear=choice(t.get("linear", d.linear), "solver.linear", ("auto", "condensed", "full")),
+        max_wear_increment=positive(
+            t.get("max_wear_increment", d.max_wear_increment), "solver.max_wear_increment"
+        ),
     )
 
 
@@ -599,8 +669,8 @@ def scene_to_dict(scene):
                 t[mode] = [
                     v if m_ == mode else "free" for m_, v in zip(seg.modes, seg.values, strict=True)
                 ]
-        if seg.cycles != 1:
-            t["cycles"] = seg.cycles
+        if seg.arc is not None:
+            t["arc"] = {"center": list(seg.arc[0]), "turns": seg.arc[1]}
         loads.append(t)
     d = {
         "mesh": mesh,
@@ -615,4 +685,6 @@ def scene_to_dict(scene):
         d["friction"] = copy.deepcopy(scene.friction)
     if scene.wear is not None:
         d["wear"] = copy.deepcopy(scene.wear)
+    if scene.cycles is not None:
+        d["cycles"] = dict(vars(scene.cycles))
     return d

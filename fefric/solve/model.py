@@ -1,6 +1,12 @@
-"""The discrete model of a scene: block mesh, stiffness, constraints, contact nodes."""
+"""The discrete model of a scene: block mesh, stiffness, contact nodes, constraints.
 
-from dataclasses import dataclass
+The load modes of the loaded boundary (displacement / force / free per component) may
+change from one load segment to the next (a displacement released to "free"); each
+distinct set of modes has its own constrained system and Newton solver, built on first
+use and kept.
+"""
+
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -9,8 +15,19 @@ from ..contact.nodes import NodeToPlane
 from ..contact.plane import RigidPlane
 from ..errors import InputError
 from ..fem import ConstrainedSystem, box_mesh, file_mesh, lumped_nodal_areas, stiffness_matrix
+from .newton import make_solver
 
-__all__ = ["Model", "build_model"]
+__all__ = ["Model", "SegmentSystem", "build_model"]
+
+
+@dataclass
+class SegmentSystem:
+    """The constrained system and Newton solver of one set of load modes."""
+
+    modes: tuple
+    system: ConstrainedSystem
+    contact_index: np.ndarray  # (nc, dim) reduced indices of the contact-node DOFs
+    newton: object
 
 
 @dataclass
@@ -20,10 +37,10 @@ class Model:
     block: object  # BlockMesh
     E: float
     nu: float
-    system: ConstrainedSystem
+    stiffness: object  # full K (sparse)
     contact: NodeToPlane
-    contact_index: np.ndarray  # (nc, dim) reduced indices of the contact-node DOFs
-    modes: tuple
+    solver_kind: str
+    _systems: dict = field(default_factory=dict)
 
     @property
     def dim(self):
@@ -32,6 +49,24 @@ class Model:
     @property
     def frictionless(self):
         return self.contact.law is None
+
+    @property
+    def contact_dofs(self):
+        """(nc, dim) full DOFs of the contact nodes."""
+        return self.dim * self.block.contact_nodes[:, None] + np.arange(self.dim)
+
+    def system_for(self, modes):
+        """The :class:`SegmentSystem` of a set of load modes (built on first use)."""
+        modes = tuple(modes)
+        if modes not in self._systems:
+            system = ConstrainedSystem(self.stiffness, self.dim, self.block.loaded_nodes, modes)
+            dofs = self.contact_dofs
+            index = system.reduced_index(dofs.ravel()).reshape(dofs.shape)
+            newton = make_solver(
+                self.solver_kind, system.reduced_stiffness, index, symmetric=self.frictionless
+            )
+            self._systems[modes] = SegmentSystem(modes, system, index, newton)
+        return self._systems[modes]
 
 
 def _mesh(scene):
@@ -43,32 +78,26 @@ def _mesh(scene):
     return box_mesh(spec.box, spec.cells, spec.element, scene.plane.normal)
 
 
-def build_model(scene):
-    """Mesh, assemble and constrain the scene (no load applied yet)."""
+def build_model(scene, solver_kind=None):
+    """Mesh and assemble the scene; the constrained systems follow on first use."""
     block = _mesh(scene)
-    dim = block.dim
-    E, nu = scene.material.E, scene.material.nu
-    K = stiffness_matrix(block, E, nu)
-    modes = tuple(scene.loads[0].modes)
     nodes = block.contact_nodes
     if np.intersect1d(nodes, block.loaded_nodes).size:
         raise InputError("mesh", "contact/loaded", "the contact and loaded boundaries share nodes")
-    system = ConstrainedSystem(K, dim, block.loaded_nodes, modes)
-    dofs = dim * nodes[:, None] + np.arange(dim)
-    contact_index = system.reduced_index(dofs.ravel()).reshape(dofs.shape)
+    E, nu = scene.material.E, scene.material.nu
     plane = RigidPlane.from_arrays(scene.plane.point, scene.plane.normal, scene.plane.velocity)
     _check_facing(block, plane)
-    areas = lumped_nodal_areas(block, block.contact_facets, nodes)
     scale = E / block.h_contact
     contact = NodeToPlane(
         plane=plane,
         coordinates=block.points[nodes],
-        areas=areas,
+        areas=lumped_nodal_areas(block, block.contact_facets, nodes),
         law=scene.law,
         penalty_normal=scene.contact.penalty_normal * scale,
         penalty_tangential=scene.contact.penalty_tangential * scale,
     )
-    return Model(block, E, nu, system, contact, contact_index, modes)
+    kind = solver_kind or scene.solver.linear
+    return Model(block, E, nu, stiffness_matrix(block, E, nu), contact, kind)
 
 
 def _check_facing(block, plane):

@@ -1,4 +1,4 @@
-"""The load schedule: piecewise-linear paths of the loaded boundary, in steps."""
+"""The load schedule: piecewise-linear (or circular) paths of the loaded boundary."""
 
 from dataclasses import dataclass
 
@@ -11,37 +11,76 @@ __all__ = ["Step", "schedule"]
 class Step:
     """One load step: its number (1-based), end time and the loaded boundary's values.
 
-    ``values[c]`` is a displacement or a total force according to the component's mode
-    (NaN for a free component).
+    ``values[c]`` is a displacement or a total force according to ``modes[c]`` (NaN for
+    a free component); ``wear_factor`` is the number of physical cycles the step's wear
+    stands for (cycle jumping), ``cycle`` its cycle (0 outside the repeated block).
     """
 
     number: int
     time: float
     values: np.ndarray
+    modes: tuple
     segment: int
+    cycle: int = 0
+    wear_factor: float = 1.0
 
 
-def schedule(loads, dim):
-    """The steps of a list of load segments (``Scene.loads``).
+def _segment_values(seg, begin, frac):
+    end = np.array([np.nan if v is None else float(v) for v in seg.values])
+    values = begin + frac * (end - begin)
+    arc = getattr(seg, "arc", None)
+    if arc is not None:  # components 0 and 1 turn about the centre from their start
+        centre = np.asarray(arc[0], dtype=float)
+        radius_vector = begin[:2] - centre
+        angle = 2.0 * np.pi * arc[1] * frac
+        c, s = np.cos(angle), np.sin(angle)
+        rotated = np.array(
+            [
+                c * radius_vector[0] - s * radius_vector[1],
+                s * radius_vector[0] + c * radius_vector[1],
+            ]
+        )
+        values[:2] = centre + rotated
+    return values
 
-    Each segment moves linearly from the previous segment's end values (zero at the
-    start) to its own values in ``steps`` equal steps over ``duration``; a segment with
-    ``cycles = c`` is run c times in a row (each from its start to its end values).
+
+def schedule(loads, dim, cycles=None):
+    """The steps of the load segments (``Scene.loads``) and the optional ``[cycles]``.
+
+    Each segment moves from the previous segment's end values (zero at the start) to its
+    own values in ``steps`` equal steps over ``duration`` (linearly, or along an arc).
+    With ``cycles`` (count, first, accelerate) the segments from ``first`` (1-based) to
+    the last are repeated ``count`` times; each step's wear then stands for
+    ``accelerate`` cycles.
 
     >>> from types import SimpleNamespace as S
-    >>> seg = S(steps=2, duration=1.0, values=(0.0, -0.1), cycles=1)
+    >>> seg = S(steps=2, duration=1.0, values=(0.0, -0.1), modes=("displacement",) * 2)
     >>> [(s.number, s.time, s.values.tolist()) for s in schedule([seg], 2)]
     [(1, 0.5, [0.0, -0.05]), (2, 1.0, [0.0, -0.1])]
     """
+    count, first, accelerate = (1, 1, 1.0) if cycles is None else cycles
+    order = [(i, 0) for i in range(first - 1)]
+    for c in range(count):
+        order += [(i, c + 1) for i in range(first - 1, len(loads))]
     steps, start, time = [], np.zeros(dim), 0.0
-    for i, seg in enumerate(loads):
+    for i, cycle in order:
+        seg = loads[i]
         end = np.array([np.nan if v is None else float(v) for v in seg.values])
         begin = np.where(np.isnan(end), np.nan, start)
-        for _ in range(getattr(seg, "cycles", 1)):
-            for k in range(1, seg.steps + 1):
-                frac = k / seg.steps
-                values = begin + frac * (end - begin)
-                steps.append(Step(len(steps) + 1, time + frac * seg.duration, values, i))
-            time += seg.duration
-        start = np.where(np.isnan(end), 0.0, end)
+        factor = accelerate if cycle > 0 else 1.0
+        for k in range(1, seg.steps + 1):
+            frac = k / seg.steps
+            steps.append(
+                Step(
+                    len(steps) + 1,
+                    time + frac * seg.duration,
+                    _segment_values(seg, begin, frac),
+                    tuple(seg.modes),
+                    i,
+                    cycle,
+                    factor,
+                )
+            )
+        time += seg.duration
+        start = np.where(np.isnan(end), 0.0, steps[-1].values)
     return steps

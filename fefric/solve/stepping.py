@@ -1,9 +1,10 @@
-"""One load step: Newton (inside augmented-Lagrangian updates), with step cutting."""
+"""One load step: Newton (inside augmented-Lagrangian updates), wear, step cutting."""
 
 from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..contact.wear import wear_increment, wear_stiffness
 from ..errors import ConvergenceError
 
 __all__ = ["StepResult", "StepSolver"]
@@ -11,9 +12,8 @@ __all__ = ["StepResult", "StepSolver"]
 
 @dataclass
 class StepResult:
-    """A converged step: reduced solution, contact response, the committed state."""
+    """A converged step: full displacement, contact response, the committed state."""
 
-    z: np.ndarray
     displacement: np.ndarray  # full (ndof,)
     forces: np.ndarray  # (nc, dim) contact forces on the block
     response: object
@@ -21,45 +21,53 @@ class StepResult:
     iterations: int  # Newton iterations (all sub-steps and augmentations)
     residuals: list  # residual history of the last Newton solve
     cuts: int
+    wear_volume_increment: float = 0.0
+
+
+class _Rejected(Exception):
+    """A converged sub-step whose explicit wear increment is too large."""
 
 
 class StepSolver:
-    """Solves the steps of a model with a chosen Newton path."""
+    """Solves the load steps of a model: Newton, augmentations, wear, cutting."""
 
-    def __init__(self, model, newton, settings, contact_settings, on_message=None):
+    def __init__(self, model, settings, contact_settings, wear_law=None, on_message=None):
         self.model = model
-        self.newton = newton
         self.settings = settings
         self.augmented = contact_settings.method == "augmented"
         self.penetration_tol = contact_settings.tolerance * model.block.h_contact
         self.max_augmentations = contact_settings.max_augmentations
+        self.wear_law = wear_law
         self.on_message = on_message or (lambda text: None)
+        c = model.contact
+        self.wear_k = wear_stiffness(c.penalty_normal, model.E, model.block.h_contact)
 
-    def _values(self, values):
-        """(prescribed displacements, total forces) per component from a step's values."""
-        disp = np.zeros(self.model.dim)
-        force = np.zeros(self.model.dim)
-        for c, mode in enumerate(self.model.modes):
+    def _split(self, modes, values):
+        """(prescribed displacements, total forces) per component."""
+        disp, force = np.zeros(self.model.dim), np.zeros(self.model.dim)
+        for c, mode in enumerate(modes):
             if mode == "displacement":
                 disp[c] = values[c]
             elif mode == "force":
                 force[c] = values[c]
         return disp, force
 
-    def _solve(self, z0, time, values, state):
+    def _solve(self, u_old, time, values, modes, state, wear_factor):
         """Newton at (time, values) from the committed ``state``; None if it fails."""
-        model, system = self.model, self.model.system
-        disp, force = self._values(values)
+        model = self.model
+        seg = model.system_for(modes)
+        system = seg.system
+        disp, force = self._split(modes, values)
         load = system.reduced_load(disp, force)
-        up = system.prescribed_displacement(disp)
-        contact_up = up[model.dim * model.block.contact_nodes[:, None] + np.arange(model.dim)]
+        contact_up = system.prescribed_displacement(disp)[model.contact_dofs]
+        z0 = system.restrict(u_old)
         iterations = 0
         for _ in range(self.max_augmentations if self.augmented else 1):
 
             def contact(uc, state=state):
                 return model.contact.evaluate(uc + contact_up, time, state)
 
-            result = self.newton.solve(
+            result = seg.newton.solve(
                 load, contact, z0, self.settings.tolerance, self.settings.max_iterations
             )
             iterations += result.iterations
@@ -68,7 +76,7 @@ class StepSolver:
             z0 = result.z
             if not self.augmented:
                 break
-            gap = model.contact.gap(result.z[model.contact_index] + contact_up, time, state)
+            gap = model.contact.gap(result.z[seg.contact_index] + contact_up, time, state)
             penetration = np.max(-gap, where=result.response.pressure > 0, initial=0.0)
             state = replace(state, multiplier=result.response.pressure.copy())
             if penetration <= self.penetration_tol:
@@ -79,40 +87,72 @@ class StepSolver:
                 f"{self.penetration_tol:.3g} after {self.max_augmentations} updates"
             )
         u = system.expand(result.z, disp)
-        uc = u[model.dim * model.block.contact_nodes[:, None] + np.arange(model.dim)]
-        committed = model.contact.commit(uc, time, state, result.response)
+        resp = result.response
+        committed = model.contact.commit(u[model.contact_dofs], time, state, resp)
         if self.augmented:
-            committed = replace(committed, multiplier=result.response.pressure.copy())
-        return (result, u, committed), iterations
+            committed = replace(committed, multiplier=resp.pressure.copy())
+        volume = 0.0
+        if self.wear_law is not None:
+            committed, volume = self._wear(committed, resp, wear_factor)
+        return (result, u, committed, volume), iterations
 
-    def step(self, z, time_old, values_old, time, values, state, step_number):
-        """Advance from the converged (time_old, values_old, state) to (time, values).
+    def _wear(self, state, resp, factor):
+        """Add the explicit wear increment of a converged step to the gap offset."""
+        block, _ = wear_increment(
+            self.model.contact.law, self.wear_law, resp.pressure, resp.slip_increment, factor
+        )
+        loaded = resp.pressure > 0.0
+        if loaded.any():
+            ratio = np.max(block[loaded] * self.wear_k / resp.pressure[loaded])
+            if ratio > self.settings.max_wear_increment:
+                raise _Rejected(ratio)
+        volume = float(block @ self.model.contact.areas)
+        return replace(state, gap_offset=state.gap_offset + block), volume
 
-        On failure the increment is halved (up to ``max_cuts`` times); sub-steps are
-        solved and committed internally. Raises ConvergenceError when cutting fails.
+    def step(self, u, time_old, values_old, step, state):
+        """Advance from the converged (time_old, values_old, u, state) to ``step``.
+
+        On failure (Newton, or a wear increment above ``solver.max_wear_increment``) the
+        increment is halved, up to ``max_cuts`` times; sub-steps are solved and committed
+        internally. Raises ConvergenceError when cutting fails.
         """
-        todo = [(time, np.asarray(values, dtype=float))]
+        todo = [(step.time, np.asarray(step.values, dtype=float))]
         t0, v0 = time_old, np.asarray(values_old, dtype=float)
-        cuts, total_iterations, depth = 0, 0, 0
+        # a released component ("free" now) starts from its current value: NaN either way
+        v0 = np.where(np.isnan(todo[0][1]), np.nan, v0)
+        cuts, total_iterations, depth, volume = 0, 0, 0, 0.0
         while todo:
             t1, v1 = todo[-1]
-            solved, iterations = self._solve(z, t1, v1, state)
+            try:
+                solved, iterations = self._solve(u, t1, v1, step.modes, state, step.wear_factor)
+                reason = "Newton did not converge"
+            except _Rejected as err:
+                solved, iterations = None, 0
+                reason = f"wear increment {err.args[0]:.3g} above the limit"
             total_iterations += iterations
             if solved is None:
                 depth += 1
                 cuts += 1
                 if depth > self.settings.max_cuts:
                     raise ConvergenceError(
-                        f"step {step_number}: Newton did not converge after "
-                        f"{self.settings.max_cuts} step cuts (t = {t1:.6g})"
+                        f"step {step.number}: {reason} after {self.settings.max_cuts} "
+                        f"step cuts (t = {t1:.6g})"
                     )
-                self.on_message(f"step {step_number}: Newton failed, cutting the increment")
+                self.on_message(f"step {step.number}: {reason}; cutting the increment")
                 todo.append((0.5 * (t0 + t1), 0.5 * (v0 + v1)))
                 continue
-            result, u, state = solved
-            z, t0, v0 = result.z, t1, v1
+            result, u, state, dv = solved
+            volume += dv
+            t0, v0 = t1, v1
             todo.pop()
             depth = max(depth - 1, 0)
         return StepResult(
-            z, u, result.forces, result.response, state, total_iterations, result.residuals, cuts
+            u,
+            result.forces,
+            result.response,
+            state,
+            total_iterations,
+            result.residuals,
+            cuts,
+            volume,
         )
