@@ -21,7 +21,7 @@ from .io.output import (
     read_checkpoint,
     write_checkpoint,
 )
-from .solve.fields import point_fields, resultants
+from .solve.fields import counterface_mesh, point_fields, resultants
 from .solve.model import build_model
 from .solve.schedule import schedule
 from .solve.stepping import StepSolver
@@ -119,6 +119,7 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
         contact.plane.tangential_position(contact.coordinates, 0.0),
         augmented=scene.contact.method == "augmented",
         wear=scene.wear_law is not None,
+        counterface=scene.wear_law is not None and scene.wear_law.counterface_fraction > 0,
     )
     model.system_for(steps[0].modes)  # factorise before the clock of step 1 starts
     setup_seconds = _time.perf_counter() - wall_start
@@ -156,6 +157,8 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
                 wear_volume += result.wear_volume_increment
                 if write and (step.number % every == 0 or step.number == len(steps)):
                     series.write_step(step.number, step.time, point_fields(model, result))
+                    if state.counterface_keys is not None:
+                        _write_counterface(out_dir, model, state, step, stepper)
                 row = {"step": step.number, "time": step.time, **resultants(model, result)}
                 row.update(
                     newton_iterations=result.iterations,
@@ -165,7 +168,7 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
                 if scene.wear_law is not None:
                     row.update(
                         wear_volume=wear_volume,
-                        max_wear_depth=float(np.max(state.gap_offset)),
+                        max_wear_depth=float(np.max(state.wear)),
                         dissipated_energy=float(state.dissipation @ contact.areas),
                     )
                 history.append(row)
@@ -195,6 +198,17 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
     finally:
         summary.wall_seconds = _time.perf_counter() - wall_start
     return summary
+
+
+def _write_counterface(out_dir, model, state, step, stepper):
+    """The counterface's wear track as its own series, ``DIR/counterface/``."""
+    points, cells, kind, depth = counterface_mesh(
+        model, state, step.time, stepper.counterface_spacing
+    )
+    if len(cells) == 0:
+        return
+    writer = SeriesWriter(out_dir / "counterface", points, cells, kind)
+    writer.write_step(step.number, step.time, {"counterface_wear_depth": depth})
 
 
 def summary_dict(summary):

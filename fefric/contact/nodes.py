@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .counterface import empty_grid
 from .return_map import SLIP, contact_response
 
 __all__ = ["ContactState", "NodeToPlane"]
@@ -28,11 +29,15 @@ class ContactState:
     dissipation: np.ndarray  # (nc,) accumulated dissipated energy per area
     status: np.ndarray  # (nc,) OPEN / STICK / SLIP of the last step
     multiplier: np.ndarray | None = None  # (nc,) augmented-Lagrangian pressures
-    gap_offset: np.ndarray | None = None  # (nc,) wear depth entering the gap
+    gap_offset: np.ndarray | None = None  # (nc,) wear of both bodies entering the gap
+    wear: np.ndarray | None = None  # (nc,) the block's wear depth
+    counterface_keys: np.ndarray | None = None  # (m, k) grid points of the plane's wear
+    counterface_depth: np.ndarray | None = None  # (m,) the plane's wear depth there
 
     @classmethod
-    def initial(cls, tangential_position, augmented=False, wear=False):
+    def initial(cls, tangential_position, augmented=False, wear=False, counterface=False):
         nc, k = tangential_position.shape
+        keys, depth = empty_grid(k) if counterface else (None, None)
         return cls(
             tangential_position=tangential_position.copy(),
             traction=np.zeros((nc, k)),
@@ -41,6 +46,9 @@ class ContactState:
             status=np.zeros(nc, dtype=int),
             multiplier=np.zeros(nc) if augmented else None,
             gap_offset=np.zeros(nc) if wear else None,
+            wear=np.zeros(nc) if wear else None,
+            counterface_keys=keys,
+            counterface_depth=depth,
         )
 
 

@@ -5,7 +5,7 @@ import numpy as np
 from ..contact.return_map import SLIP
 from ..fem import nodal_stress, von_mises
 
-__all__ = ["point_fields", "resultants"]
+__all__ = ["point_fields", "resultants", "counterface_mesh"]
 
 
 def _on_contact(model, values, width=None):
@@ -40,9 +40,33 @@ def point_fields(model, step_result):
     if not model.frictionless:
         fields["slip"] = _on_contact(model, contact.global_vectors(state.slip), dim)
         fields["dissipation"] = _on_contact(model, state.dissipation)
-    if state.gap_offset is not None:
-        fields["wear_depth"] = _on_contact(model, state.gap_offset)
+    if state.wear is not None:
+        fields["wear_depth"] = _on_contact(model, state.wear)
     return fields
+
+
+def counterface_mesh(model, state, time, spacing):
+    """The counterface's wear field as a mesh: (points (m, 3), cells, type, depth).
+
+    Grid points in global coordinates at ``time`` (the plane carries its track); quads
+    (3D) or lines (2D) between neighbouring grid points that all exist.
+    """
+    keys, depth = state.counterface_keys, state.counterface_depth
+    plane = model.contact.plane
+    points = plane.origin(time) + (keys * spacing) @ plane.tangents
+    index = {tuple(k): i for i, k in enumerate(keys.tolist())}
+    if keys.shape[1] == 1:
+        steps = [(0,), (1,)]
+        kind = "line"
+    else:
+        steps = [(0, 0), (1, 0), (1, 1), (0, 1)]
+        kind = "quad"
+    cells = []
+    for key in keys.tolist():
+        corner = [index.get(tuple(a + b for a, b in zip(key, s, strict=True))) for s in steps]
+        if all(c is not None for c in corner):
+            cells.append(corner)
+    return points, np.array(cells, dtype=np.int64).reshape(-1, len(steps)), kind, depth
 
 
 def resultants(model, step_result):

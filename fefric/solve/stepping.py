@@ -4,6 +4,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..contact.counterface import deposit, sample
 from ..contact.wear import wear_increment, wear_stiffness
 from ..errors import ConvergenceError
 
@@ -41,6 +42,7 @@ class StepSolver:
         self.on_message = on_message or (lambda text: None)
         c = model.contact
         self.wear_k = wear_stiffness(c.penalty_normal, model.E, model.block.h_contact)
+        self.counterface_spacing = model.block.h_contact
 
     def _split(self, modes, values):
         """(prescribed displacements, total forces) per component."""
@@ -97,17 +99,32 @@ class StepSolver:
         return (result, u, committed, volume), iterations
 
     def _wear(self, state, resp, factor):
-        """Add the explicit wear increment of a converged step to the gap offset."""
-        block, _ = wear_increment(
-            self.model.contact.law, self.wear_law, resp.pressure, resp.slip_increment, factor
+        """Add the explicit wear increment of a converged step to the gap offset.
+
+        The block's share wears the block at its nodes; the counterface's share is
+        deposited on the plane's grid at the nodes' plane coordinates and read back
+        there, so the block meets the track it has worn (lagged by one step).
+        """
+        contact = self.model.contact
+        block, counter = wear_increment(
+            contact.law, self.wear_law, resp.pressure, resp.slip_increment, factor
         )
         loaded = resp.pressure > 0.0
         if loaded.any():
-            ratio = np.max(block[loaded] * self.wear_k / resp.pressure[loaded])
+            ratio = np.max((block + counter)[loaded] * self.wear_k / resp.pressure[loaded])
             if ratio > self.settings.max_wear_increment:
                 raise _Rejected(ratio)
-        volume = float(block @ self.model.contact.areas)
-        return replace(state, gap_offset=state.gap_offset + block), volume
+        wear = state.wear + block
+        offset = wear
+        changes = {}
+        if state.counterface_keys is not None:
+            grid = (state.counterface_keys, state.counterface_depth)
+            position = state.tangential_position
+            grid = deposit(grid, position, counter * contact.areas, self.counterface_spacing)
+            offset = wear + sample(grid, position, self.counterface_spacing)
+            changes = {"counterface_keys": grid[0], "counterface_depth": grid[1]}
+        volume = float((block + counter) @ contact.areas)
+        return replace(state, wear=wear, gap_offset=offset, **changes), volume
 
     def step(self, u, time_old, values_old, step, state):
         """Advance from the converged (time_old, values_old, u, state) to ``step``.

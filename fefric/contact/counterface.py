@@ -1,0 +1,65 @@
+"""The counterface's wear depth: a field on the rigid plane in plane coordinates.
+
+The counterface's share γ⁻ of eqn (33) removes material from the plane where the block
+slides over it (a wear track under a moving block, or under a fixed block on a moving
+plane). The depth lives on a sparse square grid of spacing ``spacing`` in the plane's
+own coordinates (moving with the plane): a node's worn volume is deposited on the grid
+points around it with bilinear weights (volume is conserved exactly), and the depth at
+a point is the bilinear interpolation of the grid. Pure functions of arrays: the grid
+is a pair (keys (m, k) int, depth (m,)).
+"""
+
+import numpy as np
+
+__all__ = ["empty_grid", "deposit", "sample", "grid_points"]
+
+
+def empty_grid(k):
+    """A grid without wear, for k = 1 (2D) or 2 (3D) plane coordinates."""
+    return np.zeros((0, k), dtype=np.int64), np.zeros(0)
+
+
+def _corners(positions, spacing):
+    """Grid corners (n, 2^k, k) around each position and their bilinear weights."""
+    x = np.asarray(positions, dtype=float) / spacing
+    base = np.floor(x).astype(np.int64)
+    frac = x - base
+    k = x.shape[1]
+    offsets = np.array(np.meshgrid(*([[0, 1]] * k), indexing="ij")).reshape(k, -1).T
+    corners = base[:, None, :] + offsets[None, :, :]
+    weights = np.prod(np.where(offsets[None] == 1, frac[:, None, :], 1.0 - frac[:, None, :]), -1)
+    return corners, weights
+
+
+def deposit(grid, positions, volumes, spacing):
+    """The grid with ``volumes`` (n,) added at ``positions`` (n, k) as depth."""
+    keys, depth = grid
+    corners, weights = _corners(positions, spacing)
+    k = corners.shape[-1]
+    new_keys = corners.reshape(-1, k)
+    new_depth = (weights * np.asarray(volumes, dtype=float)[:, None]).ravel() / spacing**k
+    all_keys = np.concatenate([keys, new_keys])
+    all_depth = np.concatenate([depth, new_depth])
+    unique, inverse = np.unique(all_keys, axis=0, return_inverse=True)
+    summed = np.zeros(len(unique))
+    np.add.at(summed, inverse.ravel(), all_depth)
+    return unique, summed
+
+
+def sample(grid, positions, spacing):
+    """Depth of the grid at ``positions`` (n, k), bilinear; zero off the grid."""
+    keys, depth = grid
+    positions = np.asarray(positions, dtype=float)
+    if len(keys) == 0:
+        return np.zeros(len(positions))
+    corners, weights = _corners(positions, spacing)
+    k = corners.shape[-1]
+    lookup = {tuple(key): d for key, d in zip(keys.tolist(), depth.tolist(), strict=True)}
+    values = np.array([lookup.get(tuple(c), 0.0) for c in corners.reshape(-1, k).tolist()])
+    return np.sum(weights * values.reshape(weights.shape), axis=1)
+
+
+def grid_points(grid, spacing):
+    """Plane coordinates (m, k) of the grid points and their depths."""
+    keys, depth = grid
+    return keys * spacing, depth
