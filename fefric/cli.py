@@ -138,10 +138,7 @@ def _cmd_run(args):
             if args.out
             else Path("results") / (Path(args.scene).stem if args.scene else "default")
         )
-    try:
-        run_scene = _import("fefric.solve.run", "run_scene", "fefric run")
-    except _Unavailable:
-        run_scene = _import("fefric.run", "run_scene", "fefric run")
+    run_scene = _import("fefric.run", "run_scene", "fefric run")
     start_step = _prepare_out_dir(scene, out_dir, resume=bool(args.resume))
     from fefric.io.progress import Progress
 

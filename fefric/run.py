@@ -6,6 +6,7 @@ next begins, so an interrupted or failed run keeps everything computed so far, a
 """
 
 import signal
+import sys
 import time as _time
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, fields, replace
@@ -59,6 +60,7 @@ class RunSummary:
     setup_seconds: float
     solver: str
     interrupted: bool = False
+    ever_touched: bool = False
 
 
 @contextmanager
@@ -87,6 +89,25 @@ def _state_arrays(state):
 
 def _state_from_arrays(arrays, template):
     return replace(template, **{k: arrays[k] for k in _state_arrays(template)})
+
+
+def _warn(text):
+    print(f"fefric: warning: {text}", file=sys.stderr)
+
+
+def _report_initial_gap(model, notify):
+    """Say so when the block starts penetrating the plane or away from it."""
+    contact = model.contact
+    gap = contact.plane.gap(contact.coordinates, 0.0)
+    h = model.block.h_contact
+    if gap.min() < -1e-9 * h:
+        notify(
+            f"the block starts penetrating the plane by {-gap.min():.4g} "
+            f"({np.count_nonzero(gap < 0)} contact nodes below it); the penalty pushes it out "
+            "in the first step"
+        )
+    elif gap.min() > 1e-9 * h:
+        notify(f"the block starts {gap.min():.4g} away from the plane (no initial contact)")
 
 
 def _columns(scene):
@@ -122,6 +143,9 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
         counterface=scene.wear_law is not None and scene.wear_law.counterface_fraction > 0,
     )
     model.system_for(steps[0].modes)  # factorise before the clock of step 1 starts
+    notify = message or _warn
+    if not resume:
+        _report_initial_gap(model, notify)
     setup_seconds = _time.perf_counter() - wall_start
     u = np.zeros(model.block.ndof)
     time_old, values_old, first, wear_volume = 0.0, np.zeros(model.dim), 0, 0.0
@@ -145,6 +169,9 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
         wear_volume = float(meta.get("wear_volume", 0.0))
         series.truncate_after(first)
         history.truncate_after(first)
+        if (out_dir / "counterface" / "results.pvd").exists():
+            track = SeriesWriter(out_dir / "counterface", np.zeros((0, 3)), [], "quad")
+            track.truncate_after(first)
     summary = RunSummary(out_dir, first, [], [], 0.0, setup_seconds, model.solver_kind)
     every = scene.output.every
     try:
@@ -184,6 +211,7 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
                     },
                 )
                 summary.steps = step.number
+                summary.ever_touched |= row["n_contact"] > 0
                 summary.newton_iterations.append(result.iterations)
                 summary.residual_histories.append(result.residuals)
                 if progress is not None:
@@ -197,6 +225,11 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
         ) from None
     finally:
         summary.wall_seconds = _time.perf_counter() - wall_start
+    if not summary.ever_touched and summary.steps > first:
+        notify(
+            "the block never touched the plane: no contact force at any step (check "
+            "plane.point, plane.normal and the loads)"
+        )
     return summary
 
 

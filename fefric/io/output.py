@@ -103,9 +103,10 @@ def clear_results(out_dir):
     if not out_dir.is_dir():
         return
     patterns = ("step_*.vtu", PVD_NAME, HISTORY_NAME, "checkpoint*.npz", CHECKPOINT_NAME)
-    for pattern in (*patterns, _TMP_PREFIX + "*"):
-        for p in out_dir.glob(pattern):
-            p.unlink(missing_ok=True)
+    for folder in (out_dir, out_dir / "counterface"):
+        for pattern in (*patterns, _TMP_PREFIX + "*"):
+            for p in folder.glob(pattern):
+                p.unlink(missing_ok=True)
 
 
 def _pad3(points):
