@@ -21,7 +21,7 @@ SCENE = ROOT / "examples" / "scenes" / "block_sliding_3d.toml"
 
 
 def _fake_solver(monkeypatch, fail_at=None, error=ConvergenceError):
-    """Install a fake ``fefric.solve.run.run_scene`` that writes history + checkpoints."""
+    """Install a fake ``fefric.run.run_scene`` that writes history + checkpoints."""
     calls = []
 
     def run_scene(scene, out_dir, resume=False, progress=None):
@@ -36,9 +36,9 @@ def _fake_solver(monkeypatch, fail_at=None, error=ConvergenceError):
             write_checkpoint(out_dir, {"u": np.zeros(3)}, {"step": step})
             progress.update(step, time=0.1 * step, iterations=2)
 
-    module = types.ModuleType("fefric.solve.run")
+    module = types.ModuleType("fefric.run")
     module.run_scene = run_scene
-    monkeypatch.setitem(sys.modules, "fefric.solve.run", module)
+    monkeypatch.setitem(sys.modules, "fefric.run", module)
     return calls
 
 
@@ -105,7 +105,6 @@ def test_resume_checks_folder_and_scene(tmp_path, monkeypatch, capsys):
 
 
 def test_missing_solver_is_one_line(tmp_path, monkeypatch, capsys):
-    monkeypatch.setitem(sys.modules, "fefric.solve.run", None)
     monkeypatch.setitem(sys.modules, "fefric.run", None)
     assert main(["run", str(SCENE), "--out", str(tmp_path / "o")]) == 1
     err = capsys.readouterr().err
@@ -199,9 +198,9 @@ FAKE_RUN = textwrap.dedent(
             progress.update(step, time=0.1 * step, iterations=1)
             time.sleep(0.1)
 
-    module = types.ModuleType("fefric.solve.run")
+    module = types.ModuleType("fefric.run")
     module.run_scene = run_scene
-    sys.modules["fefric.solve.run"] = module
+    sys.modules["fefric.run"] = module
     from fefric.cli import main
     sys.exit(main(sys.argv[1:]))
     """
