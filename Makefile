@@ -21,7 +21,7 @@ run: $(STAMP)
 test: $(STAMP)
 	$(VENV)/bin/ruff check fefric tests examples benchmarks
 	$(VENV)/bin/ruff format --check fefric tests examples benchmarks
-	$(PY) -m pytest -n 2 -m "not slow"
+	$(PY) -m pytest -n 2 -m "not slow" --durations=15
 
 test-all: $(STAMP)
 	$(PY) -m pytest -n 2

@@ -77,27 +77,42 @@ def _slip_residual(law, s, trial, p):
 def _solve_slip(law, trial, p):
     """Parameter s of the returned force for slipping nodes (law axes).
 
-    r(s) has two roots on the circle: the return (ε_T Δγ = a·m > 0) and a spurious one
-    behind the limit curve (a·m < 0). Candidate brackets are tried nearest to the radial
-    return first, and a root is accepted when a·m ≥ 0 (to rounding).
+    r(s) has at least two roots on the circle: the return (ε_T Δγ = a·m > 0) and a
+    spurious one behind the limit curve (a·m < 0); strongly anisotropic curves (thin
+    ellipses, m = c2/c1 ≈ 0.05) have more, close together near their tips. Candidate
+    brackets of a grid of cells are tried nearest to the radial return first, and a root
+    is accepted when a·m ≥ 0 (to rounding). Nodes whose return the grid misses (two
+    roots in one cell) are retried on finer grids.
     """
+    s = np.full(len(p), np.nan)
+    todo = np.ones(len(p), dtype=bool)
+    for n_cells in (_N_BRACKET, 32 * _N_BRACKET, 512 * _N_BRACKET):
+        i = np.nonzero(todo)[0]
+        s[i], todo[i] = _solve_on_grid(law, trial[i], p[i], n_cells)
+        if not todo.any():
+            return s
+    raise FloatingPointError("return map: no admissible slip direction bracketed")
+
+
+def _solve_on_grid(law, trial, p, n_cells):
+    """(s, todo) with brackets from ``n_cells`` cells around the circle."""
     alpha_trial = np.arctan2(trial[:, 1], trial[:, 0])
     # the radial return α = α_trial is often (Coulomb, axes) the root itself: keep it
     # mid-cell so that rounding cannot hide the change of sign
-    offsets = np.linspace(0.0, 2 * np.pi, _N_BRACKET + 1) - np.pi / _N_BRACKET
+    offsets = np.linspace(0.0, 2 * np.pi, n_cells + 1) - np.pi / n_cells
     grid = alpha_trial[:, None] + offsets[None, :]
     r, _, _, _, _, _ = _slip_residual(law, grid, trial, p)
     change = r[:, :-1] * r[:, 1:] <= 0.0
-    cells = np.arange(_N_BRACKET)
-    distance = np.where(change, np.minimum(cells, _N_BRACKET - cells), _N_BRACKET + 1)
+    cells = np.arange(n_cells)
+    distance = np.where(change, np.minimum(cells, n_cells - cells), n_cells + 1)
     order = np.argsort(distance, axis=1, kind="stable")
     s = np.full(len(p), np.nan)
     todo = np.ones(len(p), dtype=bool)
     rows = np.arange(len(p))
     scale = np.hypot(trial[:, 0], trial[:, 1])
-    for attempt in range(_N_BRACKET):
+    for attempt in range(n_cells):
         k = order[rows, attempt]
-        valid = todo & (distance[rows, k] <= _N_BRACKET)
+        valid = todo & (distance[rows, k] <= n_cells)
         if not valid.any():
             break
         i = rows[valid]
@@ -108,9 +123,7 @@ def _solve_slip(law, trial, p):
         todo[i[ok]] = False
         if not todo.any():
             break
-    if todo.any():
-        raise FloatingPointError("return map: no admissible slip direction bracketed")
-    return s
+    return s, todo
 
 
 def _bracketed_root(law, lo, hi, r_lo, trial, p):
@@ -124,10 +137,14 @@ def _bracketed_root(law, lo, hi, r_lo, trial, p):
         hi = np.where(rv >= 0.0, s, hi)
         with np.errstate(divide="ignore", invalid="ignore"):
             sn = s - rv / rs
+        # a Newton step below rounding is convergence, not a reason to bisect (the
+        # iterate may equal a bracket end, and bisecting would throw it away)
+        done = (rv == 0.0) | (np.abs(sn - s) <= 4 * np.spacing(np.abs(s) + 1.0))
         bad = ~np.isfinite(sn) | (sn <= lo) | (sn >= hi)
         sn = np.where(bad, 0.5 * (lo + hi), sn)
+        sn = np.where(done, s, sn)
         step = np.abs(sn - s)
-        s = np.where(rv == 0.0, s, sn)
+        s = sn
         if np.all((step <= 4 * np.spacing(np.abs(s) + 1.0)) | (hi - lo <= 4 * np.spacing(hi))):
             break
     return s
