@@ -19,6 +19,7 @@ from .errors import ConvergenceError, InputError
 from .io.output import (
     HistoryWriter,
     SeriesWriter,
+    clear_results,
     read_checkpoint,
     write_checkpoint,
 )
@@ -130,6 +131,8 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
     """
     wall_start = _time.perf_counter()
     out_dir = Path(out_dir)
+    if not resume:  # a new run: the files of an earlier run in out_dir go
+        clear_results(out_dir)
     model = build_model(scene, solver)
     message = progress.message if progress is not None else None
     stepper = StepSolver(model, scene.solver, scene.contact, scene.wear_law, on_message=message)
@@ -162,7 +165,7 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
             raise InputError("--resume", str(out_dir), "no checkpoint found in that folder")
         arrays, meta = checkpoint
         first = int(meta["step"])
-        u = arrays["displacement"]
+        u = arrays["block_displacement"]
         state = _state_from_arrays(arrays, state)
         time_old = float(meta["time"])
         values_old = np.array([np.nan if v is None else v for v in meta["values"]], dtype=float)
@@ -202,7 +205,7 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
                 values = [None if np.isnan(v) else float(v) for v in step.values]
                 write_checkpoint(
                     out_dir,
-                    {"displacement": u, **_state_arrays(state)},
+                    {"block_displacement": u, **_state_arrays(state)},
                     {
                         "step": step.number,
                         "time": step.time,

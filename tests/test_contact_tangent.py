@@ -245,7 +245,13 @@ def nodal_setup(law, plane, rng, branch, time, open_fraction=0.25):
     coords = x - u
     tangential = plane.tangential_position(x, time) - slip
     status = np.where(np.arange(NC) < n_open, OPEN, STICK)
-    state = replace(ContactState.initial(tangential), traction=old, status=status)
+    state = replace(
+        ContactState.initial(tangential),
+        traction=old,
+        status=status,
+        displacement=u - slip @ plane.tangents,  # so that R_T (u − u_n) = slip
+        time=time,
+    )
     areas = rng.uniform(0.5, 2.0, NC)
     return NodeToPlane(plane, coords, areas, law, EPS_N, EPS_T), u, state, n_open
 

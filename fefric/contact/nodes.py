@@ -33,6 +33,8 @@ class ContactState:
     wear: np.ndarray | None = None  # (nc,) the block's wear depth
     counterface_keys: np.ndarray | None = None  # (m, k) grid points of the plane's wear
     counterface_depth: np.ndarray | None = None  # (m,) the plane's wear depth there
+    displacement: np.ndarray | None = None  # (nc, dim) displacements at the last step
+    time: float = 0.0  # time of the last converged step
 
     @classmethod
     def initial(cls, tangential_position, augmented=False, wear=False, counterface=False):
@@ -49,6 +51,8 @@ class ContactState:
             wear=np.zeros(nc) if wear else None,
             counterface_keys=keys,
             counterface_depth=depth,
+            displacement=np.zeros((nc, k + 1)),
+            time=0.0,
         )
 
 
@@ -68,15 +72,29 @@ class NodeToPlane:
         return self.coordinates.shape[1]
 
     def gap(self, displacement, time, state):
-        g = self.plane.gap(self.coordinates + displacement, time)
+        """n·(X − P(0)) + n·u − n·v t + w: the reference part apart, so that a stiff
+        penalty does not amplify the rounding of n·(X + u − P(t))."""
+        n = self.plane.normal
+        reference = (self.coordinates - self.plane.point) @ n
+        g = reference + np.asarray(displacement) @ n - time * (self.plane.velocity @ n)
         return g if state.gap_offset is None else g + state.gap_offset
+
+    def slip_increment(self, displacement, time, state):
+        """Tangential displacement relative to the plane since the last converged step,
+        R_T (u − u_n) − R_T v (t − t_n), from differences of small numbers (a stiff
+        tangential penalty would amplify the rounding of positions R_T (X + u − P))."""
+        rt = self.plane.tangents
+        if state.displacement is None:
+            x = self.coordinates + displacement
+            return self.plane.tangential_position(x, time) - state.tangential_position
+        du = np.asarray(displacement) - state.displacement
+        return du @ rt.T - (time - state.time) * (rt @ self.plane.velocity)
 
     def evaluate(self, displacement, time, state):
         """Forces (nc, dim), tangent blocks K = −∂f/∂u (nc, dim, dim) and the response."""
         n, rt = self.plane.normal, self.plane.tangents
-        x = self.coordinates + displacement
         gap = self.gap(displacement, time, state)
-        slip_increment = self.plane.tangential_position(x, time) - state.tangential_position
+        slip_increment = self.slip_increment(displacement, time, state)
         resp = contact_response(
             gap,
             slip_increment,
@@ -108,6 +126,8 @@ class NodeToPlane:
             slip=state.slip + resp.slip_increment,
             dissipation=state.dissipation + np.where(resp.status == SLIP, dissipation, 0.0),
             status=resp.status,
+            displacement=None if state.displacement is None else np.array(displacement),
+            time=time,
         )
 
     def global_vectors(self, local):

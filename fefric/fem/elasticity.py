@@ -118,14 +118,65 @@ def _quadrature_stress(block_mesh, u, E, nu, basis):
     return sigma
 
 
+_RECOVERY_CACHE = {}  # id(skfem mesh) -> (mesh, operators); a few meshes at most
+
+
+def _gradient_recovery(block_mesh):
+    r"""Sparse operators ``M[i]`` (nnodes, nnodes): nodal average of ``du/dx_i``.
+
+    ``(M[i] @ U)[n, c]`` is the volume-weighted average of ``du_c/dx_i`` over the
+    quadrature points around node ``n`` (weights :math:`\int N_a\,dV`). Built once per
+    mesh, so the stress of each written step is ``dim`` sparse products.
+    """
+    mesh = block_mesh.mesh
+    hit = _RECOVERY_CACHE.get(id(mesh))
+    if hit is not None and hit[0] is mesh:
+        return hit[1]
+    basis = scalar_basis(block_mesh)
+    G, _ = _gradients(basis)  # (nloc, dim, nel, nqp)
+    phi = np.stack([np.asarray(b[0]) for b in basis.basis])  # (nloc, nel, nqp)
+    w = phi * basis.dx
+    t = mesh.t
+    nn = mesh.p.shape[1]
+    weight = np.bincount(t.ravel(), w.sum(axis=2).ravel(), minlength=nn)
+    coeff = np.einsum("aeq,bieq->ieab", w, G, optimize=True)  # (dim, nel, nloc, nloc)
+    coeff /= weight[t.T][None, :, :, None]
+    rows = np.broadcast_to(t.T[:, :, None], coeff.shape[1:]).ravel()
+    cols = np.broadcast_to(t.T[:, None, :], coeff.shape[1:]).ravel()
+    ops = [sp.csr_matrix((c.ravel(), (rows, cols)), shape=(nn, nn)) for c in coeff]
+    if len(_RECOVERY_CACHE) >= 4:
+        _RECOVERY_CACHE.clear()
+    _RECOVERY_CACHE[id(mesh)] = (mesh, ops)
+    return ops
+
+
 def nodal_stress(block_mesh, u, E, nu):
-    """Cauchy stress at the nodes, shape (nnodes, 3, 3).
+    r"""Cauchy stress at the nodes, shape (nnodes, 3, 3).
 
     Quadrature-point stresses are averaged to the nodes with the weights
-    :math:`\\int N_a\\,dV` (a lumped L2 projection, i.e. volume weighted); a uniform
-    stress is recovered exactly. In 2D (plane strain) :math:`\\sigma_{zz} =
-    \\nu(\\sigma_{xx} + \\sigma_{yy})` and the out-of-plane shears are zero.
+    :math:`\int N_a\,dV` (a lumped L2 projection, i.e. volume weighted); a uniform
+    stress is recovered exactly. The stress is linear in the displacement gradient, so
+    the gradient is averaged (one sparse product per axis, the operators built once per
+    mesh) and the stress taken from it. In 2D (plane strain) :math:`\sigma_{zz} =
+    \nu(\sigma_{xx} + \sigma_{yy})` and the out-of-plane shears are zero.
     """
+    lam, mu = lame(E, nu)
+    dim = block_mesh.dim
+    U = np.asarray(u, dtype=float).reshape(-1, dim)
+    ops = _gradient_recovery(block_mesh)
+    grad_u = np.stack([op @ U for op in ops], axis=2)  # (nn, c, i) = du_c/dx_i
+    nn = U.shape[0]
+    eps = np.zeros((nn, 3, 3))
+    eps[:, :dim, :dim] = 0.5 * (grad_u + grad_u.transpose(0, 2, 1))
+    tr = np.trace(eps, axis1=1, axis2=2)
+    sigma = 2.0 * mu * eps
+    for i in range(3):
+        sigma[:, i, i] += lam * tr
+    return sigma
+
+
+def _nodal_stress_reference(block_mesh, u, E, nu):
+    r""":func:`nodal_stress` the direct way (quadrature stresses averaged), for tests."""
     basis = scalar_basis(block_mesh)
     sigma = _quadrature_stress(block_mesh, u, E, nu, basis)
     phi = np.stack([np.asarray(b[0]) for b in basis.basis])  # (nloc, nel, nqp)

@@ -77,6 +77,10 @@ def resultants(model, step_result):
     force = np.zeros(3)
     force[: model.dim] = total
     resp = step_result.response
+    # rounding of the gap, amplified by the penalty: pressures below it are noise
+    size = np.max(np.abs(model.contact.coordinates)) + model.block.h_contact
+    noise = 10.0 * np.finfo(float).eps * model.contact.penalty_normal * size
+    carrying = resp.pressure > max(noise, 1e-10 * np.max(resp.pressure, initial=0.0))
     return {
         "Fx": force[0],
         "Fy": force[1],
@@ -84,6 +88,8 @@ def resultants(model, step_result):
         "Fn": float(total @ plane.normal),
         "Ft1": float(tangential[0]),
         "Ft2": float(tangential[1]) if model.dim == 3 else 0.0,
-        "n_contact": int(np.count_nonzero(resp.pressure > 0.0)),
-        "n_slip": int(np.count_nonzero(resp.status == SLIP)),
+        # counted where the pressure is above rounding: a node at the edge of the
+        # contact zone (or a lifted block) otherwise counts or not by the last digit
+        "n_contact": int(np.count_nonzero(carrying)),
+        "n_slip": int(np.count_nonzero(carrying & (resp.status == SLIP))),
     }

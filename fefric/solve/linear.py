@@ -22,8 +22,11 @@ on ``c``; symmetric positive definite). Newton on
 :math:`I - S\,\partial f_c/\partial u_c`, a small dense nonsymmetric matrix (LU with
 ``scipy.linalg.lu_factor``). Afterwards :math:`z = \bar K^{-1}(\bar F + P f_c)` is one
 more back-substitution. :func:`contact_flexibility` builds :math:`S` from one
-multi-RHS solve; :func:`pardiso_schur_flexibility` gets it from PARDISO's Schur
-complement (``iparm[35]``), which is much faster for many contact DOFs.
+multi-RHS solve. The condensed Newton needs the Schur complement :math:`H = S^{-1}`
+itself: :func:`schur_complement` takes it straight from PARDISO (``iparm[35]``,
+:func:`pardiso_schur_complement`: about one factorization, no flexibility, no
+inverse) when pypardiso is importable, else from the back-substitutions and one dense
+Cholesky inverse (measured at 13,230 DOFs / 1,323 contact DOFs: 0.5 s against 10 s).
 """
 
 import ctypes
@@ -41,6 +44,8 @@ __all__ = [
     "SuperLUFactor",
     "PardisoFactor",
     "contact_flexibility",
+    "schur_complement",
+    "pardiso_schur_complement",
     "pardiso_schur_flexibility",
 ]
 
@@ -168,8 +173,20 @@ class PardisoFactor:
         if not pardiso_available():
             raise ImportError("PARDISO needs the optional package pypardiso")
         t = time.perf_counter()
-        self._p = _Pardiso(A, -2 if symmetric else 11)
-        self._p.call(12)
+        if symmetric:
+            # Cholesky first (the elastic stiffness + springs is positive definite: about
+            # 1.4x faster to factor and 4x faster to solve than Bunch-Kaufman with
+            # refinement, residual ~1e-14 without refinement); else symmetric indefinite
+            try:
+                self._p = _Pardiso(A, 2)
+                self._p.iparm[7] = 0
+                self._p.call(12)
+            except RuntimeError:  # not positive definite (PARDISO error -4)
+                self._p = _Pardiso(A, -2)
+                self._p.call(12)
+        else:
+            self._p = _Pardiso(A, 11)
+            self._p.call(12)
         self.n = self._p.n
         self.factor_time = time.perf_counter() - t
 
@@ -238,12 +255,14 @@ def contact_flexibility(factor, idx):
     return np.ascontiguousarray(factor.solve(E)[idx])
 
 
-def pardiso_schur_flexibility(A, idx, symmetric=True):
-    """Contact flexibility from MKL PARDISO's Schur complement (``iparm[35]``).
+def pardiso_schur_complement(A, idx, symmetric=True):
+    """The Schur complement of ``A`` on the DOFs ``idx``, from MKL PARDISO (``iparm[35]``).
 
-    PARDISO factorizes ``A`` with the rows ``idx`` ordered last and returns the
-    Schur complement :math:`C = A_{cc} - A_{ci} A_{ii}^{-1} A_{ic}` (dense); then
-    :math:`S = C^{-1}` (a dense Cholesky / LU of size len(idx)).
+    PARDISO factorizes ``A`` with the rows ``idx`` ordered last and returns the dense
+    Schur complement :math:`C = A_{cc} - A_{ci} A_{ii}^{-1} A_{ic}` (the inverse of
+    the flexibility :math:`(A^{-1})_{cc}`), at about the cost of one factorization.
+    (The handle cannot solve afterwards: phase 33 after a Schur factorization crashes
+    MKL, so back-substitutions need a factor of their own.)
 
     Parameters
     ----------
@@ -251,18 +270,19 @@ def pardiso_schur_flexibility(A, idx, symmetric=True):
     idx : array of int
         The contact DOFs.
     symmetric : bool
-        ``A`` symmetric (default, the elastic stiffness).
+        ``A`` symmetric positive definite (default, the elastic stiffness + springs),
+        factorized by Cholesky; C is then symmetrised.
 
     Returns
     -------
     ndarray (k, k)
-        Equal to :func:`contact_flexibility` up to round-off.
+        Rows and columns in the order of ``idx``.
     """
     if not pardiso_available():
         raise ImportError("the Schur complement needs the optional package pypardiso")
     idx = np.asarray(idx, dtype=np.int64)
     k = len(idx)
-    p = _Pardiso(A, -2 if symmetric else 11)
+    p = _Pardiso(A, 2 if symmetric else 11)  # symmetric: A positive definite
     p.perm[idx] = 1
     p.iparm[35] = 1  # compute the Schur complement of the rows marked in perm
     if not symmetric:
@@ -273,9 +293,68 @@ def pardiso_schur_flexibility(A, idx, symmetric=True):
     order = np.argsort(np.argsort(idx))
     C = x.reshape(k, k)[np.ix_(order, order)]
     if symmetric:
-        C = 0.5 * (C + C.T)
+        C += C.T
+        C *= 0.5
+    return C
+
+
+def pardiso_schur_flexibility(A, idx, symmetric=True):
+    """Contact flexibility :math:`S = C^{-1}` from :func:`pardiso_schur_complement`.
+
+    Returns
+    -------
+    ndarray (k, k)
+        Equal to :func:`contact_flexibility` up to round-off.
+    """
+    C = pardiso_schur_complement(A, idx, symmetric)
+    k = C.shape[0]
+    if symmetric:
         try:
             return sla.cho_solve(sla.cho_factor(C), np.eye(k))
         except np.linalg.LinAlgError:
             pass
     return np.linalg.solve(C, np.eye(k))
+
+
+def schur_complement(A, idx, factor=None, route="auto"):
+    """Schur complement :math:`C = ((A^{-1})_{cc})^{-1}` of a symmetric positive definite
+    ``A`` on the DOFs ``idx``, by the fastest route available.
+
+    Parameters
+    ----------
+    A : sparse matrix (n, n)
+    idx : array of int
+    factor : factor of ``A`` from :func:`factorize`, needed by the back-substitution route
+    route : {"auto", "pardiso", "backsubstitution"}
+        ``pardiso``: PARDISO's own Schur complement (no flexibility, no inverse);
+        ``backsubstitution``: :func:`contact_flexibility` (len(idx) back-substitutions)
+        and a dense Cholesky inverse; ``auto``: PARDISO when available.
+
+    Returns
+    -------
+    C : ndarray (k, k), symmetric
+    route : str, the route taken
+
+    Examples
+    --------
+    >>> A = sp.csr_matrix([[2.0, -1.0, 0.0], [-1.0, 2.0, -1.0], [0.0, -1.0, 2.0]])
+    >>> C, _ = schur_complement(A, [0, 2], factorize(A, backend="superlu"), "backsubstitution")
+    >>> C.round(6).tolist()
+    [[1.5, -0.5], [-0.5, 1.5]]
+    """
+    if route == "auto":
+        route = "pardiso" if pardiso_available() else "backsubstitution"
+    if route == "pardiso":
+        return pardiso_schur_complement(A, idx, symmetric=True), route
+    if route != "backsubstitution":
+        raise ValueError(f"route must be auto, pardiso or backsubstitution, got {route!r}")
+    if factor is None:
+        factor = factorize(A, symmetric=True)
+    S = contact_flexibility(factor, idx)
+    S += S.T
+    S *= 0.5
+    k = S.shape[0]
+    C = sla.cho_solve(sla.cho_factor(S, overwrite_a=True, check_finite=False), np.eye(k))
+    C += C.T
+    C *= 0.5
+    return C, route

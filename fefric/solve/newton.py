@@ -22,7 +22,7 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from .linear import contact_flexibility, factorize
+from .linear import factorize, schur_complement
 
 __all__ = ["NewtonResult", "FullNewton", "CondensedNewton", "make_solver"]
 
@@ -65,6 +65,26 @@ def _line_search(norm_at, x, step, norm0, max_halvings=10):
     return 1.0
 
 
+class _LastTrial:
+    """The contact response at the last line-search trial point.
+
+    The contact response is a pure function of the displacements, so the evaluation at
+    the accepted trial point is the one the next Newton iteration needs: reusing it
+    saves one return map per iteration without changing any iterate.
+    """
+
+    def __init__(self, contact):
+        self.contact = contact
+        self.point = None
+        self.value = None
+
+    def __call__(self, uc):
+        if self.point is not None and np.array_equal(uc, self.point):
+            return self.value
+        self.point, self.value = uc.copy(), self.contact(uc)
+        return self.value
+
+
 class FullNewton:
     """Reference path: the full reduced system J = K̄ + P K_c Pᵀ solved every iteration.
 
@@ -93,6 +113,7 @@ class FullNewton:
     def solve(self, load, contact, z0, tol, max_iter):
         z = np.array(z0, dtype=float, copy=True)
         idx = self.contact_index
+        contact = _LastTrial(contact)
         interior_residual = (self.stiffness @ z - load)[self.interior]
         z[self.interior] -= self.interior_factor.solve(interior_residual)
         result = NewtonResult(False, z, 0)
@@ -137,14 +158,22 @@ class CondensedNewton:
 
     K̄ may be singular on its own (a dead-loaded or tangentially free block is held by
     its contact only), so the factorised matrix is K_reg = K̄ + P k I Pᵀ, springs k on
-    the contact DOFs; its Schur complement on them is H + k I, so H = H_reg − k I, and
-    with w = K_reg⁻¹ F̄ the residual on the contact DOFs is
-    R_c = H_reg (u_c − w_c) − k u_c − f_c(u_c).
+    the contact DOFs; its Schur complement on them is H_reg = H + k I, so H = H_reg − k I,
+    and with w = K_reg⁻¹ F̄ the residual on the contact DOFs is
+    R_c = H_reg (u_c − w_c) − k u_c − f_c(u_c) = H u_c − H_reg w_c − f_c(u_c),
+    Jacobian H + K_c.
+
+    H_reg comes from :func:`fefric.solve.linear.schur_complement`: PARDISO's own Schur
+    complement when pypardiso is importable (``schur_route="pardiso"``), else
+    len(c) back-substitutions with the factor of K_reg and a dense inverse. The factor
+    of K_reg does two back-substitutions per call of :meth:`solve` (w and the interior).
+    ``timings`` accumulates seconds: ``factor``, ``schur``, ``backsubstitution``,
+    ``jacobian`` (dense LU and solve) and ``contact`` (return maps).
     """
 
     name = "condensed"
 
-    def __init__(self, stiffness, contact_index, symmetric, backend="auto"):
+    def __init__(self, stiffness, contact_index, symmetric, backend="auto", schur_route="auto"):
         self.contact_index = np.asarray(contact_index)
         self.symmetric = symmetric
         start = _time.perf_counter()
@@ -152,22 +181,65 @@ class CondensedNewton:
         idx = self.contact_index.ravel()
         self.spring = float(np.mean(stiffness.diagonal()[idx]))
         springs = sp.csr_matrix((np.full(idx.size, self.spring), (idx, idx)), shape=stiffness.shape)
-        self.factor = factorize(stiffness + springs, symmetric=True, backend=backend)
+        regularised = (stiffness + springs).tocsr()
+        if schur_route == "auto" and backend == "superlu":
+            schur_route = "backsubstitution"
+        self.factor = factorize(regularised, symmetric=True, backend=backend)
         self.factor_seconds = _time.perf_counter() - start
-        schur = np.linalg.inv(contact_flexibility(self.factor, idx))
-        self.schur = 0.5 * (schur + schur.T)  # H_reg
+        self.schur_reg, self.schur_route = schur_complement(
+            regularised, idx, self.factor, schur_route
+        )  # H_reg
+        self.schur = self.schur_reg - self.spring * np.eye(idx.size)  # H
         self.setup_seconds = _time.perf_counter() - start
+        self.timings = {
+            "factor": self.factor_seconds,
+            "schur": self.setup_seconds - self.factor_seconds,
+            "backsubstitution": 0.0,
+            "jacobian": 0.0,
+            "contact": 0.0,
+        }
+
+    def _backsubstitute(self, rhs):
+        t = _time.perf_counter()
+        x = self.factor.solve(rhs)
+        self.timings["backsubstitution"] += _time.perf_counter() - t
+        return x
+
+    def _jacobian_step(self, stiffness, residual):
+        """Solve (H + K_c) step = residual; K_c block diagonal (nc, dim, dim)."""
+        nc, dim = self.contact_index.shape
+        jac = self.schur.copy()
+        blocks = jac.reshape(nc, dim, nc, dim)
+        nodes = np.arange(nc)
+        blocks[nodes, :, nodes, :] += stiffness
+        if self.symmetric:
+            return sla.solve(jac, residual, assume_a="sym", overwrite_a=True, check_finite=False)
+        lu = sla.lu_factor(jac, overwrite_a=True, check_finite=False)
+        return sla.lu_solve(lu, residual, check_finite=False)
 
     def solve(self, load, contact, z0, tol, max_iter):
         idx = self.contact_index
         nc, dim = idx.shape
-        w = self.factor.solve(load)[idx.ravel()]
+        timed_contact = _LastTrial(contact)
+        w = self._backsubstitute(load)[idx.ravel()]
+        h = self.schur
+        load_c = self.schur_reg @ w  # H_reg w_c
         uc = np.array(z0, dtype=float)[idx.ravel()]
         result = NewtonResult(False, None, 0)
-        h, k = self.schur, self.spring
+
+        def evaluate(trial_uc):
+            t = _time.perf_counter()
+            value = timed_contact(trial_uc.reshape(nc, dim))
+            self.timings["contact"] += _time.perf_counter() - t
+            return value
+
+        def norm_at(trial_uc):
+            f_trial = evaluate(trial_uc)[0]
+            return np.linalg.norm(h @ trial_uc - load_c - f_trial.ravel())
+
         for it in range(max_iter + 1):
-            forces, stiffness, resp = contact(uc.reshape(nc, dim))
-            residual = h @ (uc - w) - k * uc - forces.ravel()
+            forces, stiffness, resp = evaluate(uc)
+            residual = h @ uc - load_c - forces.ravel()
             rel = _relative(residual, load, forces)
             result.residuals.append(rel)
             result.iterations, result.forces, result.response = it, forces, resp
@@ -176,27 +248,19 @@ class CondensedNewton:
                 break
             if not np.isfinite(rel) or it == max_iter:
                 break
-            jac = h - k * np.eye(h.shape[0])
-            blocks = jac.reshape(nc, dim, nc, dim)
-            blocks[np.arange(nc), :, np.arange(nc), :] += stiffness
+            t = _time.perf_counter()
             try:
-                if self.symmetric:
-                    step = sla.solve(jac, residual, assume_a="sym", check_finite=False)
-                else:
-                    step = sla.lu_solve(sla.lu_factor(jac, check_finite=False), residual)
+                step = self._jacobian_step(stiffness, residual)
             except (sla.LinAlgError, ValueError) as err:
                 result.message = f"singular contact Jacobian ({err})"
                 break
-
-            def norm_at(trial_uc):
-                f_trial = contact(trial_uc.reshape(nc, dim))[0]
-                return np.linalg.norm(h @ (trial_uc - w) - k * trial_uc - f_trial.ravel())
-
+            finally:
+                self.timings["jacobian"] += _time.perf_counter() - t
             uc = uc - _line_search(norm_at, uc, step, np.linalg.norm(residual)) * step
         # interior: K_reg z = F̄ + P (f_c + k u_c), one back-substitution
         rhs = np.array(load, dtype=float, copy=True)
-        np.add.at(rhs, idx.ravel(), result.forces.ravel() + k * uc)
-        result.z = self.factor.solve(rhs)
+        np.add.at(rhs, idx.ravel(), result.forces.ravel() + self.spring * uc)
+        result.z = self._backsubstitute(rhs)
         # the contact DOFs equal u_c up to the residual; keep them exactly, so that the
         # committed state and the response belong to the same displacement
         result.z[idx.ravel()] = uc

@@ -65,15 +65,9 @@ class StepSolver:
         z0 = system.restrict(u_old)
         iterations = 0
         for _ in range(self.max_augmentations if self.augmented else 1):
-
-            def contact(uc, state=state):
-                return model.contact.evaluate(uc + contact_up, time, state)
-
-            result = seg.newton.solve(
-                load, contact, z0, self.settings.tolerance, self.settings.max_iterations
-            )
-            iterations += result.iterations
-            if not result.converged:
+            result, its = self._newton(seg, load, contact_up, time, state, z0)
+            iterations += its
+            if result is None:
                 return None, iterations
             z0 = result.z
             if not self.augmented:
@@ -97,6 +91,52 @@ class StepSolver:
         if self.wear_law is not None:
             committed, volume = self._wear(committed, resp, wear_factor)
         return (result, u, committed, volume), iterations
+
+    def _newton(self, seg, load, contact_up, time, state, z0):
+        """Newton at one load; on failure, by continuation in the tangential penalty.
+
+        A stiff elastic-slip penalty makes the stick/slip switch nearly a jump, and a
+        full step from the last solution can cycle between stick and slip. Then the
+        step is solved with the penalty divided by 100, 100², ... (down to E/h), and
+        each solution starts the next stiffer solve, up to the true penalty: only the
+        starting point changes, never the equations of the result.
+        Returns (NewtonResult or None, iterations).
+        """
+        tol, cap = self.settings.tolerance, self.settings.max_iterations
+        contact = self.model.contact
+
+        def solve(contact_law, start):
+            def evaluate(uc):
+                try:
+                    return contact_law.evaluate(uc + contact_up, time, state)
+                except FloatingPointError:  # a return map without a solution: give up
+                    nan = np.full_like(uc, np.nan)
+                    return nan, np.zeros(uc.shape + uc.shape[-1:]), None
+
+            return seg.newton.solve(load, evaluate, start, tol, cap)
+
+        result = solve(contact, z0)
+        iterations = result.iterations
+        if result.converged:
+            return result, iterations
+        if contact.law is None:
+            return None, iterations
+        floor = self.model.E / self.model.block.h_contact
+        levels = []
+        penalty = contact.penalty_tangential / 100.0
+        while penalty >= floor:
+            levels.insert(0, penalty)
+            penalty /= 100.0
+        if not levels:
+            return None, iterations
+        start = z0
+        for penalty in [*levels, contact.penalty_tangential]:
+            result = solve(replace(contact, penalty_tangential=penalty), start)
+            iterations += result.iterations
+            if not result.converged:
+                return None, iterations
+            start = result.z
+        return result, iterations
 
     def _wear(self, state, resp, factor):
         """Add the explicit wear increment of a converged step to the gap offset.

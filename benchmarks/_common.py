@@ -1,0 +1,115 @@
+"""Helpers of the benchmark scripts: scenes, timing, tables, CSV, the machine."""
+
+import copy
+import csv
+import os
+import platform
+import subprocess
+import time
+from pathlib import Path
+
+from fefric.io.scene import DEFAULT_SCENE, scene_from_dict
+from fefric.solve import newton
+
+RESULTS = Path(__file__).resolve().parent.parent / "results" / "bench"
+
+
+def block_scene(cells, press_steps=1, slide_steps=10, friction=True, **overrides):
+    """The default 3D block at ``cells``: press, then slide at an angle (the issue's scene:
+    20x20x10, 1 + 10 steps)."""
+    d = copy.deepcopy(DEFAULT_SCENE)
+    d["mesh"]["cells"] = list(cells)
+    if not friction:
+        d.pop("friction")
+    d["load"] = [
+        {"steps": press_steps, "displacement": [0.0, 0.0, -0.01]},
+        {"steps": slide_steps, "displacement": [0.05, 0.02, -0.01]},
+    ]
+    for key, value in overrides.items():
+        d[key] = value
+    return d
+
+
+def scene(d):
+    return scene_from_dict(copy.deepcopy(d))
+
+
+class SolverSpy:
+    """Records the Newton solvers run_scene builds (to read their timings)."""
+
+    def __enter__(self):
+        self.solvers = []
+        self._make = newton.make_solver
+        spy = self
+
+        def make(*args, **kwargs):
+            solver = spy._make(*args, **kwargs)
+            spy.solvers.append(solver)
+            return solver
+
+        newton.make_solver = make
+        import fefric.solve.model as model  # imports make_solver by name
+
+        self._model = model
+        self._model_make = model.make_solver
+        model.make_solver = make
+        return self
+
+    def __exit__(self, *exc):
+        newton.make_solver = self._make
+        self._model.make_solver = self._model_make
+
+
+def timed(fn, *args, **kwargs):
+    t = time.perf_counter()
+    out = fn(*args, **kwargs)
+    return time.perf_counter() - t, out
+
+
+def table(rows, columns, title=None):
+    """Print a Markdown table of dict rows; return its text."""
+    lines = [] if title is None else [f"\n{title}\n"]
+    lines.append("| " + " | ".join(columns) + " |")
+    lines.append("|" + "---|" * len(columns))
+    for row in rows:
+        cells = []
+        for c in columns:
+            v = row.get(c, "")
+            cells.append(f"{v:.4g}" if isinstance(v, float) else str(v))
+        lines.append("| " + " | ".join(cells) + " |")
+    text = "\n".join(lines)
+    print(text, flush=True)
+    return text
+
+
+def write_csv(name, rows, columns):
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    path = RESULTS / name
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rows)
+    print(f"wrote {path}")
+    return path
+
+
+def machine():
+    """nproc, CPU model, BLAS threads setting, load average."""
+    try:
+        cpu = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
+        model = next(
+            (
+                line.split(":", 1)[1].strip()
+                for line in cpu.splitlines()
+                if line.startswith("Model name")
+            ),
+            platform.processor(),
+        )
+    except OSError:
+        model = platform.processor()
+    return {
+        "nproc": os.cpu_count(),
+        "cpu": model,
+        "OPENBLAS_NUM_THREADS": os.environ.get("OPENBLAS_NUM_THREADS", "unset"),
+        "loadavg": " ".join(f"{x:.2f}" for x in os.getloadavg()),
+    }

@@ -1,0 +1,135 @@
+"""Scaling: time per load step and peak memory against the number of DOFs, 2D and 3D.
+
+Each size runs in its own process (peak RSS from ``resource.getrusage``): the 2D block
+(quad1, frictionless, 2 steps of pressing) and the 3D block (hex1, the default
+anisotropic law, 1 step pressing + 2 sliding), the default solver path ("auto":
+condensed up to 6,000 contact DOFs). The growth exponent is the slope of log(time)
+against log(DOFs) over the largest sizes. Sizes stop when one run exceeds ``--budget``
+seconds.
+
+Run: ``.venv/bin/python benchmarks/scaling.py [--budget 120] [--max-dofs-2d 1e6]``
+"""
+
+import argparse
+import json
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+SIZES_2D = [(22, 11), (70, 35), (224, 112), (500, 250), (707, 354)]
+SIZES_3D = [(8, 8, 4), (16, 16, 8), (24, 24, 12), (32, 32, 16), (40, 40, 20)]
+
+
+def child(cells):
+    import copy
+    import tempfile
+
+    from _common import block_scene, scene
+
+    from fefric.run import run_scene
+
+    if len(cells) == 2:
+        d = {
+            "mesh": {"box": [2.0, 1.0], "cells": list(cells), "element": "quad1"},
+            "material": {"E": 1.0, "nu": 0.3},
+            "plane": {"point": [0.0, 0.0], "normal": [0.0, 1.0]},
+            "load": [{"steps": 2, "displacement": [0.0, -0.01]}],
+        }
+    else:
+        d = block_scene(cells, 1, 2)
+        d["load"][1]["displacement"] = [0.01, 0.004, -0.01]
+    t = time.perf_counter()
+    with tempfile.TemporaryDirectory() as out:
+        s = run_scene(scene(copy.deepcopy(d)), out, write=False)
+        h = np.atleast_1d(np.genfromtxt(f"{out}/history.csv", delimiter=",", names=True))
+    wall = time.perf_counter() - t
+    dim = len(cells)
+    nodes = np.prod(np.array(cells) + 1)
+    print(
+        json.dumps(
+            dict(
+                dim=dim,
+                cells="x".join(map(str, cells)),
+                dofs=int(dim * nodes),
+                contact_dofs=int(dim * np.prod(np.array(cells[:-1]) + 1)),
+                solver=s.solver,
+                wall_s=wall,
+                setup_s=s.setup_seconds,
+                step_s=float(np.mean(h["wall_s"])),
+                newton=float(np.mean(h["newton_iterations"])),
+                peak_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+            )
+        )
+    )
+
+
+def main(argv=None):
+    from _common import machine, table, write_csv
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--budget", type=float, default=120.0)
+    ap.add_argument("--max-dofs-2d", type=float, default=1.1e6)
+    ap.add_argument("--max-dofs-3d", type=float, default=3.5e5)
+    args = ap.parse_args(argv)
+    print(machine())
+    rows = []
+    for sizes, cap in ((SIZES_2D, args.max_dofs_2d), (SIZES_3D, args.max_dofs_3d)):
+        for cells in sizes:
+            dofs = len(cells) * np.prod(np.array(cells) + 1)
+            if dofs > cap:
+                break
+            cmd = [sys.executable, __file__, "--child", ",".join(map(str, cells))]
+            try:
+                proc = subprocess.run(
+                    cmd, capture_output=True, text=True, cwd=HERE, timeout=4 * args.budget
+                )
+            except subprocess.TimeoutExpired:
+                print(f"{cells}: over {4 * args.budget:.0f} s, stopped")
+                break
+            if proc.returncode != 0:
+                print(f"{cells}: failed\n{proc.stderr[-2000:]}")
+                break
+            row = json.loads(proc.stdout.strip().splitlines()[-1])
+            rows.append(row)
+            print(row, flush=True)
+            if row["wall_s"] > args.budget:
+                break
+    for dim in (2, 3):
+        sub = [r for r in rows if r["dim"] == dim]
+        if len(sub) >= 2:
+            for key in ("step_s", "wall_s", "peak_mb"):
+                k = np.polyfit(
+                    np.log([r["dofs"] for r in sub[-3:]]), np.log([r[key] for r in sub[-3:]]), 1
+                )[0]
+                for r in sub:
+                    r[f"exponent_{key}"] = float(k)
+    cols = [
+        "dim",
+        "cells",
+        "dofs",
+        "contact_dofs",
+        "solver",
+        "setup_s",
+        "step_s",
+        "wall_s",
+        "newton",
+        "peak_mb",
+        "exponent_step_s",
+        "exponent_wall_s",
+        "exponent_peak_mb",
+    ]
+    table(rows, cols, "scaling (direct solvers; exponent over the largest 3 sizes)")
+    write_csv("scaling.csv", rows, cols)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) > 2 and sys.argv[1] == "--child":
+        sys.path.insert(0, str(HERE))
+        child(tuple(int(c) for c in sys.argv[2].split(",")))
+    else:
+        main()

@@ -1,0 +1,113 @@
+"""Issue 5 targets on the 3D block at 20x20x10 hex, 1 + 10 load steps, in one run.
+
+Ratios to one factorization of the elastic stiffness (same sparse solver, same matrix
+the condensed path factorizes: K̄ + contact springs):
+
+* whole run (assembly, factor + Schur complement, Newton, VTU output) ≤ 3
+* Newton iterations per step ≤ 6 on average
+* a wear step (one more load step of steady sliding, output included) ≤ 0.05
+
+Run: ``.venv/bin/python benchmarks/targets.py [--cells 20,20,10] [--backend auto|superlu]``
+Writes results/bench/targets.csv.
+"""
+
+import argparse
+import tempfile
+
+import numpy as np
+import scipy.sparse as sp
+from _common import SolverSpy, block_scene, machine, scene, table, timed, write_csv
+
+from fefric.run import run_scene
+from fefric.solve.linear import factorize
+from fefric.solve.model import build_model
+
+
+def factor_seconds(d, backend, repeat=3):
+    """Best of ``repeat`` factorizations of K̄ + springs (the condensed path's matrix)."""
+    model = build_model(scene(d), "full")
+    seg = model.system_for(tuple(d["load"][0].get("modes", ("displacement",) * 3)))
+    K = seg.system.reduced_stiffness
+    idx = seg.contact_index.ravel()
+    k = float(np.mean(K.diagonal()[idx]))
+    A = (K + sp.csr_matrix((np.full(idx.size, k), (idx, idx)), shape=K.shape)).tocsr()
+    times = [timed(factorize, A, True, backend)[0] for _ in range(repeat)]
+    return min(times), K.shape[0], idx.size
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cells", default="20,20,10")
+    ap.add_argument("--backend", default="auto", choices=("auto", "superlu", "pardiso"))
+    ap.add_argument("--extra-steps", type=int, default=3, help="wear steps timed after the run")
+    args = ap.parse_args(argv)
+    cells = [int(c) for c in args.cells.split(",")]
+    from fefric.solve import linear
+
+    backend = args.backend
+    if backend == "auto":
+        backend = "pardiso" if linear.pardiso_available() else "superlu"
+    if backend == "superlu":  # make_solver uses "auto": force the backend for the run
+        linear.pardiso_available = lambda: False
+    print(machine())
+    d = block_scene(cells, 1, 10)
+    # the wear-step scene: the same, with extra steps of steady sliding at the same rate
+    extra = args.extra_steps
+    d_long = block_scene(cells, 1, 10 + extra)
+    d_long["load"][1]["displacement"] = [0.05 * (10 + extra) / 10, 0.02 * (10 + extra) / 10, -0.01]
+    t_factor, ndof, ncdof = factor_seconds(d, backend)
+    with SolverSpy() as spy, tempfile.TemporaryDirectory() as out:
+        t_run, summary = timed(run_scene, scene(d), out, write=True)
+        newton_timings = dict(spy.solvers[0].timings) if hasattr(spy.solvers[0], "timings") else {}
+    with tempfile.TemporaryDirectory() as out:
+        _, long_summary = timed(run_scene, scene(d_long), out, write=True)
+        rows = np.genfromtxt(f"{out}/history.csv", delimiter=",", names=True)
+        wear_steps = rows["wall_s"][-extra:]
+        wear_iterations = rows["newton_iterations"][-extra:]
+    its = np.array(summary.newton_iterations)
+    result = {
+        "backend": backend,
+        "dofs": ndof,
+        "contact_dofs": ncdof,
+        "factor_s": t_factor,
+        "run_s": t_run,
+        "setup_s": summary.setup_seconds,
+        "run_over_factor": t_run / t_factor,
+        "newton_per_step": float(its.mean()),
+        "newton_max": int(its.max()),
+        "wear_step_s": float(np.median(wear_steps)),
+        "wear_step_iterations": float(np.mean(wear_iterations)),
+        "wear_over_factor": float(np.median(wear_steps)) / t_factor,
+        **{f"newton_{k}_s": v for k, v in newton_timings.items()},
+    }
+    columns = list(result)
+    table(
+        [{"quantity": k, "value": v} for k, v in result.items()],
+        ["quantity", "value"],
+        f"targets, {cells} hex, 11 steps",
+    )
+    target = [
+        {
+            "target": "run / factorization ≤ 3",
+            "measured": result["run_over_factor"],
+            "met": result["run_over_factor"] <= 3,
+        },
+        {
+            "target": "Newton iterations per step ≤ 6",
+            "measured": result["newton_per_step"],
+            "met": result["newton_per_step"] <= 6,
+        },
+        {
+            "target": "wear step / factorization ≤ 0.05",
+            "measured": result["wear_over_factor"],
+            "met": result["wear_over_factor"] <= 0.05,
+        },
+    ]
+    table(target, ["target", "measured", "met"])
+    print("iterations per step:", its.tolist())
+    write_csv(f"targets_{backend}.csv", [result], columns)
+    return result
+
+
+if __name__ == "__main__":
+    main()

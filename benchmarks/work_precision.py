@@ -1,0 +1,191 @@
+"""Work-precision: error against wall time (issue 5), CSV + log-log PNG per scene.
+
+(a) frictionless 2D Hertz (meshes/half_cylinder_2d*.msh, dead load on the top): error
+    = max of the peak-pressure and half-width errors vs Hertz; sweep: mesh, penalty, steps.
+(b) the 3D sliding block, anisotropic elliptic law: error of the force ratios
+    −(Ft1, Ft2)/Fn at the last step vs the rule T/N = law.traction(β), and vs a much
+    finer run (24x24x12); sweep: mesh, load steps, penalty.
+(c) a wear scene: skipped until the wear scenes of issue 4 have landed in run_scene.
+
+Run: ``.venv/bin/python benchmarks/work_precision.py [--quick]``
+"""
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import meshio  # noqa: E402
+import numpy as np  # noqa: E402
+from _common import RESULTS, block_scene, machine, scene, table, write_csv  # noqa: E402
+
+from fefric.errors import ConvergenceError  # noqa: E402
+from fefric.io.output import step_file  # noqa: E402
+from fefric.run import run_scene  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+E, NU, R = 1.0, 0.3, 1.0
+E_STAR = E / (1.0 - NU**2)
+A_HERTZ = 0.1
+P = A_HERTZ**2 * np.pi * E_STAR / (4.0 * R)
+P0_HERTZ = np.sqrt(P * E_STAR / (np.pi * R))
+
+
+def contact_only_below(src, dst, y_max=0.5):
+    """The half-cylinder mesh with its ``contact`` arc cut at y = y_max (the arc and the
+    loaded top share end nodes otherwise)."""
+    m = meshio.read(src)
+    contact = m.field_data["contact"][0]
+    cells, physical, geometrical = [], [], []
+    for block, ph, ge in zip(
+        m.cells, m.cell_data["gmsh:physical"], m.cell_data["gmsh:geometrical"], strict=True
+    ):
+        keep = np.ones(len(block.data), dtype=bool)
+        if block.type == "line":
+            keep = ~((ph == contact) & (m.points[block.data, 1].max(axis=1) > y_max))
+        cells.append(meshio.CellBlock(block.type, block.data[keep]))
+        physical.append(ph[keep])
+        geometrical.append(ge[keep])
+    data = {"gmsh:physical": physical, "gmsh:geometrical": geometrical}
+    out = meshio.Mesh(m.points, cells, cell_data=data, field_data=m.field_data)
+    meshio.write(dst, out, file_format="gmsh22", binary=False)
+    return str(dst)
+
+
+def hertz(quick):
+    rows = []
+    meshes = ["half_cylinder_2d.msh"] + ([] if quick else ["half_cylinder_2d_fine.msh"])
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in meshes:
+            mesh = contact_only_below(ROOT / "meshes" / name, Path(tmp) / name)
+            for penalty in (1e2, 1e3, 1e4):
+                for steps in (1, 4):
+                    d = {
+                        "mesh": {"file": mesh, "contact": "contact", "loaded": "loaded"},
+                        "material": {"E": E, "nu": NU},
+                        "plane": {"point": [0.0, 0.0], "normal": [0.0, 1.0]},
+                        "contact": {"method": "penalty", "penalty_normal": penalty},
+                        "load": [
+                            {"steps": steps, "displacement": [0.0, "free"], "force": ["free", -P]}
+                        ],
+                    }
+                    out = Path(tmp) / "out"
+                    t = time.perf_counter()
+                    s = run_scene(scene(d), out, write=True)
+                    wall = time.perf_counter() - t
+                    m = meshio.read(out / step_file(s.steps))
+                    p = m.point_data["contact_pressure"]
+                    on = p > 0
+                    x = m.points[on, 0]
+                    inner = p[on] > 0.3 * p.max()
+                    slope, icpt = np.polyfit(x[inner] ** 2, p[on][inner] ** 2, 1)
+                    a = np.sqrt(-icpt / slope)
+                    e_p, e_a = abs(p.max() / P0_HERTZ - 1), abs(a / A_HERTZ - 1)
+                    rows.append(
+                        dict(
+                            mesh=name,
+                            penalty=penalty,
+                            steps=steps,
+                            wall_s=wall,
+                            p0_error=e_p,
+                            a_error=e_a,
+                            error=max(e_p, e_a),
+                            newton=sum(s.newton_iterations),
+                        )
+                    )
+    return rows
+
+
+def _ratios(out, steps):
+    h = np.genfromtxt(out / "history.csv", delimiter=",", names=True)
+    last = np.atleast_1d(h)[-1]
+    return -np.array([last["Ft1"], last["Ft2"]]) / last["Fn"]
+
+
+def block(quick):
+    reference_cells = (12, 12, 6) if quick else (24, 24, 12)
+    base = scene(block_scene((4, 4, 2)))
+    beta = np.arctan2(0.02, 0.05)
+    rule = base.law.traction(np.array([beta]))[0]
+    runs = []
+    cells_list = [(4, 4, 2), (6, 6, 3), (8, 8, 4)] + ([] if quick else [(12, 12, 6), (16, 16, 8)])
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "ref"
+        t = time.perf_counter()
+        run_scene(scene(block_scene(reference_cells, 1, 20)), out, write=False)
+        ref_wall = time.perf_counter() - t
+        reference = _ratios(out, 21)
+        for cells in cells_list:
+            for slide in (5, 10, 20):
+                for penalty in (1e2, 1e3):
+                    d = block_scene(cells, 1, slide)
+                    d["contact"] = dict(
+                        d["contact"], penalty_normal=penalty, penalty_tangential=penalty
+                    )
+                    out = Path(tmp) / "run"
+                    t = time.perf_counter()
+                    try:
+                        s = run_scene(scene(d), out, write=True)
+                    except ConvergenceError as err:  # recorded, not hidden
+                        print(f"{cells} {slide} steps penalty {penalty:g}: {err}")
+                        continue
+                    wall = time.perf_counter() - t
+                    ratio = _ratios(out, slide + 1)
+                    runs.append(
+                        dict(
+                            cells="x".join(map(str, cells)),
+                            slide_steps=slide,
+                            penalty=penalty,
+                            wall_s=wall,
+                            error_vs_rule=float(
+                                np.linalg.norm(ratio - rule) / np.linalg.norm(rule)
+                            ),
+                            error_vs_fine=float(
+                                np.linalg.norm(ratio - reference) / np.linalg.norm(reference)
+                            ),
+                            newton=sum(s.newton_iterations),
+                        )
+                    )
+    print(f"reference {reference_cells}: {ref_wall:.1f} s, ratios {reference}, rule {rule}")
+    return runs
+
+
+def plot(rows, error_keys, name, title):
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for key in error_keys:
+        ax.loglog([r["wall_s"] for r in rows], [max(r[key], 1e-16) for r in rows], "o", label=key)
+    ax.set_xlabel("wall time [s]")
+    ax.set_ylabel("relative error")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(RESULTS / name, dpi=120)
+    print(f"wrote {RESULTS / name}")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer and smaller runs")
+    args = ap.parse_args(argv)
+    print(machine())
+    rows = hertz(args.quick)
+    cols = ["mesh", "penalty", "steps", "wall_s", "p0_error", "a_error", "error", "newton"]
+    table(rows, cols, "(a) frictionless 2D Hertz")
+    write_csv("work_precision_hertz.csv", rows, cols)
+    plot(rows, ["p0_error", "a_error"], "work_precision_hertz.png", "2D Hertz")
+    rows = block(args.quick)
+    cols = ["cells", "slide_steps", "penalty", "wall_s", "error_vs_rule", "error_vs_fine", "newton"]
+    table(rows, cols, "(b) 3D sliding block, anisotropic law")
+    write_csv("work_precision_block.csv", rows, cols)
+    plot(rows, ["error_vs_rule", "error_vs_fine"], "work_precision_block.png", "3D block")
+    print("(c) wear: skipped (wear scenes not yet in run_scene on this branch)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,118 @@
+"""A 3D block slid at an angle to the orthotropy axes: friction force ∦ slip.
+
+The default scene's block (elliptic limit c1 = 0.4, c2 = 0.2, axes at θ = 0.5 rad,
+elliptic potential p = 0.5) is pressed onto the plane and its top driven in the
+direction β = atan2(0.02, 0.05), slid far enough to reach steady sliding. The force
+that drives the sliding, T = −(Ft1, Ft2) (ERRATA §4: the plane's friction force on the
+block is −T), points at α ≠ β: the law is non-associated and anisotropic. Its steady
+value is the rule of :func:`fefric.laws.point_rule` at β, eqns (29)–(31).
+
+Run ``python examples/block_sliding_3d.py [small|full]``; outputs in
+results/block_sliding_3d/.
+"""
+
+import copy
+import sys
+from pathlib import Path
+
+import meshio
+import numpy as np
+
+from fefric.io.output import clear_results, step_file
+from fefric.io.scene import DEFAULT_SCENE, scene_from_dict
+from fefric.laws import point_rule
+from fefric.run import run_scene
+
+OUT = Path(__file__).resolve().parents[1] / "results" / "block_sliding_3d"
+SIZES = {"small": ([6, 6, 3], 5, 12), "full": ([12, 12, 6], 5, 40)}
+
+
+def scene_dict(size="small"):
+    """The default scene with the slide extended (same direction) to steady sliding."""
+    cells, press_steps, slide_steps = SIZES[size]
+    d = copy.deepcopy(DEFAULT_SCENE)
+    d["mesh"]["cells"] = cells
+    d["load"] = [
+        {"steps": press_steps, "displacement": [0.0, 0.0, -0.01]},
+        {"steps": slide_steps, "displacement": [0.1, 0.04, -0.01]},
+    ]
+    return d
+
+
+def main(size="small", out_dir=None):
+    """Run the scene; return the force and slip directions per step and the rule's."""
+    out_dir = Path(out_dir or OUT)
+    scene = scene_from_dict(scene_dict(size))
+    clear_results(out_dir)
+    summary = run_scene(scene, out_dir)
+    h = np.genfromtxt(out_dir / "history.csv", delimiter=",", names=True)
+    steps = h["step"].astype(int)
+    slip_dir = np.full(len(steps), np.nan)
+    previous = None
+    for i, n in enumerate(steps):
+        mesh = meshio.read(out_dir / step_file(n))
+        slip = mesh.point_data["slip"][:, :2].sum(axis=0)  # summed over contact nodes
+        if previous is not None and np.hypot(*(slip - previous)) > 0.0:
+            slip_dir[i] = np.arctan2(*(slip - previous)[::-1])
+        previous = slip
+    T = -np.stack([h["Ft1"], h["Ft2"]], axis=1)  # drives the sliding, T·v > 0
+    beta = float(np.arctan2(0.04, 0.1))
+    rule = point_rule(scene.law, beta)
+    last = mesh
+    return {
+        "step": steps,
+        "time": h["time"],
+        "force_angle": np.arctan2(T[:, 1], T[:, 0]),
+        "slip_angle": slip_dir,
+        "t_n": T @ np.array([np.cos(beta), np.sin(beta)]) / h["Fn"],
+        "t_t": T @ np.array([-np.sin(beta), np.cos(beta)]) / h["Fn"],
+        "beta": beta,
+        "rule_alpha": float(rule.alpha),
+        "rule_t_n": float(rule.t_n),
+        "rule_t_t": float(rule.t_t),
+        "newton_iterations": np.asarray(summary.newton_iterations),
+        "points": last.points,
+        "contact_traction": last.point_data["contact_traction"],
+        "contact_status": last.point_data["contact_status"],
+        "out_dir": out_dir,
+    }
+
+
+def plot(r):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.5))
+    ax1.plot(r["time"], r["force_angle"], "o-", label="force direction α (FE)")
+    ax1.plot(r["time"], r["slip_angle"], "s-", label="slip direction (FE, nodes)")
+    ax1.axhline(r["rule_alpha"], color="k", ls="--", label="α(β) of the rule")
+    ax1.axhline(r["beta"], color="gray", ls=":", label="β (drive)")
+    ax1.set_xlabel("time")
+    ax1.set_ylabel("angle (rad)")
+    ax1.legend()
+    ax1.set_title("friction force is not parallel to the slip")
+    bottom = np.isclose(r["points"][:, 2], 0.0)
+    x, y = r["points"][bottom, 0], r["points"][bottom, 1]
+    t = -r["contact_traction"][bottom]  # T per area (the block feels −T)
+    q = ax2.quiver(x, y, t[:, 0], t[:, 1], np.hypot(t[:, 0], t[:, 1]), cmap="viridis")
+    fig.colorbar(q, ax=ax2, label="|T| per area")
+    ax2.quiver([0.5], [0.5], [np.cos(r["beta"])], [np.sin(r["beta"])], color="r", scale=5)
+    ax2.set_aspect("equal")
+    ax2.set_title("tangential traction T at the contact (red: slip)")
+    fig.tight_layout()
+    fig.savefig(r["out_dir"] / "force_vs_slip.png", dpi=120)
+
+
+if __name__ == "__main__":
+    results = main(sys.argv[1] if len(sys.argv) > 1 else "small")
+    print(f"slip direction β = {results['beta']:.4f} rad")
+    print(
+        f"force direction α: FE {results['force_angle'][-1]:.6f}, rule {results['rule_alpha']:.6f}"
+    )
+    print(f"t_n: FE {results['t_n'][-1]:.6f}, rule {results['rule_t_n']:.6f}")
+    print(f"t_t: FE {results['t_t'][-1]:.6f}, rule {results['rule_t_t']:.6f}")
+    its = results["newton_iterations"]
+    print(f"Newton iterations per step: mean {its.mean():.2f}, max {its.max()}")
+    plot(results)

@@ -1,0 +1,122 @@
+"""Frictionless 2D Hertz: pressure profile of a cylinder on the plane vs the theory.
+
+The lower half of a disc (R = 1, plane strain, E = 1, ν = 0.3) is pressed by a dead
+load P per unit length on its flat top (x held). Hertz: E* = E/(1 − ν²),
+p0 = √(P E*/(π R)), a = √(4 P R/(π E*)), p(x) = p0 √(1 − x²/a²). The half-width is
+read from the profile where the line p² vs x² reaches zero. P gives a/R = 0.1.
+
+Run ``python examples/hertz_2d.py [small|full]``; outputs in results/hertz_2d/.
+"""
+
+import sys
+from pathlib import Path
+
+import meshio
+import numpy as np
+
+from fefric.io.output import clear_results, step_file
+from fefric.io.scene import scene_from_dict
+from fefric.run import run_scene
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "results" / "hertz_2d"
+E, NU, R, A = 1.0, 0.3, 1.0, 0.1
+E_STAR = E / (1.0 - NU**2)
+P = A**2 * np.pi * E_STAR / (4.0 * R)
+P0 = np.sqrt(P * E_STAR / (np.pi * R))
+SIZES = {
+    "small": ("half_cylinder_2d.msh",),
+    "full": ("half_cylinder_2d.msh", "half_cylinder_2d_fine.msh"),
+}
+
+
+def contact_only_below(src, dst, y_max=0.5):
+    """Copy of a half-cylinder mesh whose ``contact`` arc stops at y = y_max (the arc
+    and the flat top share their end nodes in meshes/, which the model rejects)."""
+    m = meshio.read(src)
+    contact = m.field_data["contact"][0]
+    cells, physical, geometrical = [], [], []
+    for block, ph, ge in zip(
+        m.cells, m.cell_data["gmsh:physical"], m.cell_data["gmsh:geometrical"], strict=True
+    ):
+        keep = np.ones(len(block.data), dtype=bool)
+        if block.type == "line":
+            keep = ~((ph == contact) & (m.points[block.data, 1].max(axis=1) > y_max))
+        cells.append(meshio.CellBlock(block.type, block.data[keep]))
+        physical.append(ph[keep])
+        geometrical.append(ge[keep])
+    data = {"gmsh:physical": physical, "gmsh:geometrical": geometrical}
+    meshio.write(
+        dst,
+        meshio.Mesh(m.points, cells, cell_data=data, field_data=m.field_data),
+        file_format="gmsh22",
+        binary=False,
+    )
+    return str(dst)
+
+
+def solve(mesh_name, out_dir):
+    out_dir.mkdir(parents=True, exist_ok=True)
+    clear_results(out_dir)
+    mesh = contact_only_below(ROOT / "meshes" / mesh_name, out_dir / mesh_name)
+    scene = scene_from_dict(
+        {
+            "mesh": {"file": mesh, "contact": "contact", "loaded": "loaded"},
+            "material": {"E": E, "nu": NU},
+            "plane": {"point": [0.0, 0.0], "normal": [0.0, 1.0]},
+            "contact": {"method": "augmented", "penalty_normal": 100.0},
+            "load": [{"steps": 4, "displacement": [0.0, "free"], "force": ["free", -P]}],
+        }
+    )
+    summary = run_scene(scene, out_dir)
+    last = meshio.read(out_dir / step_file(scene.total_steps))
+    x, p = last.points[:, 0], last.point_data["contact_pressure"]
+    on = p > 0.0
+    order = np.argsort(x[on])
+    x, p = x[on][order], p[on][order]
+    inner = p > 0.3 * p.max()
+    slope, intercept = np.polyfit(x[inner] ** 2, p[inner] ** 2, 1)
+    return {
+        "mesh": mesh_name,
+        "x": x,
+        "p": p,
+        "p0": float(p.max()),
+        "a": float(np.sqrt(-intercept / slope)),
+        "p0_error": float(p.max() / P0 - 1.0),
+        "a_error": float(np.sqrt(-intercept / slope) / A - 1.0),
+        "n_contact": int(on.sum()),
+        "newton_iterations": np.asarray(summary.newton_iterations),
+    }
+
+
+def main(size="small", out_dir=None):
+    """Profiles and errors per mesh; Hertz's p0 and a."""
+    out_dir = Path(out_dir or OUT)
+    rows = [solve(name, out_dir / Path(name).stem) for name in SIZES[size]]
+    return {"rows": rows, "p0": P0, "a": A, "P": P, "out_dir": out_dir}
+
+
+if __name__ == "__main__":
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    r = main(sys.argv[1] if len(sys.argv) > 1 else "full")
+    print(f"Hertz: P = {r['P']:.6g}, p0 = {r['p0']:.6g}, a = {r['a']:.6g}")
+    print(f"{'mesh':>28} {'nodes in contact':>17} {'p0 error':>10} {'a error':>10} {'Newton':>7}")
+    for row in r["rows"]:
+        print(
+            f"{row['mesh']:>28} {row['n_contact']:17d} {row['p0_error']:10.2e} "
+            f"{row['a_error']:10.2e} {row['newton_iterations'].mean():7.2f}"
+        )
+    fig, ax = plt.subplots(figsize=(6, 4))
+    xs = np.linspace(-r["a"], r["a"], 401)
+    ax.plot(xs / r["a"], np.sqrt(1 - (xs / r["a"]) ** 2), "k-", label="Hertz")
+    for row in r["rows"]:
+        ax.plot(row["x"] / r["a"], row["p"] / r["p0"], "o", ms=3, label=row["mesh"])
+    ax.set_xlabel("x / a")
+    ax.set_ylabel("p / p0")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(r["out_dir"] / "pressure_profile.png", dpi=120)

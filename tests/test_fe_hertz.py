@@ -1,0 +1,107 @@
+"""Frictionless 2D Hertz: a cylinder (plane strain) pressed onto the plane by a dead load.
+
+With P the load per unit length and E* = E/(1 − ν²), Hertz gives the peak pressure
+p0 = √(P E*/(π R)) and the half-width a = √(4 P R/(π E*)); the profile is
+p = p0 √(1 − x²/a²), so p² is linear in x² and the half-width is where that line
+reaches p = 0. The load is chosen for a/R = 0.1 (a half-space is a good model).
+"""
+
+import numpy as np
+import pytest
+from test_fe_support import MESHES, iterations_line, point_data, read_history, run
+
+E, NU, R = 1.0, 0.3, 1.0
+E_STAR = E / (1.0 - NU**2)
+A_HERTZ = 0.1
+P = A_HERTZ**2 * np.pi * E_STAR / (4.0 * R)
+P0_HERTZ = np.sqrt(P * E_STAR / (np.pi * R))
+
+
+def contact_only_below(src, dst, y_max=0.5):
+    """A copy of a half-cylinder mesh whose ``contact`` boundary stops at y = y_max.
+
+    The meshes' ``contact`` arc and ``loaded`` top share their two end nodes, which
+    ``build_model`` rejects; the arc far from the contact zone never touches the plane.
+    """
+    import meshio
+
+    m = meshio.read(src)
+    contact = m.field_data["contact"][0]
+    cells, physical, geometrical = [], [], []
+    for block, ph, ge in zip(
+        m.cells, m.cell_data["gmsh:physical"], m.cell_data["gmsh:geometrical"], strict=True
+    ):
+        keep = np.ones(len(block.data), dtype=bool)
+        if block.type == "line":
+            keep = ~((ph == contact) & (m.points[block.data, 1].max(axis=1) > y_max))
+        cells.append(meshio.CellBlock(block.type, block.data[keep]))
+        physical.append(ph[keep])
+        geometrical.append(ge[keep])
+    data = {"gmsh:physical": physical, "gmsh:geometrical": geometrical}
+    out = meshio.Mesh(m.points, cells, cell_data=data, field_data=m.field_data)
+    meshio.write(dst, out, file_format="gmsh22", binary=False)
+    return str(dst)
+
+
+def hertz_scene(mesh_file, method="penalty", penalty=1e3):
+    return {
+        "mesh": {"file": mesh_file, "contact": "contact", "loaded": "loaded"},
+        "material": {"E": E, "nu": NU},
+        "plane": {"point": [0.0, 0.0], "normal": [0.0, 1.0]},
+        "contact": {"method": method, "penalty_normal": penalty},
+        "load": [{"steps": 4, "displacement": [0.0, "free"], "force": ["free", -P]}],
+    }
+
+
+def pressure_profile(out_dir, step):
+    """(x, p, uy) of the contact nodes in contact, sorted by x."""
+    points, data = point_data(out_dir, step)
+    p = data["contact_pressure"]
+    on = p > 0.0
+    order = np.argsort(points[on, 0])
+    return points[on, 0][order], p[on][order], points[on, 1][order], data["displacement"]
+
+
+def hertz_measures(x, p):
+    """Peak pressure (largest nodal value) and half-width (p² vs x² fitted, p² = 0)."""
+    inner = p > 0.3 * p.max()
+    slope, intercept = np.polyfit(x[inner] ** 2, p[inner] ** 2, 1)
+    return p.max(), np.sqrt(-intercept / slope)
+
+
+def solve_hertz(tmp_path, mesh_name, **kw):
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    mesh = contact_only_below(MESHES / mesh_name, tmp_path / mesh_name)
+    out = tmp_path / "out"
+    _, summary, h = run(hertz_scene(mesh, **kw), out)
+    iterations_line(f"hertz {mesh_name} {kw}", summary)
+    x, p, y, u = pressure_profile(out, len(h))
+    return h, x, p, y, u
+
+
+def test_hertz_peak_pressure_and_half_width_converge(tmp_path):
+    errors = {}
+    for name in ("half_cylinder_2d.msh", "half_cylinder_2d_fine.msh"):
+        h, x, p, y, u = solve_hertz(tmp_path / name, name)
+        assert h[-1]["Fy"] == pytest.approx(P, rel=1e-10)  # the dead load is carried
+        assert abs(h[-1]["Fx"]) < 1e-10 * P  # frictionless, symmetric
+        p0, a = hertz_measures(x, p)
+        errors[name] = (abs(p0 / P0_HERTZ - 1.0), abs(a / A_HERTZ - 1.0))
+        print(f"{name}: p0 error {errors[name][0]:.2e}, a error {errors[name][1]:.2e}")
+    coarse, fine = errors["half_cylinder_2d.msh"], errors["half_cylinder_2d_fine.msh"]
+    assert coarse[0] < 0.02 and coarse[1] < 0.02
+    assert fine[0] < coarse[0] and fine[1] < coarse[1]
+
+
+def test_hertz_penetration_is_negligible(tmp_path):
+    """Max penetration ≪ a²/(2R), the depth of the arc over the contact width."""
+    name = "half_cylinder_2d.msh"
+    mesh = contact_only_below(MESHES / name, tmp_path / name)
+    out = tmp_path / "out"
+    run(hertz_scene(mesh), out)
+    h = read_history(out)
+    points, data = point_data(out, len(h))
+    gap = points[:, 1] + data["displacement"][:, 1]
+    on = data["contact_pressure"] > 0.0
+    penetration = -gap[on].min()
+    assert 0.0 < penetration < 1e-3 * A_HERTZ**2 / (2.0 * R)
