@@ -3,7 +3,8 @@
 ``half_cylinder_2d.msh``
     The lower half of a disc of radius R = 1 centred at (0, 1): it touches y = 0 at
     x = 0. Triangles, about R/100 near the contact point, graded to R/16 away.
-    Boundaries ``contact`` (the arc) and ``loaded`` (the flat top y = 1). For 2D Hertz.
+    Boundaries ``contact`` (the arc up to y = R/2), ``side`` (the rest of the arc) and
+    ``loaded`` (the flat top y = 1). For 2D Hertz.
 ``block_tet_3d.msh``
     The box [0, 1] x [0, 1] x [0, 0.5] in tetrahedra, ``contact`` (z = 0) and
     ``loaded`` (z = 0.5). A small 3D file-mesh example.
@@ -88,10 +89,17 @@ def half_cylinder_2d(path=HERE / "half_cylinder_2d.msh", R=1.0, h_min=0.01):
     arc_lines = np.column_stack([np.arange(n_arc - 1), np.arange(1, n_arc)])
     top_ids = np.concatenate([[0], n_arc + np.arange(n_top), [n_arc - 1]])
     top_lines = np.column_stack([top_ids[:-1], top_ids[1:]])
+    # the contact boundary is the lower part of the arc (y <= R/2): it must not share
+    # nodes with the loaded top, and the arc above never reaches the plane
+    low = points[arc_lines, 1].max(axis=1) <= 0.5 * R
     _write(
         path,
         np.column_stack([points, np.zeros(len(points))]),
-        [("line", arc_lines, "contact", 1), ("line", top_lines, "loaded", 1)],
+        [
+            ("line", arc_lines[low], "contact", 1),
+            ("line", arc_lines[~low], "side", 1),
+            ("line", top_lines, "loaded", 1),
+        ],
         ("triangle", tri, "block", 2),
     )
     return path

@@ -30,6 +30,7 @@ class ContactState:
     status: np.ndarray  # (nc,) OPEN / STICK / SLIP of the last step
     multiplier: np.ndarray | None = None  # (nc,) augmented-Lagrangian pressures
     gap_offset: np.ndarray | None = None  # (nc,) wear of both bodies entering the gap
+    offset_increment: np.ndarray | None = None  # (nc,) the gap offset's last increment
     wear: np.ndarray | None = None  # (nc,) the block's wear depth
     counterface_keys: np.ndarray | None = None  # (m, k) grid points of the plane's wear
     counterface_depth: np.ndarray | None = None  # (m,) the plane's wear depth there
@@ -48,6 +49,7 @@ class ContactState:
             status=np.zeros(nc, dtype=int),
             multiplier=np.zeros(nc) if augmented else None,
             gap_offset=np.zeros(nc) if wear else None,
+            offset_increment=np.zeros(nc) if wear else None,
             wear=np.zeros(nc) if wear else None,
             counterface_keys=keys,
             counterface_depth=depth,

@@ -62,7 +62,7 @@ class StepSolver:
         disp, force = self._split(modes, values)
         load = system.reduced_load(disp, force)
         contact_up = system.prescribed_displacement(disp)[model.contact_dofs]
-        z0 = system.restrict(u_old)
+        z0 = system.restrict(self._predict(u_old, state))
         iterations = 0
         for _ in range(self.max_augmentations if self.augmented else 1):
             result, its = self._newton(seg, load, contact_up, time, state, z0)
@@ -164,7 +164,21 @@ class StepSolver:
             offset = wear + sample(grid, position, self.counterface_spacing)
             changes = {"counterface_keys": grid[0], "counterface_depth": grid[1]}
         volume = float((block + counter) @ contact.areas)
-        return replace(state, wear=wear, gap_offset=offset, **changes), volume
+        increment = offset - state.gap_offset
+        state = replace(state, wear=wear, gap_offset=offset, offset_increment=increment, **changes)
+        return state, volume
+
+    def _predict(self, u, state):
+        """The starting displacement of a step: the last solution, with the contact nodes
+        moved along −n by the last wear increment so that their gaps stay as they were.
+        Under a dead load a worn face would otherwise start off the plane, with no
+        contact stiffness to hold the block."""
+        if state.offset_increment is None or not state.offset_increment.any():
+            return u
+        u = np.array(u, dtype=float, copy=True)
+        shift = -state.offset_increment[:, None] * self.model.contact.plane.normal
+        u[self.model.contact_dofs] += shift
+        return u
 
     def step(self, u, time_old, values_old, step, state):
         """Advance from the converged (time_old, values_old, u, state) to ``step``.
