@@ -67,7 +67,7 @@ def scene(size="small", mesh_file=MESH):
     return {
         "mesh": {"file": str(mesh_file), "contact": "contact", "loaded": "loaded"},
         "material": {"E": 1.0, "nu": NU},
-        "contact": {"penalty_normal": 1.0, "penalty_tangential": 100.0},
+        "contact": {"penalty_normal": 100.0, "penalty_tangential": 100.0},
         "friction": {"limit": "elliptic", "c1": 0.3, "c2": 0.2},
         "wear": {"gamma": s["gamma"], "q": 1.0},
         "load": [
@@ -89,7 +89,10 @@ def main(size="small", out_dir=None):
         run_scene(sc, folder, write=True)
         meshes = [m for _, m in read_series(folder)]
     x = meshes[0].points[:, 0]
-    near = np.flatnonzero(meshes[0].points[:, 1] < 0.05)
+    # nodes of the arc (radius 1 about (0, 1)) near the bottom: the contact surface
+    points = meshes[0].points
+    on_arc = np.abs(np.hypot(points[:, 0], points[:, 1] - 1.0) - 1.0) < 1e-9
+    near = np.flatnonzero(on_arc & (points[:, 1] < 0.05))
     order = near[np.argsort(x[near])]
     per_cycle = 2 * SIZES[size]["steps"]
     picks = [2] + list(range(2 + per_cycle, len(meshes), per_cycle))

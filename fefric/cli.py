@@ -6,8 +6,15 @@ with exit status 3, an interrupt (Ctrl-C, SIGTERM) with 130 — in both cases th
 results of the converged steps are kept.
 """
 
-import argparse
-import math
+import os
+
+# The contact Newton solves many small dense systems, for which threaded OpenBLAS is
+# several times slower than one thread on these machines (BENCHMARKS.md); set before
+# numpy is first imported, and only where the user has not chosen.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import math  # noqa: E402
 import signal
 import sys
 import tomllib

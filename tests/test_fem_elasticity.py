@@ -148,4 +148,8 @@ def test_nodal_areas_values():
     a = lumped_nodal_areas(bm, bm.contact_facets, bm.contact_nodes)
     c = bm.mesh.facets[:, bm.contact_facets]
     polygon = np.linalg.norm(bm.points[c[0]] - bm.points[c[1]], axis=1).sum()
-    assert np.isclose(a.sum(), polygon) and abs(polygon - np.pi) < 1e-3
+    # the contact arc (radius 1 about (0, 1)) spans the angle between its end nodes
+    ends = bm.points[bm.contact_nodes] - [0.0, 1.0]
+    angles = np.arctan2(ends[:, 0], -ends[:, 1])
+    arc = angles.max() - angles.min()
+    assert np.isclose(a.sum(), polygon) and abs(polygon - arc) < 1e-3 * arc

@@ -5,6 +5,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..contact.counterface import deposit, sample
+from ..contact.return_map import SLIP, STICK
 from ..contact.wear import wear_increment, wear_stiffness
 from ..errors import ConvergenceError
 
@@ -93,19 +94,25 @@ class StepSolver:
         return (result, u, committed, volume), iterations
 
     def _newton(self, seg, load, contact_up, time, state, z0):
-        """Newton at one load; on failure, by continuation in the tangential penalty.
+        """Newton at one load, with two fallbacks when it fails.
 
-        A stiff elastic-slip penalty makes the stick/slip switch nearly a jump, and a
-        full step from the last solution can cycle between stick and slip. Then the
-        step is solved with the penalty divided by 100, 100², ... (down to E/h), and
-        each solution starts the next stiffer solve, up to the true penalty: only the
-        starting point changes, never the equations of the result.
-        Returns (NewtonResult or None, iterations).
+        1. Branch prediction. At the start of a step a node that slipped sits exactly on
+           the limit surface and takes the slip tangent, which is right when it goes on
+           slipping and wrong when the load reverses it (the slip tangent lets it slide
+           back freely). One Newton iteration probes the motion; nodes it moves against
+           their last slip direction start on the stick branch instead (repeated while
+           the probe finds more such nodes).
+        2. Continuation in the tangential penalty. A stiff elastic-slip penalty makes
+           the stick/slip switch nearly a jump; the step is then solved with the penalty
+           divided by 100, 100², ... (down to E/h), each solution starting the next,
+           stiffer solve, up to the true penalty.
+        Only the starting point and the first tangents change, never the equations of
+        the result. Returns (NewtonResult or None, iterations).
         """
         tol, cap = self.settings.tolerance, self.settings.max_iterations
         contact = self.model.contact
 
-        def solve(contact_law, start):
+        def solve(contact_law, start, state, max_iter=cap):
             def evaluate(uc):
                 try:
                     return contact_law.evaluate(uc + contact_up, time, state)
@@ -113,14 +120,26 @@ class StepSolver:
                     nan = np.full_like(uc, np.nan)
                     return nan, np.zeros(uc.shape + uc.shape[-1:]), None
 
-            return seg.newton.solve(load, evaluate, start, tol, cap)
+            return seg.newton.solve(load, evaluate, start, tol, max_iter)
 
-        result = solve(contact, z0)
+        result = solve(contact, z0, state)
         iterations = result.iterations
-        if result.converged:
-            return result, iterations
-        if contact.law is None:
-            return None, iterations
+        if result.converged or contact.law is None:
+            return (result if result.converged else None), iterations
+        predicted = state
+        for _ in range(4):  # probe until no further node is predicted to reverse
+            probe = solve(contact, z0, predicted, max_iter=1)
+            iterations += probe.iterations
+            found = self._reversing(probe.z[seg.contact_index] + contact_up, time, predicted)
+            if found is None:
+                break
+            predicted = found
+        if predicted is not state:
+            state = predicted
+            result = solve(contact, z0, state)
+            iterations += result.iterations
+            if result.converged:
+                return result, iterations
         floor = self.model.E / self.model.block.h_contact
         levels = []
         penalty = contact.penalty_tangential / 100.0
@@ -131,12 +150,32 @@ class StepSolver:
             return None, iterations
         start = z0
         for penalty in [*levels, contact.penalty_tangential]:
-            result = solve(replace(contact, penalty_tangential=penalty), start)
+            result = solve(replace(contact, penalty_tangential=penalty), start, state)
             iterations += result.iterations
             if not result.converged:
                 return None, iterations
             start = result.z
         return result, iterations
+
+    def _reversing(self, displacement, time, state):
+        """The state with the nodes that a predicted motion reverses set to stick (their
+        first tangent then is the stick one), or None if no node reverses."""
+        contact = self.model.contact
+        slipping = state.status == SLIP
+        if not slipping.any():
+            return None
+        increment = contact.slip_increment(displacement, time, state)
+        traction = state.traction
+        if traction.shape[1] == 1:
+            direction = np.sign(traction)
+        else:
+            alpha = np.arctan2(traction[:, 1], traction[:, 0])
+            beta = contact.law.slip_direction(alpha)
+            direction = np.stack([np.cos(beta), np.sin(beta)], axis=1)
+        reverse = slipping & (np.sum(increment * direction, axis=1) < 0.0)
+        if not reverse.any():
+            return None
+        return replace(state, status=np.where(reverse, STICK, state.status))
 
     def _wear(self, state, resp, factor):
         """Add the explicit wear increment of a converged step to the gap offset.
