@@ -30,35 +30,10 @@ SIZES = {
 }
 
 
-def contact_only_below(src, dst, y_max=0.5):
-    """Copy of a half-cylinder mesh whose ``contact`` arc stops at y = y_max (the arc
-    and the flat top share their end nodes in meshes/, which the model rejects)."""
-    m = meshio.read(src)
-    contact = m.field_data["contact"][0]
-    cells, physical, geometrical = [], [], []
-    for block, ph, ge in zip(
-        m.cells, m.cell_data["gmsh:physical"], m.cell_data["gmsh:geometrical"], strict=True
-    ):
-        keep = np.ones(len(block.data), dtype=bool)
-        if block.type == "line":
-            keep = ~((ph == contact) & (m.points[block.data, 1].max(axis=1) > y_max))
-        cells.append(meshio.CellBlock(block.type, block.data[keep]))
-        physical.append(ph[keep])
-        geometrical.append(ge[keep])
-    data = {"gmsh:physical": physical, "gmsh:geometrical": geometrical}
-    meshio.write(
-        dst,
-        meshio.Mesh(m.points, cells, cell_data=data, field_data=m.field_data),
-        file_format="gmsh22",
-        binary=False,
-    )
-    return str(dst)
-
-
 def solve(mesh_name, out_dir):
     out_dir.mkdir(parents=True, exist_ok=True)
     clear_results(out_dir)
-    mesh = contact_only_below(ROOT / "meshes" / mesh_name, out_dir / mesh_name)
+    mesh = str(ROOT / "meshes" / mesh_name)
     scene = scene_from_dict(
         {
             "mesh": {"file": mesh, "contact": "contact", "loaded": "loaded"},

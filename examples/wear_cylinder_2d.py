@@ -35,32 +35,6 @@ def hertz(x, force=FORCE, radius=1.0, E=1.0, nu=NU):
     return np.where(np.abs(x) < a, p0 * np.sqrt(np.clip(1 - (x / a) ** 2, 0, None)), 0.0), a, p0
 
 
-def contact_only_below(src, dst, y_max=0.5):
-    """A copy of the mesh whose ``contact`` arc stops at y = y_max.
-
-    The file's ``contact`` arc and ``loaded`` top share their two end nodes, which
-    ``build_model`` rejects; the arc far from the contact zone never touches the plane.
-    """
-    import meshio
-
-    m = meshio.read(src)
-    contact = m.field_data["contact"][0]
-    cells, physical, geometrical = [], [], []
-    for block, ph, ge in zip(
-        m.cells, m.cell_data["gmsh:physical"], m.cell_data["gmsh:geometrical"], strict=True
-    ):
-        keep = np.ones(len(block.data), dtype=bool)
-        if block.type == "line":
-            keep = ~((ph == contact) & (m.points[block.data, 1].max(axis=1) > y_max))
-        cells.append(meshio.CellBlock(block.type, block.data[keep]))
-        physical.append(ph[keep])
-        geometrical.append(ge[keep])
-    data = {"gmsh:physical": physical, "gmsh:geometrical": geometrical}
-    out = meshio.Mesh(m.points, cells, cell_data=data, field_data=m.field_data)
-    meshio.write(dst, out, file_format="gmsh22", binary=False)
-    return str(dst)
-
-
 def scene(size="small", mesh_file=MESH):
     s = SIZES[size]
     hold = {"force": ["free", -FORCE]}
@@ -83,8 +57,7 @@ def main(size="small", out_dir=None):
     """p(x) at the end of the press and of every cycle; Hertz's a, p0."""
     shm = Path("/dev/shm")
     with tempfile.TemporaryDirectory(dir=shm if shm.is_dir() else None) as tmp:
-        mesh_file = contact_only_below(MESH, Path(tmp) / "half_cylinder.msh")
-        sc = scene_from_dict(scene(size, mesh_file))
+        sc = scene_from_dict(scene(size, MESH))
         folder = Path(out_dir or Path(tmp) / "run")
         run_scene(sc, folder, write=True)
         meshes = [m for _, m in read_series(folder)]

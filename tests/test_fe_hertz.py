@@ -17,32 +17,6 @@ P = A_HERTZ**2 * np.pi * E_STAR / (4.0 * R)
 P0_HERTZ = np.sqrt(P * E_STAR / (np.pi * R))
 
 
-def contact_only_below(src, dst, y_max=0.5):
-    """A copy of a half-cylinder mesh whose ``contact`` boundary stops at y = y_max.
-
-    The meshes' ``contact`` arc and ``loaded`` top share their two end nodes, which
-    ``build_model`` rejects; the arc far from the contact zone never touches the plane.
-    """
-    import meshio
-
-    m = meshio.read(src)
-    contact = m.field_data["contact"][0]
-    cells, physical, geometrical = [], [], []
-    for block, ph, ge in zip(
-        m.cells, m.cell_data["gmsh:physical"], m.cell_data["gmsh:geometrical"], strict=True
-    ):
-        keep = np.ones(len(block.data), dtype=bool)
-        if block.type == "line":
-            keep = ~((ph == contact) & (m.points[block.data, 1].max(axis=1) > y_max))
-        cells.append(meshio.CellBlock(block.type, block.data[keep]))
-        physical.append(ph[keep])
-        geometrical.append(ge[keep])
-    data = {"gmsh:physical": physical, "gmsh:geometrical": geometrical}
-    out = meshio.Mesh(m.points, cells, cell_data=data, field_data=m.field_data)
-    meshio.write(dst, out, file_format="gmsh22", binary=False)
-    return str(dst)
-
-
 def hertz_scene(mesh_file, method="penalty", penalty=1e3):
     return {
         "mesh": {"file": mesh_file, "contact": "contact", "loaded": "loaded"},
@@ -71,7 +45,7 @@ def hertz_measures(x, p):
 
 def solve_hertz(tmp_path, mesh_name, **kw):
     tmp_path.mkdir(parents=True, exist_ok=True)
-    mesh = contact_only_below(MESHES / mesh_name, tmp_path / mesh_name)
+    mesh = str(MESHES / mesh_name)
     out = tmp_path / "out"
     _, summary, h = run(hertz_scene(mesh, **kw), out)
     iterations_line(f"hertz {mesh_name} {kw}", summary)
@@ -96,7 +70,7 @@ def test_hertz_peak_pressure_and_half_width_converge(tmp_path):
 def test_hertz_penetration_is_negligible(tmp_path):
     """Max penetration ≪ a²/(2R), the depth of the arc over the contact width."""
     name = "half_cylinder_2d.msh"
-    mesh = contact_only_below(MESHES / name, tmp_path / name)
+    mesh = str(MESHES / name)
     out = tmp_path / "out"
     run(hertz_scene(mesh), out)
     h = read_history(out)
