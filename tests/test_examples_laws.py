@@ -1,25 +1,14 @@
 """The laws examples run on small sizes and give the paper's physical results."""
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
+from example_loader import EXAMPLES, load_example
 
 from fefric.laws import load_law
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-
-
-def _load(name):
-    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
 
 def test_fundamental_diagrams():
-    results = _load("fundamental_diagrams").main(n_beta=37)
+    results = load_example("fundamental_diagrams").main(n_beta=37)
     assert set(results) == {"fig7", "fig9", "fig10"}
     for label, _, table in results["fig7"]:  # t_n(0) = c1, t_n(π/2) = c2, Fig. 7(c)
         assert table["t_n"][0] == pytest.approx(0.4, rel=1e-14), label
@@ -34,7 +23,7 @@ def test_fundamental_diagrams():
 
 
 def test_fit_jacobs_recovers_eqn_37():
-    results = _load("fit_jacobs").main(n_points=15, noise=0.01)
+    results = load_example("fit_jacobs").main(n_points=15, noise=0.01)
     exact = results["exact"]
     for key, value in {"a1": 0.111, "a2": 0.018, "a3": 6.72, "q": 2.78}.items():
         assert exact[key] == pytest.approx(value, rel=1e-6), key
@@ -43,7 +32,7 @@ def test_fit_jacobs_recovers_eqn_37():
 
 
 @pytest.mark.parametrize("path", sorted((EXAMPLES / "laws").glob("*.toml")), ids=lambda p: p.stem)
-def test_law_files_load(path):
+def test_law_filesload_example(path):
     law, wear = load_law(path)
     assert law.traction(np.array([0.0])).shape == (1, 2)
     if path.stem == "elliptic":

@@ -1,26 +1,15 @@
 """The wear examples run on their small size and show the physics they claim."""
 
-import importlib.util
-from pathlib import Path
-
 import numpy as np
 import pytest
+from example_loader import load_example
 
 from fefric.errors import ConvergenceError
-
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-
-
-def _load(name):
-    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_punch_wears_the_volume_of_eqn_36_per_cycle():
     """Per cycle 2 s γ F d̃(0)^q, less the stick phases at the reversals (a few %)."""
-    r = _load("wear_punch_3d").main("small")
+    r = load_example("wear_punch_3d").main("small")
     ratio = r["per_cycle"] / r["expected_per_cycle"]
     assert np.all((ratio > 0.85) & (ratio < 1.0)), ratio
     assert ratio[-1] == pytest.approx(ratio[-2], rel=1e-4)  # steady cycles
@@ -29,7 +18,7 @@ def test_punch_wears_the_volume_of_eqn_36_per_cycle():
 
 
 def test_circle_wear_rate_follows_j_of_beta():
-    r = _load("wear_circle_3d").main("small")
+    r = load_example("wear_circle_3d").main("small")
     deviation = np.abs(r["rate"] / r["expected"] - 1.0)
     assert deviation[3:].max() < 0.06, deviation  # elastic lag of the rotating shear
     measured = r["rate"].max() / r["rate"].min()
@@ -43,7 +32,7 @@ def test_circle_wear_rate_follows_j_of_beta():
 
 def test_cylinder_wears_flat():
     """From Hertz towards uniform: the peak pressure falls and the contact widens."""
-    module = _load("wear_cylinder_2d")
+    module = load_example("wear_cylinder_2d")
     try:
         r = module.main("small")
     except ConvergenceError as err:
