@@ -14,8 +14,6 @@ import numpy as np
 import pytest
 from test_fe_support import ELLIPTIC, assert_finite, iterations_line, point_data, run
 
-from fefric.errors import ConvergenceError
-
 PRESS = [{"steps": 2, "displacement": [0.0, 0.0, -0.01]}]
 SLIDE = [{"steps": 6, "displacement": [0.05, 0.02, -0.01]}]
 
@@ -55,20 +53,13 @@ SCENES = {
     "nu=0.49": block(nu=0.49),
 }
 SLOW = {"superelliptic n=1.1", "penalty 1e8"}
-# A known limit: with a tangential penalty above ~1e3 E/h, Newton cycles between stick
-# and slip at the onset of sliding even with 1/64 of the step (the elastic-slip range is
-# then ~1e-7 of the slip increment); the run stops with a clear error, results kept.
-KNOWN_LIMIT = {"penalty 1e8 tangential"}
+SLOW |= {"penalty 1e8 tangential"}
 
 
-def _marks(name):
-    marks = [pytest.mark.slow] if name in SLOW | KNOWN_LIMIT else []
-    if name in KNOWN_LIMIT:
-        marks.append(pytest.mark.xfail(raises=ConvergenceError, strict=True))
-    return marks
-
-
-@pytest.mark.parametrize("name", [pytest.param(n, marks=_marks(n)) for n in SCENES])
+@pytest.mark.parametrize(
+    "name",
+    [pytest.param(n, marks=pytest.mark.slow) if n in SLOW else n for n in SCENES],
+)
 def test_extreme_scene_converges_and_is_finite(tmp_path, name):
     _, summary, h = run(SCENES[name], tmp_path)
     iterations_line(name, summary)

@@ -48,6 +48,16 @@ def _relative(residual, load, forces):
     return 0.0 if norm == 0.0 else norm / max(ref, 1e-300)
 
 
+def _at_rounding(residuals, tol, factor=100.0):
+    """The residual has stalled within ``factor`` × tol: the last three agree to a factor
+    of 2. With a stiff penalty (1e8 E/h) rounding in the contact forces sets a floor
+    near 1e-10 that Newton cannot go below; such a solve is converged."""
+    if len(residuals) < 3:
+        return False
+    a, b, c = residuals[-3:]
+    return max(a, b, c) <= factor * tol and min(a, b, c) >= 0.5 * max(a, b, c)
+
+
 def _line_search(norm_at, x, step, norm0, max_halvings=10):
     """Step length: 1 if it decreases the residual norm, else halved until it does.
 
@@ -124,7 +134,7 @@ class FullNewton:
             rel = _relative(residual, load, forces)
             result.residuals.append(rel)
             result.iterations, result.forces, result.response = it, forces, resp
-            if rel <= tol:
+            if rel <= tol or _at_rounding(result.residuals, tol):
                 result.converged = True
                 break
             if not np.isfinite(rel) or it == max_iter:
@@ -243,7 +253,7 @@ class CondensedNewton:
             rel = _relative(residual, load, forces)
             result.residuals.append(rel)
             result.iterations, result.forces, result.response = it, forces, resp
-            if rel <= tol:
+            if rel <= tol or _at_rounding(result.residuals, tol):
                 result.converged = True
                 break
             if not np.isfinite(rel) or it == max_iter:

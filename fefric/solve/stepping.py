@@ -105,7 +105,7 @@ class StepSolver:
         2. Continuation in the tangential penalty. A stiff elastic-slip penalty makes
            the stick/slip switch nearly a jump; the step is then solved with the penalty
            divided by 100, 100², ... (down to E/h), each solution starting the next,
-           stiffer solve, up to the true penalty.
+           stiffer solve (with its elastic slip rescaled), up to the true penalty.
         Only the starting point and the first tangents change, never the equations of
         the result. Returns (NewtonResult or None, iterations).
         """
@@ -148,14 +148,32 @@ class StepSolver:
             penalty /= 100.0
         if not levels:
             return None, iterations
-        start = z0
+        start, previous = z0, None
         for penalty in [*levels, contact.penalty_tangential]:
+            if previous is not None:
+                start = self._rescale_elastic_slip(seg, previous, contact_up, state, penalty)
             result = solve(replace(contact, penalty_tangential=penalty), start, state)
             iterations += result.iterations
             if not result.converged:
                 return None, iterations
-            start = result.z
+            previous = (result, penalty)
         return result, iterations
+
+    def _rescale_elastic_slip(self, seg, previous, contact_up, state, penalty):
+        """The start of a stiffer solve from the solution at a softer penalty.
+
+        The elastic part of each contact node's slip, (T − T_n)/ε, shrinks to that of
+        the new penalty while its irreversible part stays: the tractions of the start
+        are those of the softer solution, stick nodes trial inside and slip nodes
+        outside the limit surface, so the stiffer Newton starts on the right branches.
+        """
+        result, soft = previous
+        z = np.array(result.z, dtype=float, copy=True)
+        closed = result.response.pressure > 0.0
+        elastic = (result.response.traction - state.traction) * (1.0 / soft - 1.0 / penalty)
+        shift = np.where(closed[:, None], elastic, 0.0) @ self.model.contact.plane.tangents
+        z[seg.contact_index] -= shift
+        return z
 
     def _reversing(self, displacement, time, state):
         """The state with the nodes that a predicted motion reverses set to stick (their
