@@ -21,10 +21,10 @@ run: $(STAMP)
 test: $(STAMP)
 	$(VENV)/bin/ruff check fefric tests examples benchmarks
 	$(VENV)/bin/ruff format --check fefric tests examples benchmarks
-	$(PY) -m pytest -n 2 -m "not slow" --durations=15
+	OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -n 2 -m "not slow" --durations=15
 
 test-all: $(STAMP)
-	$(PY) -m pytest -n 2
+	OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -n 2
 
 format: $(STAMP)
 	$(VENV)/bin/ruff format fefric tests examples benchmarks
