@@ -12,7 +12,9 @@ node) and K_c = −∂f_c/∂u_c block diagonal (``fefric.contact.nodes``).
   DOFs is R_c = H (u_c − y) − f_c(u_c), Jacobian H + K_c (small and dense). The
   residual is the full residual, so both paths stop at the same criterion.
 
-Both stop when ‖R‖ ≤ tol · max(‖F̄‖, ‖f_c‖) and report the residual history.
+Both stop when ‖R‖ ≤ tol · max(‖F̄‖, ‖f_c‖), or when the residual has stalled at
+rounding below 100 tol (stiff penalties), and report the residual history. Both
+take the same line search, so their iterates agree to rounding.
 """
 
 import time as _time
