@@ -35,33 +35,12 @@ P = A_HERTZ**2 * np.pi * E_STAR / (4.0 * R)
 P0_HERTZ = np.sqrt(P * E_STAR / (np.pi * R))
 
 
-def contact_only_below(src, dst, y_max=0.5):
-    """The half-cylinder mesh with its ``contact`` arc cut at y = y_max (the arc and the
-    loaded top share end nodes otherwise)."""
-    m = meshio.read(src)
-    contact = m.field_data["contact"][0]
-    cells, physical, geometrical = [], [], []
-    for block, ph, ge in zip(
-        m.cells, m.cell_data["gmsh:physical"], m.cell_data["gmsh:geometrical"], strict=True
-    ):
-        keep = np.ones(len(block.data), dtype=bool)
-        if block.type == "line":
-            keep = ~((ph == contact) & (m.points[block.data, 1].max(axis=1) > y_max))
-        cells.append(meshio.CellBlock(block.type, block.data[keep]))
-        physical.append(ph[keep])
-        geometrical.append(ge[keep])
-    data = {"gmsh:physical": physical, "gmsh:geometrical": geometrical}
-    out = meshio.Mesh(m.points, cells, cell_data=data, field_data=m.field_data)
-    meshio.write(dst, out, file_format="gmsh22", binary=False)
-    return str(dst)
-
-
 def hertz(quick):
     rows = []
     meshes = ["half_cylinder_2d.msh"] + ([] if quick else ["half_cylinder_2d_fine.msh"])
     with tempfile.TemporaryDirectory() as tmp:
         for name in meshes:
-            mesh = contact_only_below(ROOT / "meshes" / name, Path(tmp) / name)
+            mesh = str(ROOT / "meshes" / name)
             for penalty in (1e2, 1e3, 1e4):
                 for steps in (1, 4):
                     d = {
