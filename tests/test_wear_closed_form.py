@@ -14,7 +14,6 @@ direction β of the plane. Two facts make the references analytic:
 """
 
 import csv
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -29,17 +28,6 @@ from fefric.run import run_scene
 SCALE = 1e-9  # friction "off" to this relative size: uniform pressure
 C1, C2, THETA, P_POT = 0.4, 0.2, 0.5, 0.75
 FORCE = 0.005  # total normal force on the top face; area 1 → p = 0.005
-
-
-@pytest.fixture
-def out_dir(tmp_path):
-    """An output folder on tmpfs when there is one (run_scene fsyncs every step)."""
-    shm = Path("/dev/shm")
-    if shm.is_dir():
-        with tempfile.TemporaryDirectory(dir=shm) as d:
-            yield Path(d)
-    else:
-        yield tmp_path
 
 
 def elliptic_dissipation_factor(beta, c1=C1, c2=C2, theta=THETA, p=P_POT):

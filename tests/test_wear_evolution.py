@@ -8,7 +8,6 @@ depends on how the explicit update is integrated.
 """
 
 import csv
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -21,17 +20,6 @@ from fefric.run import run_scene
 
 FRICTION = {"limit": "elliptic", "c1": 0.4, "c2": 0.2, "theta": 0.3}
 FORCE = 0.02  # per unit thickness on a length of 2: mean pressure 0.01
-
-
-@pytest.fixture
-def out_dir(tmp_path):
-    """An output folder on tmpfs when there is one (run_scene fsyncs every step)."""
-    shm = Path("/dev/shm")
-    if shm.is_dir():
-        with tempfile.TemporaryDirectory(dir=shm) as d:
-            yield Path(d)
-    else:
-        yield tmp_path
 
 
 def block_2d(
