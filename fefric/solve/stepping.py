@@ -94,18 +94,23 @@ class StepSolver:
         return (result, u, committed, volume), iterations
 
     def _newton(self, seg, load, contact_up, time, state, z0):
-        """Newton at one load, with two fallbacks when it fails.
+        """Newton at one load; when it is slow, branch prediction and continuation.
+
+        Newton starts from the last solution. When friction has slipping nodes and it
+        has not converged in 12 iterations:
 
         1. Branch prediction. At the start of a step a node that slipped sits exactly on
            the limit surface and takes the slip tangent, which is right when it goes on
            slipping and wrong when the load reverses it (the slip tangent lets it slide
            back freely). One Newton iteration probes the motion; nodes it moves against
            their last slip direction start on the stick branch instead (repeated while
-           the probe finds more such nodes).
+           the probe finds more such nodes), and Newton starts again.
         2. Continuation in the tangential penalty. A stiff elastic-slip penalty makes
            the stick/slip switch nearly a jump; the step is then solved with the penalty
            divided by 100, 100², ... (down to E/h), each solution starting the next,
            stiffer solve (with its elastic slip rescaled), up to the true penalty.
+        3. Failing both, the first Newton goes on to the iteration cap.
+
         Only the starting point and the first tangents change, never the equations of
         the result. Returns (NewtonResult or None, iterations).
         """
@@ -122,10 +127,13 @@ class StepSolver:
 
             return seg.newton.solve(load, evaluate, start, tol, max_iter)
 
-        result = solve(contact, z0, state)
+        slipping = contact.law is not None and np.any(state.status == SLIP)
+        first_cap = min(cap, 12) if slipping else cap  # a slow start: try the prediction
+        result = solve(contact, z0, state, max_iter=first_cap)
         iterations = result.iterations
         if result.converged or contact.law is None:
             return (result if result.converged else None), iterations
+        plain = result
         predicted = state
         for _ in range(4):  # probe until no further node is predicted to reverse
             probe = solve(contact, z0, predicted, max_iter=1)
@@ -135,11 +143,23 @@ class StepSolver:
                 break
             predicted = found
         if predicted is not state:
-            state = predicted
-            result = solve(contact, z0, state)
+            result = solve(contact, z0, predicted)
             iterations += result.iterations
             if result.converged:
                 return result, iterations
+        state, plain_state = predicted, state
+        result, more = self._continuation(solve, seg, contact_up, state, z0)
+        iterations += more
+        if result is None and first_cap < cap:  # plain Newton goes on where it stopped
+            result = solve(contact, plain.z, plain_state, max_iter=cap - first_cap)
+            iterations += result.iterations
+            result = result if result.converged else None
+        return result, iterations
+
+    def _continuation(self, solve, seg, contact_up, state, z0):
+        """The step by continuation in the tangential penalty (see :meth:`_newton`);
+        (NewtonResult or None, iterations)."""
+        contact = self.model.contact
         floor = self.model.E / self.model.block.h_contact
         levels = []
         penalty = contact.penalty_tangential / 100.0
@@ -147,8 +167,8 @@ class StepSolver:
             levels.insert(0, penalty)
             penalty /= 100.0
         if not levels:
-            return None, iterations
-        start, previous = z0, None
+            return None, 0
+        start, previous, iterations = z0, None, 0
         for penalty in [*levels, contact.penalty_tangential]:
             if previous is not None:
                 start = self._rescale_elastic_slip(seg, previous, contact_up, state, penalty)
