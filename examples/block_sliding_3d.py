@@ -71,6 +71,7 @@ def main(size="small", out_dir=None):
         "rule_t_n": float(rule.t_n),
         "rule_t_t": float(rule.t_t),
         "newton_iterations": np.asarray(summary.newton_iterations),
+        "residual_history": summary.residual_histories[-1],  # last step's Newton
         "points": last.points,
         "contact_traction": last.point_data["contact_traction"],
         "contact_status": last.point_data["contact_status"],
@@ -115,4 +116,6 @@ if __name__ == "__main__":
     print(f"t_t: FE {results['t_t'][-1]:.6f}, rule {results['rule_t_t']:.6f}")
     its = results["newton_iterations"]
     print(f"Newton iterations per step: mean {its.mean():.2f}, max {its.max()}")
+    history = ", ".join(f"{r:.1e}" for r in results["residual_history"])
+    print(f"residual history of the last step (quadratic convergence): {history}")
     plot(results)
