@@ -16,6 +16,7 @@ import numpy as np
 
 from .contact.nodes import ContactState
 from .errors import ConvergenceError, InputError
+from .fem.mesh import vtk_cells
 from .io.output import (
     HistoryWriter,
     SeriesWriter,
@@ -46,7 +47,6 @@ HISTORY_COLUMNS = (
     "wall_s",
 )
 WEAR_COLUMNS = ("wear_volume", "max_wear_depth", "dissipated_energy")
-_CELL_TYPES = {"quad1": "quad", "tri1": "triangle", "hex1": "hexahedron", "tet1": "tetra"}
 
 
 @dataclass
@@ -152,12 +152,8 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
     setup_seconds = _time.perf_counter() - wall_start
     u = np.zeros(model.block.ndof)
     time_old, values_old, first, wear_volume = 0.0, np.zeros(model.dim), 0, 0.0
-    series = SeriesWriter(
-        out_dir,
-        model.block.points,
-        model.block.mesh.t.T,
-        _CELL_TYPES.get(model.block.element, model.block.element),
-    )
+    cell_type, cells = vtk_cells(model.block)
+    series = SeriesWriter(out_dir, model.block.points, cells, cell_type)
     history = HistoryWriter(out_dir, _columns(scene))
     if resume:
         checkpoint = read_checkpoint(out_dir)

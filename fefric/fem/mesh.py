@@ -14,7 +14,7 @@ import skfem as fem
 
 from fefric.errors import InputError
 
-__all__ = ["BlockMesh", "box_mesh", "file_mesh", "ELEMENTS"]
+__all__ = ["vtk_cells", "BlockMesh", "box_mesh", "file_mesh", "ELEMENTS"]
 
 #: element name -> (skfem mesh class, dimension)
 ELEMENTS = {
@@ -227,3 +227,22 @@ def file_mesh(path, contact_name="contact", loaded_name="loaded"):
         if name not in boundaries:
             raise InputError(key, name, f"must be a boundary of {path.name}: {available}")
     return _make(mesh, element, boundaries[contact_name], boundaries[loaded_name])
+
+
+def vtk_cells(block_mesh):
+    """(meshio cell type, connectivity) of the mesh in VTK's node order, for output.
+
+    scikit-fem's own conversion reorders the hexahedra's nodes; tetrahedra of a
+    generated box come in both orientations, and negative ones get two nodes swapped.
+    """
+    from skfem.io.meshio import to_meshio
+
+    block = to_meshio(block_mesh.mesh).cells[0]
+    cells = np.array(block.data, copy=True)
+    if block.type == "tetra":
+        x = block_mesh.mesh.p.T[cells]
+        volume = np.einsum(
+            "ij,ij->i", np.cross(x[:, 1] - x[:, 0], x[:, 2] - x[:, 0]), x[:, 3] - x[:, 0]
+        )
+        cells[volume < 0] = cells[volume < 0][:, [0, 2, 1, 3]]
+    return block.type, cells
