@@ -34,6 +34,31 @@ def available_fields(mesh):
     return sorted(set(mesh.point_data.keys()) | set(mesh.cell_data.keys()))
 
 
+def _face_the_field(plotter, mesh, values):
+    """Turn the camera to the side where a surface field lives (the contact fields are
+    zero away from the contact face, which is usually below the block)."""
+    import numpy as np
+
+    magnitude = np.linalg.norm(np.asarray(values).reshape(len(values), -1), axis=1)
+    if len(magnitude) != mesh.n_points:
+        return
+    on = magnitude > 0.0
+    if not on.any() or on.all():
+        return
+    centre = np.asarray(mesh.center)
+    side = mesh.points[on].mean(axis=0) - centre
+    if np.linalg.norm(side) < 1e-12 * mesh.length:
+        return
+    side /= np.linalg.norm(side)
+    oblique = np.array([1.0, 1.0, 1.0]) / np.sqrt(3.0)
+    direction = 2.0 * side + 0.8 * (oblique - (oblique @ side) * side)
+    plotter.camera.focal_point = centre
+    plotter.camera.position = centre + 1.5 * mesh.length * direction / np.linalg.norm(direction)
+    up = np.cross(side, oblique)
+    plotter.camera.up = up if np.linalg.norm(up) > 1e-6 else np.array([0.0, 1.0, 0.0])
+    plotter.reset_camera()  # the whole block in view, from that side
+
+
 def plot_field(out_dir, field, out, step=None, warp_factor=1.0, window_size=(1200, 900)):
     """Colour the deformed mesh of a step by ``field`` and save a PNG.
 
@@ -91,6 +116,7 @@ def plot_field(out_dir, field, out, step=None, warp_factor=1.0, window_size=(120
         plotter.view_xy()
     else:
         plotter.view_isometric()
+        _face_the_field(plotter, mesh, values)
     Path(out).parent.mkdir(parents=True, exist_ok=True)
     plotter.screenshot(str(out))
     plotter.close()
