@@ -637,7 +637,9 @@ def _solver(t):
             t.get("max_iterations", d.max_iterations), "solver.max_iterations", low=1
         ),
         max_cuts=integer(t.get("max_cuts", d.max_cuts), "solver.max_cuts", low=0),
-        linear=choice(t.get("linear", d.linear), "solver.linear", ("auto", "condensed", "full")),
+        linear=choice(
+            t.get("linear", d.linear), "solver.linear", ("auto", "condensed", "full", "iterative")
+        ),
         max_wear_increment=positive(
             t.get("max_wear_increment", d.max_wear_increment), "solver.max_wear_increment"
         ),

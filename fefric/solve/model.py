@@ -62,11 +62,33 @@ class Model:
             system = ConstrainedSystem(self.stiffness, self.dim, self.block.loaded_nodes, modes)
             dofs = self.contact_dofs
             index = system.reduced_index(dofs.ravel()).reshape(dofs.shape)
+            near_null = self._near_null(system) if self.solver_kind == "iterative" else None
             newton = make_solver(
-                self.solver_kind, system.reduced_stiffness, index, symmetric=self.frictionless
+                self.solver_kind,
+                system.reduced_stiffness,
+                index,
+                symmetric=self.frictionless,
+                near_null=near_null,
             )
             self._systems[modes] = SegmentSystem(modes, system, index, newton)
         return self._systems[modes]
+
+    def _near_null(self, system):
+        """Rigid-body modes in reduced coordinates (AMG coarse spaces): Tᵀ r over Tᵀ 1."""
+        x = self.block.points - self.block.points.mean(axis=0)
+        n, dim = x.shape
+        modes = [np.zeros((n, dim)) for _ in range(dim)]
+        for c in range(dim):
+            modes[c][:, c] = 1.0
+        rotations = [(0, 1)] if dim == 2 else [(0, 1), (1, 2), (2, 0)]
+        for a, b in rotations:
+            r = np.zeros((n, dim))
+            r[:, a], r[:, b] = -x[:, b], x[:, a]
+            modes.append(r)
+        full = np.column_stack([m.ravel() for m in modes])
+        T = system.T
+        counts = np.asarray(T.T @ np.ones(T.shape[0])).ravel()
+        return (T.T @ full) / np.maximum(counts, 1.0)[:, None]
 
 
 def _mesh(scene):

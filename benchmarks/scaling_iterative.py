@@ -1,0 +1,126 @@
+"""Scaling of the iterative path: 3D block, AMG-preconditioned Krylov, up to ~3·10⁵ DOFs.
+
+Each size runs in its own process (peak RSS from ``resource.getrusage``): the 3D block
+(hex1, the default anisotropic law, 1 step pressing + 2 sliding) with
+``solver.linear = "iterative"`` (pyamg smoothed aggregation with rigid-body modes,
+rebuilt every Newton iteration on K̄ + P diag(K_c) Pᵀ; GMRES to 1e-12 of ‖R‖). The growth
+exponent is the slope of log(time) against log(DOFs) over all sizes run.
+
+Run: ``.venv/bin/python benchmarks/scaling_iterative.py [--budget 300] [--max-dofs 3.5e5]``
+"""
+
+import argparse
+import json
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+SIZES_3D = [(8, 8, 4), (16, 16, 8), (24, 24, 12), (32, 32, 16), (40, 40, 20), (56, 56, 28)]
+
+
+def child(cells):
+    import copy
+    import tempfile
+
+    from _common import SolverSpy, block_scene, scene
+
+    from fefric.run import run_scene
+
+    d = block_scene(cells, 1, 2)
+    d["load"][1]["displacement"] = [0.01, 0.004, -0.01]
+    d["solver"] = {"linear": "iterative"}
+    t = time.perf_counter()
+    with tempfile.TemporaryDirectory() as out, SolverSpy() as spy:
+        s = run_scene(scene(copy.deepcopy(d)), out, write=False)
+        h = np.atleast_1d(np.genfromtxt(f"{out}/history.csv", delimiter=",", names=True))
+    wall = time.perf_counter() - t
+    amg = sum(x.timings["amg_setup"] for x in spy.solvers)
+    krylov = sum(x.timings["krylov"] for x in spy.solvers)
+    kits = sum(x.krylov_iterations for x in spy.solvers)
+    newton_total = float(np.sum(h["newton_iterations"]))
+    nodes = np.prod(np.array(cells) + 1)
+    print(
+        json.dumps(
+            dict(
+                cells="x".join(map(str, cells)),
+                dofs=int(3 * nodes),
+                contact_dofs=int(3 * np.prod(np.array(cells[:-1]) + 1)),
+                solver=s.solver,
+                wall_s=wall,
+                setup_s=s.setup_seconds,
+                step_s=float(np.mean(h["wall_s"])),
+                newton=float(np.mean(h["newton_iterations"])),
+                amg_setup_s=amg,
+                krylov_s=krylov,
+                krylov_per_solve=kits / max(newton_total + len(h), 1.0),
+                peak_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+            )
+        )
+    )
+
+
+def main(argv=None):
+    from _common import machine, table, write_csv
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--budget", type=float, default=300.0)
+    ap.add_argument("--max-dofs", type=float, default=3.5e5)
+    args = ap.parse_args(argv)
+    print(machine())
+    rows = []
+    for cells in SIZES_3D:
+        if 3 * np.prod(np.array(cells) + 1) > args.max_dofs:
+            break
+        cmd = [sys.executable, __file__, "--child", ",".join(map(str, cells))]
+        try:
+            proc = subprocess.run(
+                cmd, capture_output=True, text=True, cwd=HERE, timeout=2 * args.budget
+            )
+        except subprocess.TimeoutExpired:
+            print(f"{cells}: over {2 * args.budget:.0f} s, stopped")
+            break
+        if proc.returncode != 0:
+            print(f"{cells}: failed\n{proc.stderr[-2000:]}")
+            break
+        row = json.loads(proc.stdout.strip().splitlines()[-1])
+        rows.append(row)
+        print(row, flush=True)
+        if row["wall_s"] > args.budget:
+            break
+    if len(rows) >= 2:
+        for key in ("step_s", "wall_s", "peak_mb"):
+            k = np.polyfit(np.log([r["dofs"] for r in rows]), np.log([r[key] for r in rows]), 1)
+            for r in rows:
+                r[f"exponent_{key}"] = float(k[0])
+    cols = [
+        "cells",
+        "dofs",
+        "contact_dofs",
+        "solver",
+        "setup_s",
+        "step_s",
+        "wall_s",
+        "newton",
+        "amg_setup_s",
+        "krylov_s",
+        "krylov_per_solve",
+        "peak_mb",
+        "exponent_step_s",
+        "exponent_wall_s",
+        "exponent_peak_mb",
+    ]
+    table(rows, cols, "scaling, iterative path (3D; exponent over all sizes)")
+    write_csv("scaling_iterative.csv", rows, cols)
+
+
+if __name__ == "__main__":
+    if len(sys.argv) > 2 and sys.argv[1] == "--child":
+        sys.path.insert(0, str(HERE))
+        child(tuple(int(c) for c in sys.argv[2].split(",")))
+    else:
+        main()
