@@ -113,3 +113,36 @@ def machine():
         "OPENBLAS_NUM_THREADS": os.environ.get("OPENBLAS_NUM_THREADS", "unset"),
         "loadavg": " ".join(f"{x:.2f}" for x in os.getloadavg()),
     }
+
+
+def run_sizes(script, sizes, max_dofs, timeout, budget):
+    """Run ``script --child NX,NY[,NZ]`` for each mesh size in its own process (a fresh
+    peak memory each), smallest first, until a size has more than ``max_dofs`` DOFs,
+    takes longer than ``timeout`` or its wall time exceeds ``budget``. Each child prints
+    a JSON row as its last line; returns the rows."""
+    import json
+    import sys
+
+    import numpy as np
+
+    rows = []
+    for cells in sizes:
+        if len(cells) * np.prod(np.array(cells) + 1) > max_dofs:
+            break
+        cmd = [sys.executable, str(script), "--child", ",".join(map(str, cells))]
+        try:
+            proc = subprocess.run(
+                cmd, capture_output=True, text=True, cwd=Path(script).parent, timeout=timeout
+            )
+        except subprocess.TimeoutExpired:
+            print(f"{cells}: over {timeout:.0f} s, stopped")
+            break
+        if proc.returncode != 0:
+            print(f"{cells}: failed\n{proc.stderr[-2000:]}")
+            break
+        row = json.loads(proc.stdout.strip().splitlines()[-1])
+        rows.append(row)
+        print(row, flush=True)
+        if row["wall_s"] > budget:
+            break
+    return rows

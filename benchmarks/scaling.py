@@ -13,7 +13,6 @@ Run: ``.venv/bin/python benchmarks/scaling.py [--budget 120] [--max-dofs-2d 1e6]
 import argparse
 import json
 import resource
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -69,7 +68,7 @@ def child(cells):
 
 
 def main(argv=None):
-    from _common import machine, table, write_csv
+    from _common import machine, run_sizes, table, write_csv
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--budget", type=float, default=120.0)
@@ -79,26 +78,7 @@ def main(argv=None):
     print(machine())
     rows = []
     for sizes, cap in ((SIZES_2D, args.max_dofs_2d), (SIZES_3D, args.max_dofs_3d)):
-        for cells in sizes:
-            dofs = len(cells) * np.prod(np.array(cells) + 1)
-            if dofs > cap:
-                break
-            cmd = [sys.executable, __file__, "--child", ",".join(map(str, cells))]
-            try:
-                proc = subprocess.run(
-                    cmd, capture_output=True, text=True, cwd=HERE, timeout=4 * args.budget
-                )
-            except subprocess.TimeoutExpired:
-                print(f"{cells}: over {4 * args.budget:.0f} s, stopped")
-                break
-            if proc.returncode != 0:
-                print(f"{cells}: failed\n{proc.stderr[-2000:]}")
-                break
-            row = json.loads(proc.stdout.strip().splitlines()[-1])
-            rows.append(row)
-            print(row, flush=True)
-            if row["wall_s"] > args.budget:
-                break
+        rows += run_sizes(__file__, sizes, cap, 4 * args.budget, args.budget)
     for dim in (2, 3):
         sub = [r for r in rows if r["dim"] == dim]
         if len(sub) >= 2:

@@ -12,7 +12,6 @@ Run: ``.venv/bin/python benchmarks/scaling_iterative.py [--budget 300] [--max-do
 import argparse
 import json
 import resource
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -65,33 +64,14 @@ def child(cells):
 
 
 def main(argv=None):
-    from _common import machine, table, write_csv
+    from _common import machine, run_sizes, table, write_csv
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--budget", type=float, default=300.0)
     ap.add_argument("--max-dofs", type=float, default=3.5e5)
     args = ap.parse_args(argv)
     print(machine())
-    rows = []
-    for cells in SIZES_3D:
-        if 3 * np.prod(np.array(cells) + 1) > args.max_dofs:
-            break
-        cmd = [sys.executable, __file__, "--child", ",".join(map(str, cells))]
-        try:
-            proc = subprocess.run(
-                cmd, capture_output=True, text=True, cwd=HERE, timeout=2 * args.budget
-            )
-        except subprocess.TimeoutExpired:
-            print(f"{cells}: over {2 * args.budget:.0f} s, stopped")
-            break
-        if proc.returncode != 0:
-            print(f"{cells}: failed\n{proc.stderr[-2000:]}")
-            break
-        row = json.loads(proc.stdout.strip().splitlines()[-1])
-        rows.append(row)
-        print(row, flush=True)
-        if row["wall_s"] > args.budget:
-            break
+    rows = run_sizes(__file__, SIZES_3D, args.max_dofs, 2 * args.budget, args.budget)
     if len(rows) >= 2:
         for key in ("step_s", "wall_s", "peak_mb"):
             k = np.polyfit(np.log([r["dofs"] for r in rows]), np.log([r[key] for r in rows]), 1)
