@@ -3,41 +3,17 @@
 Same Newton algorithm, the linear solves to 1e-12 of ‖R‖: the histories agree to 1e-8.
 """
 
-import copy
-
 import numpy as np
 import pytest
+from test_perf_paths import _anisotropic_3d, _frictionless_2d, _history
 
-from fefric.io.scene import DEFAULT_SCENE, scene_from_dict
+from fefric.io.scene import scene_from_dict
 from fefric.run import run_scene
 
 pytest.importorskip("pyamg")
 
 RTOL = 1e-8
 FORCES = ("Fx", "Fy", "Fz", "Fn", "Ft1", "Ft2")
-
-
-def _frictionless_2d():
-    return {
-        "mesh": {"box": [1.0, 0.5], "cells": [8, 4], "element": "quad1"},
-        "material": {"E": 1.0, "nu": 0.3},
-        "plane": {"point": [0.0, 0.0], "normal": [0.0, 1.0]},
-        "load": [{"steps": 3, "displacement": [0.0, -0.01]}],
-    }
-
-
-def _anisotropic_3d():
-    d = copy.deepcopy(DEFAULT_SCENE)
-    d["mesh"]["cells"] = [4, 4, 2]
-    d["load"] = [
-        {"steps": 2, "displacement": [0.0, 0.0, -0.01]},
-        {"steps": 4, "displacement": [0.05, 0.02, -0.01]},
-    ]
-    return d
-
-
-def _history(folder):
-    return np.atleast_1d(np.genfromtxt(folder / "history.csv", delimiter=",", names=True))
 
 
 @pytest.mark.parametrize(
