@@ -140,7 +140,8 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
     resume : continue from the checkpoint in ``out_dir``
     progress : a fefric.io.progress.Progress or None
     solver : "condensed" | "full" | "auto" (default: the scene's ``solver.linear``)
-    write : write VTU files (history and checkpoints are always written)
+    write : write VTU files (the history is written every step, and checkpoints every
+        ``output.every`` steps and at the last, whether or not VTU files are)
     """
     wall_start = _time.perf_counter()
     out_dir = Path(out_dir)
@@ -196,11 +197,14 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
         with _sigterm_as_interrupt():
             for step in steps[first:]:
                 t_step = _time.perf_counter()
-                result = stepper.step(u, time_old, values_old, step, state, trend)
+                # fields and checkpoints every ``output.every`` steps and at the last; the
+                # steps between need the displacement on the contact DOFs only
+                output = step.number % every == 0 or step.number == len(steps)
+                result = stepper.step(u, time_old, values_old, step, state, trend, output)
                 u, state, trend = result.displacement, result.state, result.trend
                 time_old, values_old = step.time, step.values
                 wear_volume += result.wear_volume_increment
-                if write and (step.number % every == 0 or step.number == len(steps)):
+                if write and output:
                     series.write_step(step.number, step.time, point_fields(model, result))
                     if state.counterface_keys is not None:
                         _write_counterface(out_dir, model, state, step, stepper)
@@ -217,18 +221,19 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
                         dissipated_energy=float(state.dissipation @ contact.areas),
                     )
                 history.append(row)
-                values = [None if np.isnan(v) else float(v) for v in step.values]
-                write_checkpoint(
-                    out_dir,
-                    {"block_displacement": u, **_state_arrays(state), **_trend_arrays(trend)},
-                    {
-                        **_trend_meta(trend),
-                        "step": step.number,
-                        "time": step.time,
-                        "values": values,
-                        "wear_volume": wear_volume,
-                    },
-                )
+                if output:
+                    values = [None if np.isnan(v) else float(v) for v in step.values]
+                    write_checkpoint(
+                        out_dir,
+                        {"block_displacement": u, **_state_arrays(state), **_trend_arrays(trend)},
+                        {
+                            **_trend_meta(trend),
+                            "step": step.number,
+                            "time": step.time,
+                            "values": values,
+                            "wear_volume": wear_volume,
+                        },
+                    )
                 summary.steps = step.number
                 summary.ever_touched |= row["n_contact"] > 0
                 summary.newton_iterations.append(result.iterations)

@@ -74,6 +74,38 @@ def test_extrapolated_start_of_steady_sliding(tmp_path, monkeypatch):
     assert sum(with_trend.newton_iterations[6:]) < sum(without.newton_iterations[6:])
 
 
+def test_extrapolated_start_of_steady_wear_steps(tmp_path, monkeypatch):
+    """With wear the extrapolated increment already carries the block's accommodation
+    of the last wear increment, so the start is not shifted by it again (a double shift
+    would press every node in by one wear increment: a first residual near 1e-4 and two
+    Newton iterations per step). Steady wear steps then take one iteration, and the worn
+    state is that of starting every step from the last solution."""
+    d = {
+        "mesh": {"box": [1.0, 1.0, 0.5], "cells": [5, 5, 3]},
+        "friction": {"limit": "elliptic", "c1": 0.4, "c2": 0.2, "theta": 0.5},
+        "wear": {"gamma": 0.01, "q": 2.0},
+        "load": [
+            {"steps": 3, "displacement": [0.0, 0.0, -0.01]},
+            {"steps": 30, "displacement": [0.06, 0.03, -0.01]},
+        ],
+    }
+    trend = run_scene(scene_from_dict(d), tmp_path / "trend", write=False)
+    first = [h[0] for h in trend.residual_histories[-10:]]
+    assert max(first) < 1e-5, first
+    assert trend.newton_iterations[-10:] == [1] * 10
+    from fefric.solve.stepping import StepSolver
+
+    step = StepSolver.step
+    monkeypatch.setattr(StepSolver, "step", lambda self, *a, **k: step(self, *a[:5]))
+    plain = run_scene(scene_from_dict(d), tmp_path / "plain", write=False)
+    assert sum(plain.newton_iterations[-10:]) > 10
+    volumes = []
+    for folder in ("trend", "plain"):
+        rows = np.genfromtxt(tmp_path / folder / "history.csv", delimiter=",", names=True)
+        volumes.append(rows["wear_volume"])
+    np.testing.assert_allclose(volumes[0], volumes[1], rtol=1e-9)
+
+
 def test_reversal_starts_on_the_predicted_branches(tmp_path, monkeypatch):
     """A reciprocating cylinder (the wear example's scene): at each reversal of the
     stroke the slipping nodes turn back. Starting those steps on the predicted branches

@@ -88,3 +88,72 @@ def test_killed_run_resumes_identically(tmp_path, sig):
     assert set(ma.point_data) == set(mb.point_data)
     for name in ma.point_data:
         np.testing.assert_allclose(mb.point_data[name], ma.point_data[name], rtol=1e-12, atol=1e-15)
+
+
+def _scene_dict(every):
+    import tomllib
+
+    d = tomllib.loads(SCENE)
+    d["output"] = {"every": every}
+    return d
+
+
+def test_output_every_changes_only_what_is_written(tmp_path):
+    """Steps between outputs skip the condensed path's interior back-substitution and the
+    checkpoint. Its history and the fields of the written steps equal those of the same
+    path writing every step (to rounding), and the fields those of the full reference
+    path (to the paths' agreement, 1e-10 per step, here after 43 steps of wear)."""
+    from fefric.io.scene import scene_from_dict
+    from fefric.run import run_scene
+
+    runs = {
+        (4, "condensed"): tmp_path / "sparse",
+        (1, "condensed"): tmp_path / "every",
+        (1, "full"): tmp_path / "reference",
+    }
+    for (every, solver), folder in runs.items():
+        run_scene(scene_from_dict(_scene_dict(every)), folder, solver=solver)
+    sparse, every, reference = runs.values()
+    np.testing.assert_allclose(
+        _numbers(_rows(sparse)), _numbers(_rows(every)), rtol=1e-12, atol=1e-15
+    )
+    written = sorted(p.name for p in sparse.glob("step_*.vtu"))
+    assert written == [f"step_{n:05d}.vtu" for n in (*range(4, 43, 4), 43)]
+    for name in written:
+        fields = [meshio.read(folder / name).point_data for folder in runs.values()]
+        for key, value in fields[0].items():  # displacement and stress include the interior
+            scale = np.abs(value).max()
+            np.testing.assert_allclose(value, fields[1][key], rtol=0, atol=1e-12 * scale)
+            np.testing.assert_allclose(value, fields[2][key], rtol=0, atol=1e-9 * scale)
+
+
+def test_killed_run_with_sparse_output_resumes_identically(tmp_path):
+    """With output.every = 4 the checkpoint lags the last converged step: a resume
+    recomputes the steps after it and matches the uninterrupted run."""
+    scene = tmp_path / "scene.toml"
+    scene.write_text(SCENE + "[output]\nevery = 4\n")
+    full, cut = tmp_path / "full", tmp_path / "cut"
+    assert _run([str(scene), "--out", str(full), "--quiet"]).wait(timeout=300) == 0
+    proc = _run([str(scene), "--out", str(cut), "--quiet"])
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline:  # a kill off the output steps: 14 or 15 rows
+        if (cut / "history.csv").exists() and len(_rows(cut)) >= 14:
+            break
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err.decode()
+    kept = len(_rows(cut))
+    assert 14 <= kept < 43, "the kill must land mid-run"
+    resumed = _run([str(scene), "--resume", str(cut), "--quiet"])
+    _, err = resumed.communicate(timeout=300)
+    assert resumed.returncode == 0, err.decode()
+    a, b = _numbers(_rows(full)), _numbers(_rows(cut))
+    assert a.shape == b.shape
+    np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-15)
+    for name in ("step_00040.vtu", "step_00043.vtu"):
+        ma, mb = meshio.read(full / name), meshio.read(cut / name)
+        for field in ma.point_data:
+            np.testing.assert_allclose(
+                mb.point_data[field], ma.point_data[field], rtol=1e-12, atol=1e-15
+            )

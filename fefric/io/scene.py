@@ -216,7 +216,8 @@ class SolverSettings:
 
 @dataclass(frozen=True)
 class OutputSettings:
-    """Write the mesh fields of every ``every``-th step (history.csv: every step)."""
+    """Write the mesh fields and a checkpoint every ``every``-th step and at the last
+    (history.csv: every step)."""
 
     every: int = 1
 

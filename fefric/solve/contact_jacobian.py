@@ -10,17 +10,27 @@ steps, and J x = r is solved by GMRES right-preconditioned with it:
     J M⁻¹ y = r,   x = M⁻¹ y,   M = J₀,
 
 where J M⁻¹ = I + (K_c − K₀) J₀⁻¹ differs from I by the change of the contact blocks
-only. In steady sliding the tangents barely change and GMRES needs one to three
-iterations; when many nodes change status it is refactorized at the current J (also
-when GMRES would take more than ``max_krylov`` iterations). The tolerance is on the
-true residual, ‖r − J x‖ ≤ rtol ‖r‖, so the Newton iterates stay those of a direct solve
-to that tolerance.
+only. GMRES applies it in that form: one triangular solve with the LU and a product
+with the block-diagonal change per Krylov iteration, never a product with the dense H
+(which would double the cost of an iteration). In steady sliding the tangents barely
+change and GMRES needs one to three iterations; when many nodes change status it is
+refactorized at the current J (also when GMRES would take more than ``max_krylov``
+iterations). The tolerance is on the residual ‖r − J x‖ ≤ rtol ‖r‖ of the system with
+the LU taken as exact; a direct solve with the LU has the same rounding floor.
 """
 
 import numpy as np
 import scipy.linalg as sla
 
 __all__ = ["ContactJacobian"]
+
+
+def _iterations_needed(start, now, done, goal):
+    """Iterations to reach ``goal`` at the mean rate of the ``done`` so far."""
+    if now <= 0.0:
+        return done
+    rate = np.log(now / start) / done
+    return np.inf if rate >= 0.0 else np.log(goal / start) / rate
 
 
 class ContactJacobian:
@@ -37,7 +47,7 @@ class ContactJacobian:
     ``stats`` counts ``factorizations``, ``solves`` and ``krylov`` iterations.
     """
 
-    def __init__(self, schur, dim, reuse=True, rtol=1e-12, max_krylov=8):
+    def __init__(self, schur, dim, reuse=True, rtol=1e-12, max_krylov=32):
         self.schur = schur
         self.dim = dim
         self.nc = schur.shape[0] // dim
@@ -61,7 +71,7 @@ class ContactJacobian:
         self.stats["factorizations"] += 1
 
     def _apply(self, blocks, x):
-        """J x."""
+        """J x (the reference product, for tests and checks)."""
         local = np.einsum("nij,nj->ni", blocks, x.reshape(self.nc, self.dim))
         return self.schur @ x + local.ravel()
 
@@ -84,18 +94,31 @@ class ContactJacobian:
 
     def _gmres(self, blocks, b, rtol):
         """Right-preconditioned GMRES (modified Gram–Schmidt, Givens rotations) from
-        x₀ = M⁻¹ b; None if it needs more than ``max_krylov`` iterations."""
+        x₀ = M⁻¹ b, with J M⁻¹ v = v + ΔK M⁻¹ v (ΔK = K_c − K₀, block diagonal); None if
+        it needs more than ``max_krylov`` iterations."""
         norm_b = np.linalg.norm(b)
         if norm_b == 0.0:
             return np.zeros_like(b)
+        change = blocks - self._blocks
+        changed = np.flatnonzero(np.any(change != 0.0, axis=(1, 2)))
+        change = change[changed]
+        dim = self.dim
+
+        def delta(z):  # ΔK z, on the nodes whose block changed
+            out = np.zeros_like(z)
+            view = out.reshape(self.nc, dim)
+            view[changed] = np.einsum("nij,nj->ni", change, z.reshape(self.nc, dim)[changed])
+            return out
+
         goal = rtol * norm_b
         x0 = self._precondition(b)
-        r0 = b - self._apply(blocks, x0)
+        r0 = -delta(x0)  # b − J x₀ = b − M x₀ − ΔK x₀, M x₀ = b
         beta = np.linalg.norm(r0)
         if beta <= goal:
             return x0
         m = self.max_krylov
         basis = np.empty((m + 1, b.size))
+        preconditioned = np.empty((m, b.size))  # M⁻¹ v_j: x = x₀ + Σ y_j M⁻¹ v_j
         hess = np.zeros((m + 1, m))
         cs, sn = np.zeros(m), np.zeros(m)
         g = np.zeros(m + 1)
@@ -103,7 +126,8 @@ class ContactJacobian:
         basis[0] = r0 / beta
         for j in range(m):
             self.stats["krylov"] += 1
-            w = self._apply(blocks, self._precondition(basis[j]))
+            preconditioned[j] = self._precondition(basis[j])
+            w = basis[j] + delta(preconditioned[j])
             for i in range(j + 1):
                 hess[i, j] = basis[i] @ w
                 w -= hess[i, j] * basis[i]
@@ -122,9 +146,10 @@ class ContactJacobian:
             g[j] *= cs[j]
             if abs(g[j + 1]) <= 0.5 * goal:
                 break
+            if j >= 2 and _iterations_needed(beta, abs(g[j + 1]), j + 1, 0.5 * goal) > m:
+                return None  # converging too slowly: a new LU is cheaper
+        else:
+            return None
         k = j + 1
         y = sla.solve_triangular(hess[:k, :k], g[:k], check_finite=False)
-        x = x0 + self._precondition(y @ basis[:k])
-        if np.linalg.norm(b - self._apply(blocks, x)) > goal:
-            return None
-        return x
+        return x0 + y @ preconditioned[:k]

@@ -164,7 +164,10 @@ class FullNewton:
         factor = factorize(jac.tocsc(), symmetric=self.symmetric, backend=self.backend)
         return factor.solve(residual)
 
-    def solve(self, load, contact, z0, tol, max_iter, memory=1):
+    def solve(self, load, contact, z0, tol, max_iter, memory=1, interior=True):
+        """Newton from ``z0`` to the relative residual ``tol``. ``interior`` is
+        accepted for :meth:`CondensedNewton.solve`'s signature: this path solves every
+        DOF anyway."""
         z = np.array(z0, dtype=float, copy=True)
         idx = self.contact_index
         contact = _LastTrial(contact)
@@ -290,7 +293,11 @@ class CondensedNewton:
         """Solve (H + K_c) step = residual; K_c block diagonal (nc, dim, dim)."""
         return self.jacobian.solve(stiffness, residual)
 
-    def solve(self, load, contact, z0, tol, max_iter, memory=1):
+    def solve(self, load, contact, z0, tol, max_iter, memory=1, interior=True):
+        """Newton on the contact DOFs from ``z0[contact]``. With ``interior=False`` the
+        interior DOFs are not back-substituted: ``result.z`` keeps ``z0`` there (the
+        contact DOFs, forces and response are exact). A step whose displacement field is
+        not written needs only those, which saves one back-substitution per step."""
         idx = self.contact_index
         nc, dim = idx.shape
         timed_contact = _LastTrial(contact)
@@ -327,10 +334,12 @@ class CondensedNewton:
             norms.append(np.linalg.norm(residual))
             length = _line_search(norm_at, uc, step, norms[-1], history=norms, memory=memory)
             uc = uc - length * step
-        # interior: K_reg z = F̄ + P (f_c + k u_c), one back-substitution
-        rhs = np.array(load, dtype=float, copy=True)
-        np.add.at(rhs, idx.ravel(), result.forces.ravel() + self.spring * uc)
-        result.z = self._backsubstitute(rhs)
+        if interior:  # K_reg z = F̄ + P (f_c + k u_c), one back-substitution
+            rhs = np.array(load, dtype=float, copy=True)
+            np.add.at(rhs, idx.ravel(), result.forces.ravel() + self.spring * uc)
+            result.z = self._backsubstitute(rhs)
+        else:
+            result.z = np.array(z0, dtype=float, copy=True)
         # the contact DOFs equal u_c up to the residual; keep them exactly, so that the
         # committed state and the response belong to the same displacement
         result.z[idx.ravel()] = uc

@@ -81,19 +81,33 @@ class StepSolver:
                 force[c] = values[c]
         return disp, force
 
-    def _solve(self, u_old, time, values, modes, state, wear_factor, start=None, turning=False):
+    def _solve(
+        self,
+        u_old,
+        time,
+        values,
+        modes,
+        state,
+        wear_factor,
+        start=None,
+        turning=False,
+        interior=True,
+    ):
         """Newton at (time, values) from the committed ``state``; None if it fails.
-        ``start``: the predicted displacement (default: ``u_old``)."""
+        ``start``: the predicted displacement (default: ``u_old``); ``interior``: see
+        :meth:`step`."""
         model = self.model
         seg = model.system_for(modes)
         system = seg.system
         disp, force = self._split(modes, values)
         load = system.reduced_load(disp, force)
         contact_up = system.prescribed_displacement(disp)[model.contact_dofs]
-        z0 = system.restrict(self._predict(u_old if start is None else start, state))
+        # an extrapolated start already carries the accommodation of the last wear
+        # increment (the last increment did): shifting it again would press every node in
+        z0 = system.restrict(self._predict(u_old, state) if start is None else start)
         iterations = 0
         for _ in range(self.max_augmentations if self.augmented else 1):
-            result, its = self._newton(seg, load, contact_up, time, state, z0, turning)
+            result, its = self._newton(seg, load, contact_up, time, state, z0, turning, interior)
             iterations += its
             if result is None:
                 return None, iterations
@@ -120,7 +134,7 @@ class StepSolver:
             committed, volume = self._wear(committed, resp, wear_factor)
         return (result, u, committed, volume), iterations
 
-    def _newton(self, seg, load, contact_up, time, state, z0, turning=False):
+    def _newton(self, seg, load, contact_up, time, state, z0, turning=False, interior=True):
         """Newton at one load; when it is slow, branch prediction and continuation.
 
         Newton starts from the predicted displacement, with a non-monotone line search.
@@ -154,7 +168,9 @@ class StepSolver:
                     nan = np.full_like(uc, np.nan)
                     return nan, np.zeros(uc.shape + uc.shape[-1:]), None
 
-            return seg.newton.solve(load, evaluate, start, tol, max_iter, memory=memory)
+            return seg.newton.solve(
+                load, evaluate, start, tol, max_iter, memory=memory, interior=interior
+            )
 
         iterations, predicted = 0, None
         if turning:  # the load reverses: predict the branches, and continue on them
@@ -292,8 +308,8 @@ class StepSolver:
         return state, volume
 
     def _predict(self, u, state):
-        """The starting displacement of a step: the last solution, with the contact nodes
-        moved along −n by the last wear increment so that their gaps stay as they were.
+        """The start of a step from the last solution ``u`` (no extrapolation): the contact
+        nodes moved along −n by the last wear increment so that their gaps stay as they were.
         Under a dead load a worn face would otherwise start off the plane, with no
         contact stiffness to hold the block."""
         if state.offset_increment is None or not state.offset_increment.any():
@@ -303,7 +319,7 @@ class StepSolver:
         u[self.model.contact_dofs] += shift
         return u
 
-    def step(self, u, time_old, values_old, step, state, trend=None):
+    def step(self, u, time_old, values_old, step, state, trend=None, interior=True):
         """Advance from the converged (time_old, values_old, u, state) to ``step``.
 
         ``trend`` (:class:`Trend`, from the last step's result) predicts the start of
@@ -311,6 +327,11 @@ class StepSolver:
         segment, Newton starts from u. On failure (Newton, or a wear increment above
         ``solver.max_wear_increment``) the increment is halved, up to ``max_cuts`` times;
         sub-steps are solved and committed internally. Raises ConvergenceError when cutting fails.
+
+        ``interior=False``: the displacement is needed on the contact DOFs only (a step
+        whose fields are not written). The condensed solver then skips the back-substitution
+        of the interior DOFs, which keep the predicted start there; everything the next
+        step, the history and the contact state use is exact.
         """
         todo = [(step.time, np.asarray(step.values, dtype=float))]
         t0, v0 = time_old, np.asarray(values_old, dtype=float)
@@ -329,7 +350,7 @@ class StepSolver:
             for start in starts:
                 try:
                     solved, its = self._solve(
-                        u, t1, v1, step.modes, state, step.wear_factor, start, turning
+                        u, t1, v1, step.modes, state, step.wear_factor, start, turning, interior
                     )
                     reason = "Newton did not converge"
                 except _Rejected as err:
