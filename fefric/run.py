@@ -178,6 +178,7 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
         first = int(meta["step"])
         u = arrays["block_displacement"]
         state = _state_from_arrays(arrays, state)
+        model.restore_solvers(arrays)  # the same preconditioners: the same iterates
         time_old = float(meta["time"])
         values_old = np.array([np.nan if v is None else v for v in meta["values"]], dtype=float)
         wear_volume = float(meta.get("wear_volume", 0.0))
@@ -225,7 +226,12 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
                     values = [None if np.isnan(v) else float(v) for v in step.values]
                     write_checkpoint(
                         out_dir,
-                        {"block_displacement": u, **_state_arrays(state), **_trend_arrays(trend)},
+                        {
+                            "block_displacement": u,
+                            **_state_arrays(state),
+                            **_trend_arrays(trend),
+                            **model.solver_arrays(),
+                        },
                         {
                             **_trend_meta(trend),
                             "step": step.number,

@@ -58,6 +58,16 @@ class ContactJacobian:
         self._blocks = None  # K₀, the contact blocks of the factorized J₀
         self.stats = {"factorizations": 0, "solves": 0, "krylov": 0}
 
+    def reference(self):
+        """The contact blocks K₀ of the factorized J₀ (None before the first solve): with
+        :meth:`restore` a resumed run takes the same preconditioner, hence the same
+        iterates, as the uninterrupted one."""
+        return None if self._blocks is None else self._blocks.copy()
+
+    def restore(self, blocks):
+        """Factorize J₀ = H + K₀ at the blocks of :meth:`reference`."""
+        self._factor(np.asarray(blocks, dtype=float))
+
     def _factor(self, blocks):
         jac = self.schur.copy()
         view = jac.reshape(self.nc, self.dim, self.nc, self.dim)

@@ -73,6 +73,25 @@ class Model:
             self._systems[modes] = SegmentSystem(modes, system, index, newton)
         return self._systems[modes]
 
+    def solver_arrays(self):
+        """The Newton solvers' warm state (see ``warm_state``), for a checkpoint: keys
+        ``solver__<modes joined by ->__<name>``."""
+        arrays = {}
+        for modes, seg in self._systems.items():
+            for name, value in seg.newton.warm_state().items():
+                arrays[f"solver__{'-'.join(modes)}__{name}"] = value
+        return arrays
+
+    def restore_solvers(self, arrays):
+        """Give each solver the warm state of :meth:`solver_arrays` (building its system)."""
+        states = {}
+        for key, value in arrays.items():
+            if key.startswith("solver__"):
+                _, modes, name = key.split("__")
+                states.setdefault(tuple(modes.split("-")), {})[name] = value
+        for modes, state in states.items():
+            self.system_for(modes).newton.restore(state)
+
     def _near_null(self, system):
         """Rigid-body modes in reduced coordinates (AMG coarse spaces): Tᵀ r over Tᵀ 1."""
         x = self.block.points - self.block.points.mean(axis=0)

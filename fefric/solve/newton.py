@@ -54,6 +54,20 @@ def _relative(residual, load, forces):
     return 0.0 if norm == 0.0 else norm / max(ref, 1e-300)
 
 
+def _linear_rtol(residual, load, forces, tol, floor=1e-12, ceiling=1e-2):
+    """Relative tolerance of an inexact correction: its linear residual stays below
+    1e-4 of Newton's tolerance (on the scale of :func:`_relative`), so the converged
+    solution is that of exact corrections to far below ``tol``; never looser than
+    ``ceiling``, never tighter than ``floor``. Far from the solution this is the floor;
+    the correction of a residual already near the tolerance needs a few digits only
+    (a steady wear step: 3 Krylov iterations instead of 12)."""
+    norm = np.linalg.norm(residual)
+    ref = max(np.linalg.norm(load), np.linalg.norm(forces))
+    if norm == 0.0:
+        return ceiling
+    return float(np.clip(1e-4 * tol * ref / norm, floor, ceiling))
+
+
 def _at_rounding(residuals, tol, factor=100.0):
     """The residual has stalled within ``factor`` × tol: the last three agree to a factor
     of 2. With a stiff penalty (1e8 E/h) rounding in the contact forces sets a floor
@@ -163,6 +177,14 @@ class FullNewton:
         """J step = residual; ``stiffness`` the (nc, dim, dim) contact blocks of J."""
         factor = factorize(jac.tocsc(), symmetric=self.symmetric, backend=self.backend)
         return factor.solve(residual)
+
+    def warm_state(self):
+        """Arrays a resumed run needs to take the same iterates (none: every iteration
+        factorizes afresh)."""
+        return {}
+
+    def restore(self, state):
+        """Take :meth:`warm_state` of an earlier run."""
 
     def solve(self, load, contact, z0, tol, max_iter, memory=1, interior=True):
         """Newton from ``z0`` to the relative residual ``tol``. ``interior`` is
@@ -289,9 +311,19 @@ class CondensedNewton:
         self.timings["backsubstitution"] += _time.perf_counter() - t
         return x
 
-    def _jacobian_step(self, stiffness, residual):
-        """Solve (H + K_c) step = residual; K_c block diagonal (nc, dim, dim)."""
-        return self.jacobian.solve(stiffness, residual)
+    def warm_state(self):
+        """The contact blocks of the LU that preconditions the next corrections."""
+        blocks = self.jacobian.reference()
+        return {} if blocks is None else {"jacobian_blocks": blocks}
+
+    def restore(self, state):
+        """Refactorize the preconditioner of :meth:`warm_state` (one dense LU)."""
+        if "jacobian_blocks" in state:
+            self.jacobian.restore(state["jacobian_blocks"])
+
+    def _jacobian_step(self, stiffness, residual, rtol=None):
+        """Solve (H + K_c) step = residual to ``rtol``; K_c block diagonal (nc, dim, dim)."""
+        return self.jacobian.solve(stiffness, residual, rtol)
 
     def solve(self, load, contact, z0, tol, max_iter, memory=1, interior=True):
         """Newton on the contact DOFs from ``z0[contact]``. With ``interior=False`` the
@@ -325,7 +357,8 @@ class CondensedNewton:
                 break
             t = _time.perf_counter()
             try:
-                step = self._jacobian_step(stiffness, residual)
+                rtol = _linear_rtol(residual, load, forces, tol, self.jacobian.rtol)
+                step = self._jacobian_step(stiffness, residual, rtol)
             except (sla.LinAlgError, ValueError) as err:
                 result.message = f"singular contact Jacobian ({err})"
                 break
