@@ -1,6 +1,7 @@
 """The rigid plane: a point, a unit normal into the block, an optional velocity."""
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -56,10 +57,12 @@ class RigidPlane:
     def dim(self):
         return self.normal.size
 
-    @property
+    @cached_property
     def tangents(self):
-        """(dim − 1, dim): rows t1[, t2]."""
-        return tangent_basis(self.normal)
+        """(dim − 1, dim): rows t1[, t2] (computed once: every contact evaluation uses it)."""
+        basis = tangent_basis(self.normal)
+        basis.flags.writeable = False
+        return basis
 
     def origin(self, time):
         return self.point + self.velocity * time

@@ -90,6 +90,7 @@ class ConstrainedSystem:
         rows = np.flatnonzero(z_of >= 0)
         self.T = sp.csr_matrix((np.ones(len(rows)), (rows, z_of[rows])), shape=(self.n, self.nz))
         self._reduced = None
+        self._units = None
 
     def reduce(self, A):
         """:math:`T^T A T` of any (n, n) sparse matrix, as CSR."""
@@ -101,6 +102,20 @@ class ConstrainedSystem:
         if self._reduced is None:
             self._reduced = self.reduce(self.K)
         return self._reduced
+
+    @property
+    def _displaced(self):
+        return np.array([mode == "displacement" for mode in self.modes])
+
+    def _unit_responses(self):
+        """(n, dim): K u_p(e_c), column c for a unit value of component c (zero unless
+        it is prescribed); computed once, so a load costs O(n) instead of a product with K."""
+        if self._units is None:
+            units = np.zeros((self.n, self.dim))
+            for c in np.flatnonzero(self._displaced):
+                units[:, c] = self.K @ self.prescribed_displacement(np.eye(self.dim)[c])
+            self._units = units
+        return self._units
 
     def prescribed_displacement(self, prescribed_values):
         """:math:`u_p`: the ``"displacement"`` components' values on the loaded nodes."""
@@ -129,7 +144,9 @@ class ConstrainedSystem:
         external : (n,) array, optional
             Further full nodal forces ``f``.
         """
-        f = -(self.K @ self.prescribed_displacement(prescribed_values))
+        values = np.asarray(prescribed_values, dtype=float).reshape(self.dim)
+        values = np.where(self._displaced, values, 0.0)  # "force"/"free" values unused
+        f = -(self._unit_responses() @ values)  # K u_p = Σ_c U_c K u_p(e_c)
         if external is not None:
             f = f + external
         rhs = self.T.T @ f

@@ -278,7 +278,7 @@ class CondensedNewton:
         self.schur = self.schur_reg - self.spring * np.eye(idx.size)  # H
         self.jacobian = ContactJacobian(self.schur, self.contact_index.shape[1], reuse=reuse)
         self.setup_seconds = _time.perf_counter() - start
-        self._loads, self._responses = [], []  # solved loads F̄ and their w_c
+        self._loads, self._responses = [], []  # solved loads F̄, their (w_c, H_reg w_c)
         self.timings = {
             "factor": self.factor_seconds,
             "schur": self.setup_seconds - self.factor_seconds,
@@ -288,22 +288,28 @@ class CondensedNewton:
         }
 
     def _load_response(self, load):
-        """w_c = (K_reg⁻¹ F̄)_c. The load of a segment is linear in the loaded boundary's
-        dim values (displacements or forces), so the loads of a run span a small space:
-        a load in the span of the ones solved before takes its w_c as the same linear
-        combination (one back-substitution saved per step; equal to rounding)."""
+        """(w_c, H_reg w_c), w_c = (K_reg⁻¹ F̄)_c. The load of a segment is linear in the
+        loaded boundary's dim values (displacements or forces), so the loads of a run span
+        a small space: a load in the span of the ones solved before takes both as the
+        same linear combination (a back-substitution and a dense product saved per step;
+        equal to rounding)."""
         if self._loads:
-            basis = np.stack(self._loads, axis=1)
-            coef, *_ = np.linalg.lstsq(basis, load, rcond=None)
-            if np.linalg.norm(basis @ coef - load) <= 1e-14 * np.linalg.norm(load):
-                return np.stack(self._responses, axis=1) @ coef
+            q, r, responses, products = self._fit  # QR of the solved loads: O(n k) per fit
+            coef = sla.solve_triangular(r, q.T @ load, check_finite=False)
+            if np.linalg.norm(q @ (r @ coef) - load) <= 1e-14 * np.linalg.norm(load):
+                return responses @ coef, products @ coef
         if len(self._loads) >= 2 * self.contact_index.shape[1]:
             self._loads, self._responses = [], []
         w = self._backsubstitute(load)[self.contact_index.ravel()]
+        product = self.schur_reg @ w
         if np.linalg.norm(load) > 0.0:
             self._loads.append(np.array(load, dtype=float))
-            self._responses.append(w)
-        return w
+            self._responses.append((w, product))
+            q, r = np.linalg.qr(np.stack(self._loads, axis=1))
+            responses = np.stack([w_k for w_k, _ in self._responses], axis=1)
+            products = np.stack([p_k for _, p_k in self._responses], axis=1)
+            self._fit = (q, r, responses, products)
+        return w, product
 
     def _backsubstitute(self, rhs):
         t = _time.perf_counter()
@@ -333,9 +339,9 @@ class CondensedNewton:
         idx = self.contact_index
         nc, dim = idx.shape
         timed_contact = _LastTrial(contact)
-        w = self._load_response(load)
+        _, load_c = self._load_response(load)  # H_reg w_c
         h = self.schur
-        load_c = self.schur_reg @ w  # H_reg w_c
+        last = {}  # the residual at the line search's accepted trial: the next iterate
         uc = np.array(z0, dtype=float)[idx.ravel()]
         result = NewtonResult(False, None, 0)
         norms = []
@@ -346,13 +352,18 @@ class CondensedNewton:
             self.timings["contact"] += _time.perf_counter() - t
             return value
 
+        def residual_at(trial_uc, forces):
+            if "uc" in last and np.array_equal(last["uc"], trial_uc):
+                return last["residual"]
+            last["uc"], last["residual"] = trial_uc, h @ trial_uc - load_c - forces.ravel()
+            return last["residual"]
+
         def norm_at(trial_uc):
-            f_trial = evaluate(trial_uc)[0]
-            return np.linalg.norm(h @ trial_uc - load_c - f_trial.ravel())
+            return np.linalg.norm(residual_at(trial_uc, evaluate(trial_uc)[0]))
 
         for it in range(max_iter + 1):
             forces, stiffness, resp = evaluate(uc)
-            residual = h @ uc - load_c - forces.ravel()
+            residual = residual_at(uc, forces)
             if _record(result, it, residual, load, forces, resp, tol, max_iter):
                 break
             t = _time.perf_counter()
