@@ -112,8 +112,10 @@ class NodeToPlane:
         nn = np.outer(n, n)
         stiffness = -resp.dp_dgap[:, None, None] * nn
         if self.law is not None:
-            stiffness = stiffness + np.einsum("ai,nab,bj->nij", rt, resp.dT_dslip, rt)
-            stiffness = stiffness + np.einsum("ai,na,j->nij", rt, resp.dT_dgap, n)
+            # Rᵀ (dT/dΔs) R + Rᵀ (dT/dg) ⊗ n, by matmul (a three-operand einsum is 10×
+            # slower and was a fifth of a contact evaluation)
+            stiffness = stiffness + rt.T @ resp.dT_dslip @ rt
+            stiffness = stiffness + (resp.dT_dgap @ rt)[:, :, None] * n
         return forces, a[:, None, None] * stiffness, resp
 
     def commit(self, displacement, time, state, resp):
