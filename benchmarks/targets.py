@@ -6,7 +6,8 @@ the condensed path factorizes: K̄ + contact springs):
 * whole run (assembly, factor + Schur complement, Newton, VTU output) ≤ 3
 * Newton iterations per step ≤ 6 on average
 * a wear step (a step of steady sliding with wear on, in a longer run) ≤ 0.05, with VTU
-  output every step and on a step without output (``output.every = 10``)
+  output every step and on a step without output (``output.every = 10``); a step's time
+  runs from the end of the step before to its own end (solve, files, history row)
 
 Run: ``.venv/bin/python benchmarks/targets.py [--cells 20,20,10] [--backend auto|superlu]``
 Writes results/bench/targets.csv.
@@ -14,6 +15,7 @@ Writes results/bench/targets.csv.
 
 import argparse
 import tempfile
+import time as _time
 
 import numpy as np
 import scipy.sparse as sp
@@ -22,6 +24,19 @@ from _common import SolverSpy, block_scene, machine, scene, table, timed, write_
 from fefric.run import run_scene
 from fefric.solve.linear import factorize
 from fefric.solve.model import build_model
+
+
+class StepClock:
+    """A quiet progress display that only records when each step was done."""
+
+    def __init__(self):
+        self.stamps = []
+
+    def message(self, text):
+        pass
+
+    def update(self, step, time, iterations, residual=None):
+        self.stamps.append(_time.perf_counter())
 
 
 def factor_seconds(d, backend, repeat=3):
@@ -66,13 +81,18 @@ def main(argv=None):
     wear = {}
     for every in (1, 10):
         d_long["output"] = {"every": every}
+        clock = StepClock()
         with tempfile.TemporaryDirectory() as out:
-            run_scene(scene(d_long), out, write=True)
+            run_scene(scene(d_long), out, write=True, progress=clock)
             rows = np.genfromtxt(f"{out}/history.csv", delimiter=",", names=True)
+        # a step's time is the wall time from the end of the step before: the solve, its
+        # VTU file and checkpoint (at output steps) and its history row
+        seconds = np.diff(clock.stamps)[-extra:]
         last = rows[-extra:]
         if every > 1:  # the steps that write no VTU (the last step always writes)
-            last = last[(last["step"] % every != 0) & (last["step"] != rows["step"][-1])]
-        wear[every] = (float(np.median(last["wall_s"])), float(np.mean(last["newton_iterations"])))
+            keep = (last["step"] % every != 0) & (last["step"] != rows["step"][-1])
+            seconds, last = seconds[keep], last[keep]
+        wear[every] = (float(np.median(seconds)), float(np.mean(last["newton_iterations"])))
     its = np.array(summary.newton_iterations)
     result = {
         "backend": backend,

@@ -221,7 +221,9 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
                         max_wear_depth=float(np.max(state.wear)),
                         dissipated_energy=float(state.dissipation @ contact.areas),
                     )
-                history.append(row)
+                # durable (fsynced) with each checkpoint: the steps after the last one are
+                # recomputed on resume anyway
+                history.append(row, sync=output)
                 if output:
                     values = [None if np.isnan(v) else float(v) for v in step.values]
                     write_checkpoint(

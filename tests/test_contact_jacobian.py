@@ -65,3 +65,29 @@ def test_without_reuse_every_solve_factorizes():
         x = solver.solve(blocks * (1.0 + k), b)
         np.testing.assert_allclose(_dense(schur, blocks * (1.0 + k)) @ x, b, rtol=1e-10, atol=1e-12)
     assert solver.stats == {"factorizations": 3, "solves": 3, "krylov": 0}
+
+
+def test_lu_that_paid_for_itself_is_refreshed():
+    """After ``refresh`` Krylov iterations with one LU the next solve refactorizes at its
+    own J (exact, no Krylov iteration); a reference restored in a new solver gives the
+    same solutions bit for bit."""
+    schur, blocks, rng = _system(3)
+    solver = ContactJacobian(schur, DIM, refresh=4)
+    b = rng.standard_normal(NC * DIM)
+    solver.solve(blocks, b)
+    drift = [blocks + 0.05 * k * rng.standard_normal(blocks.shape) for k in range(1, 6)]
+    for new in drift[:3]:
+        x = solver.solve(new, b)
+        assert np.linalg.norm(_dense(schur, new) @ x - b) <= 1e-11 * np.linalg.norm(b)
+    assert solver.stats["factorizations"] >= 2  # 3 drifting solves need > 4 iterations
+    reference = solver.reference()
+    twin = ContactJacobian(schur, DIM, refresh=4)
+    twin.restore(*reference)
+    for new in drift[3:]:
+        np.testing.assert_array_equal(twin.solve(new, b), solver.solve(new, b))
+    # once the iterations with one LU reach ``refresh``, a solve factorizes and is exact
+    solver._krylov_since = solver.refresh
+    before = solver.stats["factorizations"], solver.stats["krylov"]
+    x = solver.solve(drift[0], b)
+    assert (solver.stats["factorizations"], solver.stats["krylov"]) == (before[0] + 1, before[1])
+    np.testing.assert_allclose(_dense(schur, drift[0]) @ x, b, rtol=0, atol=1e-12 * np.abs(b).max())

@@ -5,7 +5,8 @@ with ``os.replace`` (atomic on POSIX and Windows), after ``fsync``:
 
 - ``step_00012.vtu``: the fields of one step (meshio, binary);
 - ``results.pvd``: the ParaView collection of the written steps and their times;
-- ``history.csv``: one row per converged step, flushed and fsynced per row;
+- ``history.csv``: one row per converged step, flushed per row and fsynced with each
+  checkpoint;
 - ``checkpoint.json`` + ``checkpoint_00012.npz``: the state to resume from. The JSON
   is written last and names its npz, so it is the commit point of a checkpoint.
 """
@@ -223,7 +224,8 @@ def read_series(out_dir):
 
 
 class HistoryWriter:
-    """``history.csv``: one row per step, each flushed and fsynced before returning.
+    """``history.csv``: one row per step, each flushed (and by default fsynced) before
+    returning.
 
     Parameters
     ----------
@@ -263,8 +265,10 @@ class HistoryWriter:
             return str(int(v))
         return v
 
-    def append(self, row):
-        """Append ``row`` (a dict; missing columns are left empty)."""
+    def append(self, row, sync=True):
+        """Append ``row`` (a dict; missing columns are left empty). The row reaches the
+        operating system before this returns, so it survives a kill of the process;
+        ``sync`` also fsyncs the file (it then survives a crash of the machine)."""
         unknown = set(row) - set(self.columns)
         if unknown:
             raise KeyError(f"history row has unknown columns {sorted(unknown)}")
@@ -272,7 +276,8 @@ class HistoryWriter:
         with open(self.path, "a", encoding="utf-8", newline="") as f:
             f.write(line)
             f.flush()
-            os.fsync(f.fileno())
+            if sync:
+                os.fsync(f.fileno())
 
     def rows(self):
         """The rows as a list of dicts of strings."""

@@ -43,11 +43,16 @@ class ContactJacobian:
         Keep the LU of an earlier J as GMRES preconditioner (else factor every call).
     rtol : relative tolerance of the true residual of a preconditioned solve
     max_krylov : GMRES iterations before the LU is refreshed at the current J
+    refresh : Krylov iterations since the last LU after which the next solve refreshes
+        it (default n / 16: a dense LU costs about as much as that many iterations at
+        n = 1,323, measured; the ratio grows with n). An LU that has paid for itself in
+        Krylov iterations is replaced, so a slowly drifting Jacobian (a long wear run)
+        keeps a fresh preconditioner, at most twice the cost of the best refresh times.
 
     ``stats`` counts ``factorizations``, ``solves`` and ``krylov`` iterations.
     """
 
-    def __init__(self, schur, dim, reuse=True, rtol=1e-12, max_krylov=32):
+    def __init__(self, schur, dim, reuse=True, rtol=1e-12, max_krylov=32, refresh=None):
         self.schur = schur
         self.dim = dim
         self.nc = schur.shape[0] // dim
@@ -55,18 +60,23 @@ class ContactJacobian:
         self.rtol = rtol
         self.max_krylov = max_krylov
         self._lu = None
+        self.refresh = max(16, schur.shape[0] // 16) if refresh is None else refresh
         self._blocks = None  # K₀, the contact blocks of the factorized J₀
+        self._krylov_since = 0  # Krylov iterations with the current LU
         self.stats = {"factorizations": 0, "solves": 0, "krylov": 0}
 
     def reference(self):
-        """The contact blocks K₀ of the factorized J₀ (None before the first solve): with
-        :meth:`restore` a resumed run takes the same preconditioner, hence the same
-        iterates, as the uninterrupted one."""
-        return None if self._blocks is None else self._blocks.copy()
+        """The contact blocks K₀ of the factorized J₀ and the Krylov iterations done
+        with it, or None before the first solve: with :meth:`restore` a resumed run takes
+        the same preconditioners, hence the same iterates, as the uninterrupted one."""
+        if self._blocks is None:
+            return None
+        return self._blocks.copy(), self._krylov_since
 
-    def restore(self, blocks):
+    def restore(self, blocks, krylov_since=0):
         """Factorize J₀ = H + K₀ at the blocks of :meth:`reference`."""
         self._factor(np.asarray(blocks, dtype=float))
+        self._krylov_since = int(krylov_since)
 
     def _factor(self, blocks):
         jac = self.schur.copy()
@@ -78,6 +88,7 @@ class ContactJacobian:
             self._lu = None
             raise sla.LinAlgError("non-finite pivot in the contact Jacobian")
         self._blocks = blocks.copy()
+        self._krylov_since = 0
         self.stats["factorizations"] += 1
 
     def _apply(self, blocks, x):
@@ -91,7 +102,7 @@ class ContactJacobian:
     def solve(self, blocks, residual, rtol=None):
         """x with ‖residual − J x‖ ≤ rtol ‖residual‖ (default ``self.rtol``), or exact."""
         self.stats["solves"] += 1
-        if not self.reuse or self._lu is None:
+        if not self.reuse or self._lu is None or self._krylov_since >= self.refresh:
             self._factor(blocks)
             return self._precondition(residual)
         if np.array_equal(blocks, self._blocks):
@@ -136,6 +147,7 @@ class ContactJacobian:
         basis[0] = r0 / beta
         for j in range(m):
             self.stats["krylov"] += 1
+            self._krylov_since += 1
             preconditioned[j] = self._precondition(basis[j])
             w = basis[j] + delta(preconditioned[j])
             for i in range(j + 1):

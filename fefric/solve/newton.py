@@ -319,13 +319,16 @@ class CondensedNewton:
 
     def warm_state(self):
         """The contact blocks of the LU that preconditions the next corrections."""
-        blocks = self.jacobian.reference()
-        return {} if blocks is None else {"jacobian_blocks": blocks}
+        reference = self.jacobian.reference()
+        if reference is None:
+            return {}
+        blocks, krylov_since = reference
+        return {"jacobian_blocks": blocks, "jacobian_krylov": np.array(krylov_since)}
 
     def restore(self, state):
         """Refactorize the preconditioner of :meth:`warm_state` (one dense LU)."""
         if "jacobian_blocks" in state:
-            self.jacobian.restore(state["jacobian_blocks"])
+            self.jacobian.restore(state["jacobian_blocks"], state.get("jacobian_krylov", 0))
 
     def _jacobian_step(self, stiffness, residual, rtol=None):
         """Solve (H + K_c) step = residual to ``rtol``; K_c block diagonal (nc, dim, dim)."""
