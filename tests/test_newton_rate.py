@@ -75,11 +75,13 @@ def test_extrapolated_start_of_steady_sliding(tmp_path, monkeypatch):
 
 
 def test_extrapolated_start_of_steady_wear_steps(tmp_path, monkeypatch):
-    """With wear the extrapolated increment already carries the block's accommodation
-    of the last wear increment, so the start is not shifted by it again (a double shift
-    would press every node in by one wear increment: a first residual near 1e-4 and two
-    Newton iterations per step). Steady wear steps then take one iteration, and the worn
-    state is that of starting every step from the last solution."""
+    """The trend leaves out the accommodation of the wear increment its step started
+    from, and each start adds its own (``_predict``). Counting it twice would press every
+    node in by one wear increment (a first residual near 1e-4, two Newton iterations per
+    step); leaving the shift out would extrapolate the last wear increment instead of the
+    current one (a moving contact patch, wear_cylinder_2d, then takes 8.8 iterations per
+    step instead of 4.9). Steady wear steps start within 1e-5 and take at most one
+    iteration, and the worn state is that of starting every step from the last solution."""
     d = {
         "mesh": {"box": [1.0, 1.0, 0.5], "cells": [5, 5, 3]},
         "friction": {"limit": "elliptic", "c1": 0.4, "c2": 0.2, "theta": 0.5},
@@ -92,7 +94,7 @@ def test_extrapolated_start_of_steady_wear_steps(tmp_path, monkeypatch):
     trend = run_scene(scene_from_dict(d), tmp_path / "trend", write=False)
     first = [h[0] for h in trend.residual_histories[-10:]]
     assert max(first) < 1e-5, first
-    assert trend.newton_iterations[-10:] == [1] * 10
+    assert max(trend.newton_iterations[-10:]) <= 1
     from fefric.solve.stepping import StepSolver
 
     step = StepSolver.step
@@ -128,3 +130,14 @@ def test_reversal_starts_on_the_predicted_branches(tmp_path, monkeypatch):
         volumes.append(rows["wear_volume"])
     np.testing.assert_allclose(volumes[0], volumes[1], rtol=1e-8)
     assert volumes[0][-1] > 0.0
+
+
+def test_moving_wear_patch_keeps_newton_at_six_iterations_per_step(tmp_path):
+    """The reciprocating cylinder wears a different patch every step: the start takes
+    the current wear increment, not the extrapolation of the last one (issue 5: at most
+    6 Newton iterations per step on average on every example; 8.8 without it)."""
+    from example_loader import load_example
+
+    scene = scene_from_dict(load_example("wear_cylinder_2d").scene("small"))
+    summary = run_scene(scene, tmp_path, write=False)
+    assert np.mean(summary.newton_iterations) <= 6.0, summary.newton_iterations

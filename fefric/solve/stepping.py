@@ -102,9 +102,7 @@ class StepSolver:
         disp, force = self._split(modes, values)
         load = system.reduced_load(disp, force)
         contact_up = system.prescribed_displacement(disp)[model.contact_dofs]
-        # an extrapolated start already carries the accommodation of the last wear
-        # increment (the last increment did): shifting it again would press every node in
-        z0 = system.restrict(self._predict(u_old, state) if start is None else start)
+        z0 = system.restrict(self._predict(u_old if start is None else start, state))
         iterations = 0
         for _ in range(self.max_augmentations if self.augmented else 1):
             result, its = self._newton(seg, load, contact_up, time, state, z0, turning, interior)
@@ -307,16 +305,17 @@ class StepSolver:
         state = replace(state, wear=wear, gap_offset=offset, offset_increment=increment, **changes)
         return state, volume
 
-    def _predict(self, u, state):
-        """The start of a step from the last solution ``u`` (no extrapolation): the contact
-        nodes moved along −n by the last wear increment so that their gaps stay as they were.
-        Under a dead load a worn face would otherwise start off the plane, with no
-        contact stiffness to hold the block."""
+    def _predict(self, u, state, sign=1.0):
+        """The start of a step: the last solution (or its extrapolation) ``u`` with the
+        contact nodes moved along −n by the last wear increment, so that their gaps stay
+        as they were. Under a dead load a worn face would otherwise start off the plane,
+        with no contact stiffness to hold the block. ``sign=-1`` takes that shift out of
+        an increment (see :meth:`step`)."""
         if state.offset_increment is None or not state.offset_increment.any():
             return u
         u = np.array(u, dtype=float, copy=True)
         shift = -state.offset_increment[:, None] * self.model.contact.plane.normal
-        u[self.model.contact_dofs] += shift
+        u[self.model.contact_dofs] += sign * shift
         return u
 
     def step(self, u, time_old, values_old, step, state, trend=None, interior=True):
@@ -371,8 +370,14 @@ class StepSolver:
                 self.on_message(f"step {step.number}: {reason}; cutting the increment")
                 todo.append((0.5 * (t0 + t1), 0.5 * (v0 + v1)))
                 continue
-            result, u_new, state, dv = solved
-            trend = Trend(u_new - u, t1 - t0, (step.segment, step.cycle), np.nan_to_num(v1 - v0))
+            result, u_new, committed, dv = solved
+            # the trend is the increment without the accommodation of the wear increment
+            # this (sub-)step started from: the next start adds its own (``_predict``), so
+            # a wear increment that changes from step to step (a moving contact patch) is
+            # neither extrapolated nor counted twice
+            increment = self._predict(u_new - u, state, sign=-1.0)
+            trend = Trend(increment, t1 - t0, (step.segment, step.cycle), np.nan_to_num(v1 - v0))
+            state = committed
             u = u_new
             volume += dv
             t0, v0 = t1, v1
