@@ -113,13 +113,21 @@ def _rises(history):
     return bool(np.any(np.diff(history) >= 0.0))
 
 
+_START_MARGIN = 1e-2
+
+
 def _record(result, it, residual, load, forces, response, tol, max_iter):
     """Record iteration ``it`` in ``result``; True when Newton stops here (converged,
-    non-finite, or at the cap). The stopping rule both paths share."""
+    non-finite, or at the cap). The stopping rule both paths share.
+
+    The start itself (``it == 0``) is accepted only within ``_START_MARGIN`` × tol: a
+    step started from the extrapolation of the last ones would otherwise pass on the
+    errors it was accepted with, and a run of such steps (a block in stick, a steady
+    wear patch) adds them up to the tolerance itself."""
     rel = _relative(residual, load, forces)
     result.residuals.append(rel)
     result.iterations, result.forces, result.response = it, forces, response
-    if rel <= tol or _at_rounding(result.residuals, tol):
+    if rel <= (tol if it else _START_MARGIN * tol) or _at_rounding(result.residuals, tol):
         result.converged = True
         return True
     return not np.isfinite(rel) or it == max_iter

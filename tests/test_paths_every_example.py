@@ -1,0 +1,96 @@
+"""Every FE example and shipped scene, run on both paths: the condensed (factor-once,
+GMRES with a reused LU, inexact corrections near convergence, interior skipped between
+outputs) and the full reference path (the whole system factorized every iteration)
+give the same history and the same last fields to 1e-10 of each column's scale
+(issue 5). No timings here (benchmarks/examples_newton.py)."""
+
+from pathlib import Path
+
+import meshio
+import numpy as np
+import pytest
+from example_loader import EXAMPLES, load_example
+
+import fefric.run
+from fefric.io.output import step_file
+from fefric.io.scene import load_scene
+
+FE_EXAMPLES = (
+    "block_sliding_2d",
+    "block_sliding_3d",
+    "drift_3d",
+    "hertz_2d",
+    "wear_circle_3d",
+    "wear_cylinder_2d",
+    "wear_punch_3d",
+)
+RTOL = 1e-10
+FORCES = ("Fx", "Fy", "Fz", "Fn", "Ft1", "Ft2")
+
+
+class _BothPaths:
+    """Stands in for ``run_scene``: runs the scene on the condensed path where the caller
+    asked, and on the full path into a twin folder; returns the condensed summary."""
+
+    def __init__(self, root):
+        self.root = Path(root)
+        self.pairs = []
+
+    def __call__(self, scene, out_dir, *args, **kwargs):
+        kwargs.pop("solver", None)
+        out_dir = Path(out_dir)
+        twin = self.root / "full" / f"run{len(self.pairs)}"
+        fast = fefric.run.run_scene(scene, out_dir, *args, solver="condensed", **kwargs)
+        reference = fefric.run.run_scene(scene, twin, *args, solver="full", **kwargs)
+        assert fast.steps == reference.steps
+        self.pairs.append((out_dir, twin, fast.steps))
+        return fast
+
+
+def _column(rows, key):
+    return np.array([float(r[key]) for r in rows])
+
+
+def _assert_same_runs(pairs):
+    import csv
+
+    assert pairs, "the example ran no scene"
+    for fast, full, steps in pairs:
+        histories = []
+        for folder in (fast, full):
+            with open(folder / "history.csv", newline="") as f:
+                histories.append(list(csv.DictReader(f)))
+        a, b = histories
+        assert len(a) == len(b) == steps
+        # the force columns share one scale (a component that vanishes, Fy in 2D or a
+        # frictionless Ft, is rounding of the others)
+        force = max(np.abs(_column(r, k)).max() for r in (a, b) for k in FORCES)
+        for key in a[0]:
+            if key in ("wall_s", "residual", "newton_iterations"):
+                continue  # time; rounding; the inexact corrections may save an iteration
+            x, y = _column(a, key), _column(b, key)
+            scale = force if key in FORCES else max(np.abs(x).max(), np.abs(y).max(), 1e-300)
+            assert np.abs(x - y).max() <= RTOL * scale, (fast, key, np.abs(x - y).max() / scale)
+        last = step_file(steps)
+        if (fast / last).exists():
+            fa, fb = meshio.read(fast / last).point_data, meshio.read(full / last).point_data
+            assert set(fa) == set(fb)
+            for name, value in fa.items():
+                scale = max(np.abs(value).max(), 1e-300)
+                assert np.abs(value - fb[name]).max() <= RTOL * scale, (fast, name)
+
+
+@pytest.mark.parametrize("name", FE_EXAMPLES)
+def test_example_runs_agree_on_both_paths(name, tmp_path):
+    module = load_example(name)
+    both = _BothPaths(tmp_path)
+    module.run_scene = both  # the examples import run_scene by name
+    module.main(size="small", out_dir=tmp_path / "fast")
+    _assert_same_runs(both.pairs)
+
+
+@pytest.mark.parametrize("path", sorted((EXAMPLES / "scenes").glob("*.toml")), ids=lambda p: p.stem)
+def test_shipped_scene_agrees_on_both_paths(path, tmp_path):
+    both = _BothPaths(tmp_path)
+    both(load_scene(path), tmp_path / "fast")
+    _assert_same_runs(both.pairs)
