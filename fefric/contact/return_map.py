@@ -162,7 +162,7 @@ def _solve_on_grid(law, trial, p, n_cells, band):
             break
         i, k = rows[valid], k[valid]
         lo, hi = grid[i, lo_end[k]], grid[i, hi_end[k]]
-        s_i, am = _bracketed_root(law, lo, hi, r[i, lo_end[k]], trial[i], p[i])
+        s_i, am = _bracketed_root(law, lo, hi, r[i, lo_end[k]], trial[i], p[i], r[i, hi_end[k]])
         ok = _admissible(am, trial[i])
         s[i[ok]] = s_i[ok]
         todo[i[ok]] = False
@@ -171,8 +171,9 @@ def _solve_on_grid(law, trial, p, n_cells, band):
     return s, todo
 
 
-def _bracketed_root(law, lo, hi, r_lo, trial, p):
+def _bracketed_root(law, lo, hi, r_lo, trial, p, r_hi=None):
     """Safeguarded Newton for r(s) = 0 on [lo, hi] (a change of sign): (s, a·m at s).
+    It starts from the secant of the bracket (``r_hi`` given) or its midpoint.
 
     Each node iterates until its own step or bracket is below rounding; converged nodes
     leave the arrays, so late nodes do not cost a curve evaluation of all.
@@ -184,6 +185,10 @@ def _bracketed_root(law, lo, hi, r_lo, trial, p):
     trial_all, p_all = trial, p
     sign = np.where(r_lo <= 0.0, 1.0, -1.0)  # orient r to increase on [lo, hi]
     s = 0.5 * (lo + hi)
+    if r_hi is not None:  # the secant through the bracket's ends: one Newton step closer
+        with np.errstate(divide="ignore", invalid="ignore"):
+            secant = lo - r_lo * (hi - lo) / (r_hi - r_lo)
+        s = np.where(np.isfinite(secant) & (secant > lo) & (secant < hi), secant, s)
     for _ in range(100):
         rv, rs, am = _residual(law, s, trial, p)
         rv, rs = sign * rv, sign * rs
