@@ -250,11 +250,13 @@ class CondensedNewton:
     SuperLU factorization with the contact DOFs ordered last; ``schur_route``
     "pardiso" or "backsubstitution" takes a separate factor and
     :func:`fefric.solve.linear.schur_complement` (the reference). The factor of K_reg does
-    two back-substitutions per call of :meth:`solve` (w and the interior).
+    at most two back-substitutions per call of :meth:`solve`: w (none when the load is a
+    combination of earlier ones) and the interior (none with ``interior=False``).
     Each correction solves with H + K_c by
     :class:`fefric.solve.contact_jacobian.ContactJacobian`: the dense LU of an earlier
-    Jacobian preconditions GMRES to 1e-12 (``reuse=True``) and is refactorized when that
-    takes more than 8 Krylov iterations; ``reuse=False`` factors every iteration.
+    Jacobian preconditions GMRES (``reuse=True``), to 1e-12 or, near convergence, to
+    1e-4 of Newton's tolerance (:func:`_linear_rtol`), and is refactorized when GMRES is
+    slow or the LU has paid for itself; ``reuse=False`` factors every iteration.
     ``timings`` accumulates seconds: ``factor``, ``schur``, ``backsubstitution``,
     ``jacobian`` (dense LU, GMRES) and ``contact`` (return maps).
     """
