@@ -258,14 +258,17 @@ def _error(text, debug):
 
 
 def _kept(out_dir):
-    from fefric.io.output import last_step
+    from fefric.io.output import last_history_step, last_step
 
     if out_dir is None:
         return ""
-    step = last_step(out_dir)
-    if step is None:
+    written, checkpoint = last_history_step(out_dir), last_step(out_dir)
+    if written is None and checkpoint is None:
         return f"; no step converged, nothing kept in {out_dir}"
-    return f"; results up to step {step} kept in {out_dir}"
+    text = f"; results up to step {written or checkpoint} kept in {out_dir}"
+    if checkpoint is not None and written is not None and checkpoint < written:
+        text += f" (--resume continues from the checkpoint of step {checkpoint})"
+    return text
 
 
 def main(argv=None):

@@ -145,6 +145,11 @@ def test_killed_run_with_sparse_output_resumes_identically(tmp_path):
     assert proc.returncode == 130, err.decode()
     kept = len(_rows(cut))
     assert 14 <= kept < 43, "the kill must land mid-run"
+    # the message names the last converged step and the checkpoint a resume starts from
+    message = err.decode()
+    assert f"results up to step {kept} kept" in message, message
+    if kept % 4:
+        assert f"continues from the checkpoint of step {kept - kept % 4}" in message, message
     resumed = _run([str(scene), "--resume", str(cut), "--quiet"])
     _, err = resumed.communicate(timeout=300)
     assert resumed.returncode == 0, err.decode()

@@ -30,6 +30,7 @@ __all__ = [
     "read_series",
     "read_pvd",
     "last_step",
+    "last_history_step",
     "atomic_write",
     "remove_stale_temporaries",
     "clear_results",
@@ -337,11 +338,21 @@ def read_checkpoint(out_dir):
 
 
 def last_step(out_dir):
-    """The last step recorded in ``out_dir`` (checkpoint, else history.csv), or None."""
+    """The step a resume of ``out_dir`` starts after (its checkpoint, else the last row
+    of history.csv), or None."""
     try:
         checkpoint = Path(out_dir) / CHECKPOINT_NAME
         if checkpoint.exists():
             return int(json.loads(checkpoint.read_text(encoding="utf-8"))["meta"]["step"])
+    except (OSError, ValueError, KeyError):
+        return None
+    return last_history_step(out_dir)
+
+
+def last_history_step(out_dir):
+    """The last step with a row in ``out_dir``'s history.csv, or None. It may be after
+    the checkpoint: checkpoints are written with the output steps only."""
+    try:
         history = Path(out_dir) / HISTORY_NAME
         if history.exists():
             with open(history, newline="", encoding="utf-8") as f:
