@@ -6,7 +6,8 @@ the condensed path factorizes: K̄ + contact springs):
 * whole run (assembly, factor + Schur complement, Newton, VTU output) ≤ 3
 * Newton iterations per step ≤ 6 on average
 * a wear step (a step of steady sliding with wear on, in a longer run) ≤ 0.05, with VTU
-  output every step and on a step without output (``output.every = 10``); a step's time
+  output every step (zlib, and ``output.compression = "none"``) and on a step without
+  output (``output.every = 10``); a step's time
   runs from the end of the step before to its own end (solve, files, history row)
 
 Run: ``.venv/bin/python benchmarks/targets.py [--cells 20,20,10] [--backend auto|superlu]``
@@ -79,8 +80,8 @@ def main(argv=None):
         t_run, summary = timed(run_scene, scene(d), out, write=True)
         newton_timings = dict(spy.solvers[0].timings) if hasattr(spy.solvers[0], "timings") else {}
     wear = {}
-    for every in (1, 10):
-        d_long["output"] = {"every": every}
+    for every, compression in ((1, "zlib"), (1, "none"), (10, "zlib")):
+        d_long["output"] = {"every": every, "compression": compression}
         clock = StepClock()
         with tempfile.TemporaryDirectory() as out:
             run_scene(scene(d_long), out, write=True, progress=clock)
@@ -92,7 +93,10 @@ def main(argv=None):
         if every > 1:  # the steps that write no VTU (the last step always writes)
             keep = (last["step"] % every != 0) & (last["step"] != rows["step"][-1])
             seconds, last = seconds[keep], last[keep]
-        wear[every] = (float(np.median(seconds)), float(np.mean(last["newton_iterations"])))
+        wear[every, compression] = (
+            float(np.median(seconds)),
+            float(np.mean(last["newton_iterations"])),
+        )
     its = np.array(summary.newton_iterations)
     result = {
         "backend": backend,
@@ -104,11 +108,13 @@ def main(argv=None):
         "run_over_factor": t_run / t_factor,
         "newton_per_step": float(its.mean()),
         "newton_max": int(its.max()),
-        "wear_step_s": wear[1][0],
-        "wear_step_iterations": wear[1][1],
-        "wear_over_factor": wear[1][0] / t_factor,
-        "wear_step_no_output_s": wear[10][0],
-        "wear_no_output_over_factor": wear[10][0] / t_factor,
+        "wear_step_s": wear[1, "zlib"][0],
+        "wear_step_iterations": wear[1, "zlib"][1],
+        "wear_over_factor": wear[1, "zlib"][0] / t_factor,
+        "wear_step_raw_vtu_s": wear[1, "none"][0],
+        "wear_raw_vtu_over_factor": wear[1, "none"][0] / t_factor,
+        "wear_step_no_output_s": wear[10, "zlib"][0],
+        "wear_no_output_over_factor": wear[10, "zlib"][0] / t_factor,
         **{f"newton_{k}_s": v for k, v in newton_timings.items()},
     }
     columns = list(result)
@@ -132,6 +138,11 @@ def main(argv=None):
             "target": "wear step / factorization ≤ 0.05 (VTU every step)",
             "measured": result["wear_over_factor"],
             "met": result["wear_over_factor"] <= 0.05,
+        },
+        {
+            "target": "wear step / factorization ≤ 0.05 (VTU every step, compression none)",
+            "measured": result["wear_raw_vtu_over_factor"],
+            "met": result["wear_raw_vtu_over_factor"] <= 0.05,
         },
         {
             "target": "wear step / factorization ≤ 0.05 (a step without VTU, every = 10)",

@@ -168,7 +168,8 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
     time_old, values_old, first, wear_volume = 0.0, np.zeros(model.dim), 0, 0.0
     trend = None  # the last step's increment: the predictor of the next (and resumed) one
     cell_type, cells = vtk_cells(model.block)
-    series = SeriesWriter(out_dir, model.block.points, cells, cell_type)
+    compression = scene.output.compression
+    series = SeriesWriter(out_dir, model.block.points, cells, cell_type, compression)
     history = HistoryWriter(out_dir, _columns(scene))
     if resume:
         checkpoint = read_checkpoint(out_dir)
@@ -208,7 +209,7 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
                 if write and output:
                     series.write_step(step.number, step.time, point_fields(model, result))
                     if state.counterface_keys is not None:
-                        _write_counterface(out_dir, model, state, step, stepper)
+                        _write_counterface(out_dir, model, state, step, stepper, compression)
                 row = {"step": step.number, "time": step.time, **resultants(model, result)}
                 row.update(
                     newton_iterations=result.iterations,
@@ -265,14 +266,14 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
     return summary
 
 
-def _write_counterface(out_dir, model, state, step, stepper):
+def _write_counterface(out_dir, model, state, step, stepper, compression="zlib"):
     """The counterface's wear track as its own series, ``DIR/counterface/``."""
     points, cells, kind, depth = counterface_mesh(
         model, state, step.time, stepper.counterface_spacing
     )
     if len(cells) == 0:
         return
-    writer = SeriesWriter(out_dir / "counterface", points, cells, kind)
+    writer = SeriesWriter(out_dir / "counterface", points, cells, kind, compression)
     writer.write_step(step.number, step.time, {"counterface_wear_depth": depth})
 
 

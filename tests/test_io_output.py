@@ -24,9 +24,9 @@ def _box3d():
     return points, hexa
 
 
-def _write_series(out, n=3):
+def _write_series(out, n=3, compression="zlib"):
     points, hexa = _box3d()
-    w = SeriesWriter(out, points, hexa, "hexahedron")
+    w = SeriesWriter(out, points, hexa, "hexahedron", compression)
     for step in range(1, n + 1):
         u = np.zeros_like(points)
         u[:, 0] = 0.01 * step * points[:, 2]
@@ -71,6 +71,30 @@ def test_series_reads_back_with_pyvista(tmp_path):
     assert {"displacement", "contact_pressure", "stress"} <= set(mesh.point_data.keys())
     assert np.all(np.asarray(mesh.point_data["contact_pressure"]) == 2.0)
     assert isinstance(pv.read(str(tmp_path / "results.pvd")), pv.MultiBlock)
+
+
+@pytest.mark.parametrize("compression", ["none", "lzma"])
+def test_compression_changes_the_file_not_the_data(tmp_path, compression):
+    """``output.compression``: the same arrays read back (meshio and pyvista); the VTU
+    header names the compressor, or none."""
+    pv = pytest.importorskip("pyvista")
+    _write_series(tmp_path / "zlib")
+    _write_series(tmp_path / compression, compression=compression)
+    for (_, a), (_, b) in zip(
+        read_series(tmp_path / "zlib"), read_series(tmp_path / compression), strict=True
+    ):
+        for name in a.point_data:
+            np.testing.assert_array_equal(b.point_data[name], a.point_data[name])
+    header = (tmp_path / compression / "step_00003.vtu").read_bytes()[:400].decode("latin-1")
+    names = {"none": None, "lzma": "vtkLZMADataCompressor"}
+    if names[compression] is None:
+        assert "compressor" not in header
+    else:
+        assert names[compression] in header
+    mesh = pv.read(str(tmp_path / compression / "step_00002.vtu"))
+    assert np.all(np.asarray(mesh.point_data["contact_pressure"]) == 2.0)
+    with pytest.raises(ValueError, match="compression must be"):
+        SeriesWriter(tmp_path / "bad", *_box3d(), "hexahedron", "gzip")
 
 
 def test_2d_vectors_padded_for_paraview(tmp_path):

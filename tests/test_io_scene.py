@@ -190,6 +190,11 @@ BAD = [
         ["mesh.file = 'nowhere.msh'", "no such file"],
     ),
     ("every_zero", _set("output.every", 0), ["output.every = 0", "integer >= 1"]),
+    (
+        "compression_unknown",
+        _set("output.compression", "gzip"),
+        ["output.compression = 'gzip'", "'zlib'", "'none'"],
+    ),
     ("linear_unknown", _set("solver.linear", "lu"), ["solver.linear = 'lu'", "'auto'"]),
     ("solver_tolerance_one", _set("solver.tolerance", 1.0), ["solver.tolerance = 1.0", "(0, 1)"]),
     ("max_cuts_negative", _set("solver.max_cuts", -1), ["solver.max_cuts = -1", ">= 0"]),

@@ -171,9 +171,14 @@ class SeriesWriter:
         Connectivity of the cells.
     cell_type : str
         meshio cell type, e.g. ``"hexahedron"``, ``"quad"``, ``"tetra"``.
+    compression : {"zlib", "lzma", "none"}
+        Of the binary data arrays (meshio's VTU writer; "none" writes them raw).
     """
 
-    def __init__(self, out_dir, mesh_points, cells, cell_type):
+    def __init__(self, out_dir, mesh_points, cells, cell_type, compression="zlib"):
+        if compression not in ("zlib", "lzma", "none"):
+            raise ValueError(f"compression must be zlib, lzma or none, got {compression!r}")
+        self.compression = None if compression == "none" else compression
         self.out_dir = Path(out_dir)
         self.out_dir.mkdir(parents=True, exist_ok=True)
         remove_stale_temporaries(self.out_dir)
@@ -198,7 +203,9 @@ class SeriesWriter:
         )
         atomic_write(
             self.out_dir / name,
-            lambda tmp: meshio.write(tmp, mesh, file_format="vtu", binary=True),
+            lambda tmp: meshio.write(
+                tmp, mesh, file_format="vtu", binary=True, compression=self.compression
+            ),
         )
         self.entries = [e for e in self.entries if e[1] != name] + [(float(time), name)]
         _atomic_text(self.out_dir / PVD_NAME, _pvd_text(self.entries))

@@ -217,9 +217,12 @@ class SolverSettings:
 @dataclass(frozen=True)
 class OutputSettings:
     """Write the mesh fields and a checkpoint every ``every``-th step and at the last
-    (history.csv: every step)."""
+    (history.csv: every step); ``compression`` of the VTU files: "zlib" (meshio's
+    default), "lzma" (15 % smaller, 7× slower to write) or "none" (10× faster to write,
+    2.5× larger)."""
 
     every: int = 1
+    compression: str = "zlib"
 
 
 @dataclass(frozen=True)
@@ -648,8 +651,13 @@ def _solver(t):
 
 
 def _output(t):
-    check_keys(t, ("every",), "output")
-    return OutputSettings(every=integer(t.get("every", 1), "output.every", low=1))
+    check_keys(t, ("every", "compression"), "output")
+    return OutputSettings(
+        every=integer(t.get("every", 1), "output.every", low=1),
+        compression=choice(
+            t.get("compression", "zlib"), "output.compression", ("zlib", "lzma", "none")
+        ),
+    )
 
 
 def scene_to_dict(scene):
