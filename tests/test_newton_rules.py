@@ -32,16 +32,13 @@ def test_a_start_needs_a_margin_an_iterate_does_not(factor):
 
 def test_correction_tolerance_follows_the_distance_to_convergence():
     """Far from the solution the corrections are solved to the floor (a direct solve to
-    rounding); near it to 1e-4 of the tolerance in absolute terms; never looser than the
-    ceiling."""
-    load, forces = np.array([3.0, 4.0]), np.zeros((1, 2))  # reference scale 5
-    far = _linear_rtol(np.array([1.0, 0.0]), load, forces, TOL)
-    assert far == 1e-12
-    near = np.array([1e-9, 0.0])  # relative residual 2e-10
-    rtol = _linear_rtol(near, load, forces, TOL)
-    assert rtol * 1e-9 == pytest.approx(1e-4 * TOL * 5.0)
-    assert _linear_rtol(np.array([1e-14, 0.0]), load, forces, TOL) == 1e-2
-    assert _linear_rtol(np.zeros(2), load, forces, TOL) == 1e-2
+    rounding); near it to 1e-4 of the tolerance on the residual's relative scale; never
+    looser than the ceiling."""
+    assert _linear_rtol(0.2, TOL) == 1e-12  # far
+    near = 2e-10  # relative residual
+    assert _linear_rtol(near, TOL) * near == pytest.approx(1e-4 * TOL)
+    assert _linear_rtol(2e-15, TOL) == 1e-2
+    assert _linear_rtol(0.0, TOL) == 1e-2
 
 
 def test_accepted_starts_lie_within_the_margin(tmp_path):

@@ -91,11 +91,6 @@ class ContactJacobian:
         self._krylov_since = 0
         self.stats["factorizations"] += 1
 
-    def _apply(self, blocks, x):
-        """J x (the reference product, for tests and checks)."""
-        local = np.einsum("nij,nj->ni", blocks, x.reshape(self.nc, self.dim))
-        return self.schur @ x + local.ravel()
-
     def _precondition(self, x):
         return sla.lu_solve(self._lu, x, check_finite=False)
 

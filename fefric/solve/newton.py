@@ -54,18 +54,17 @@ def _relative(residual, load, forces):
     return 0.0 if norm == 0.0 else norm / max(ref, 1e-300)
 
 
-def _linear_rtol(residual, load, forces, tol, floor=1e-12, ceiling=1e-2):
-    """Relative tolerance of an inexact correction: its linear residual stays below
-    1e-4 of Newton's tolerance (on the scale of :func:`_relative`), so the converged
-    solution is that of exact corrections to far below ``tol``; never looser than
-    ``ceiling``, never tighter than ``floor``. Far from the solution this is the floor;
-    the correction of a residual already near the tolerance needs a few digits only
-    (a steady wear step: 3 Krylov iterations instead of 12)."""
-    norm = np.linalg.norm(residual)
-    ref = max(np.linalg.norm(load), np.linalg.norm(forces))
-    if norm == 0.0:
+def _linear_rtol(relative, tol, floor=1e-12, ceiling=1e-2):
+    """Relative tolerance of an inexact correction of a residual whose relative size
+    (:func:`_relative`, as recorded) is ``relative``: its linear residual stays below
+    1e-4 of Newton's tolerance on the same scale, so the converged solution is that of
+    exact corrections to far below ``tol``; never looser than ``ceiling``, never tighter
+    than ``floor``. Far from the solution this is the floor; the correction of a
+    residual already near the tolerance needs a few digits only (a steady wear step:
+    3 Krylov iterations instead of 12)."""
+    if relative == 0.0:
         return ceiling
-    return float(np.clip(1e-4 * tol * ref / norm, floor, ceiling))
+    return float(np.clip(1e-4 * tol / relative, floor, ceiling))
 
 
 def _at_rounding(residuals, tol, factor=100.0):
@@ -381,7 +380,7 @@ class CondensedNewton:
                 break
             t = _time.perf_counter()
             try:
-                rtol = _linear_rtol(residual, load, forces, tol, self.jacobian.rtol)
+                rtol = _linear_rtol(result.residuals[-1], tol, self.jacobian.rtol)
                 step = self._jacobian_step(stiffness, residual, rtol)
             except (sla.LinAlgError, ValueError) as err:
                 result.message = f"singular contact Jacobian ({err})"
