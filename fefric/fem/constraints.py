@@ -90,6 +90,7 @@ class ConstrainedSystem:
         rows = np.flatnonzero(z_of >= 0)
         self.T = sp.csr_matrix((np.ones(len(rows)), (rows, z_of[rows])), shape=(self.n, self.nz))
         self._reduced = None
+        self._displaced = np.array([mode == "displacement" for mode in modes])
         self._units = None
 
     def reduce(self, A):
@@ -102,10 +103,6 @@ class ConstrainedSystem:
         if self._reduced is None:
             self._reduced = self.reduce(self.K)
         return self._reduced
-
-    @property
-    def _displaced(self):
-        return np.array([mode == "displacement" for mode in self.modes])
 
     def _unit_responses(self):
         """(n, dim): K u_p(e_c), column c for a unit value of component c (zero unless

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 __all__ = [
+    "COMPRESSIONS",
     "SeriesWriter",
     "HistoryWriter",
     "write_checkpoint",
@@ -40,6 +41,8 @@ __all__ = [
 PVD_NAME = "results.pvd"
 HISTORY_NAME = "history.csv"
 CHECKPOINT_NAME = "checkpoint.json"
+#: compression of the VTU data arrays (``output.compression``); "none" writes them raw
+COMPRESSIONS = ("zlib", "lzma", "none")
 _TMP_PREFIX = ".tmp-"
 _UMASK = os.umask(0)
 os.umask(_UMASK)
@@ -171,13 +174,13 @@ class SeriesWriter:
         Connectivity of the cells.
     cell_type : str
         meshio cell type, e.g. ``"hexahedron"``, ``"quad"``, ``"tetra"``.
-    compression : {"zlib", "lzma", "none"}
+    compression : one of :data:`COMPRESSIONS`
         Of the binary data arrays (meshio's VTU writer; "none" writes them raw).
     """
 
     def __init__(self, out_dir, mesh_points, cells, cell_type, compression="zlib"):
-        if compression not in ("zlib", "lzma", "none"):
-            raise ValueError(f"compression must be zlib, lzma or none, got {compression!r}")
+        if compression not in COMPRESSIONS:
+            raise ValueError(f"compression must be one of {COMPRESSIONS}, got {compression!r}")
         self.compression = None if compression == "none" else compression
         self.out_dir = Path(out_dir)
         self.out_dir.mkdir(parents=True, exist_ok=True)

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from fefric.errors import InputError
+from fefric.io.output import COMPRESSIONS
 from fefric.io.validate import (
     Shown,
     check_keys,
@@ -654,9 +655,7 @@ def _output(t):
     check_keys(t, ("every", "compression"), "output")
     return OutputSettings(
         every=integer(t.get("every", 1), "output.every", low=1),
-        compression=choice(
-            t.get("compression", "zlib"), "output.compression", ("zlib", "lzma", "none")
-        ),
+        compression=choice(t.get("compression", "zlib"), "output.compression", COMPRESSIONS),
     )
 
 
