@@ -34,6 +34,23 @@ def scene(d):
     return scene_from_dict(copy.deepcopy(d))
 
 
+def condensed_matrix(d):
+    """(K_reg, contact DOFs, model) of scene dict ``d`` as the condensed path builds them:
+    K̄ of the first segment's load modes + springs on the contact DOFs."""
+    import numpy as np
+    import scipy.sparse as sp
+
+    from fefric.solve.model import build_model
+
+    model = build_model(scene(d), "full")
+    seg = model.system_for(tuple(d["load"][0].get("modes", ("displacement",) * 3)))
+    K = seg.system.reduced_stiffness
+    idx = seg.contact_index.ravel()
+    k = float(np.mean(K.diagonal()[idx]))
+    A = (K + sp.csr_matrix((np.full(idx.size, k), (idx, idx)), shape=K.shape)).tocsr()
+    return A, idx, model
+
+
 class SolverSpy:
     """Records the Newton solvers run_scene builds (to read their timings)."""
 

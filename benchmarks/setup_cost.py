@@ -1,7 +1,7 @@
 """Setup cost of the condensed Newton path on the 3D block, old route against new, one run.
 
 The matrix is the condensed path's K_reg = K̄ + springs on the contact DOFs (built as in
-``targets.py::factor_seconds``). Timed, best of ``--repeat``, alternating:
+``_common.condensed_matrix``). Timed, best of ``--repeat``, alternating:
 
 * ``factor``: one factorization of K_reg (the unit of issue 5's budget)
 * ``old``: :func:`factorize` + :func:`schur_complement` (PARDISO: a second session with
@@ -22,7 +22,7 @@ import time
 
 import numpy as np
 import scipy.sparse as sp
-from _common import block_scene, machine, scene, table, write_csv
+from _common import block_scene, condensed_matrix, machine, table, write_csv
 
 import fefric.solve.linear as linear
 from fefric.fem import stiffness_matrix
@@ -33,19 +33,6 @@ from fefric.solve.linear import (
     schur_complement,
     schur_factorization,
 )
-from fefric.solve.model import build_model
-
-
-def condensed_matrix(cells):
-    """K_reg and the contact DOFs, as the condensed path builds them."""
-    d = block_scene(cells, 1, 10)
-    model = build_model(scene(d), "full")
-    seg = model.system_for(tuple(d["load"][0].get("modes", ("displacement",) * 3)))
-    K = seg.system.reduced_stiffness
-    idx = seg.contact_index.ravel()
-    k = float(np.mean(K.diagonal()[idx]))
-    A = (K + sp.csr_matrix((np.full(idx.size, k), (idx, idx)), shape=K.shape)).tocsr()
-    return A, idx, model
 
 
 def _rows_of_a_groups(A):
@@ -120,7 +107,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     cells = [int(c) for c in args.cells.split(",")]
     print(machine())
-    A, idx, model = condensed_matrix(cells)
+    A, idx, model = condensed_matrix(block_scene(cells, 1, 10))
     rows = []
     t = best(lambda: stiffness_matrix(model.block, model.E, model.nu), args.repeat)
     rows.append({"backend": "-", "route": "assembly (stiffness_matrix)", "seconds": t})

@@ -19,12 +19,19 @@ import tempfile
 import time as _time
 
 import numpy as np
-import scipy.sparse as sp
-from _common import SolverSpy, block_scene, machine, scene, table, timed, write_csv
+from _common import (
+    SolverSpy,
+    block_scene,
+    condensed_matrix,
+    machine,
+    scene,
+    table,
+    timed,
+    write_csv,
+)
 
 from fefric.run import run_scene
 from fefric.solve.linear import factorize
-from fefric.solve.model import build_model
 
 
 class StepClock:
@@ -42,14 +49,9 @@ class StepClock:
 
 def factor_seconds(d, backend, repeat=3):
     """Best of ``repeat`` factorizations of K̄ + springs (the condensed path's matrix)."""
-    model = build_model(scene(d), "full")
-    seg = model.system_for(tuple(d["load"][0].get("modes", ("displacement",) * 3)))
-    K = seg.system.reduced_stiffness
-    idx = seg.contact_index.ravel()
-    k = float(np.mean(K.diagonal()[idx]))
-    A = (K + sp.csr_matrix((np.full(idx.size, k), (idx, idx)), shape=K.shape)).tocsr()
+    A, idx, _ = condensed_matrix(d)
     times = [timed(factorize, A, True, backend)[0] for _ in range(repeat)]
-    return min(times), K.shape[0], idx.size
+    return min(times), A.shape[0], idx.size
 
 
 def main(argv=None):
@@ -123,32 +125,24 @@ def main(argv=None):
         ["quantity", "value"],
         f"targets, {cells} hex, 11 steps",
     )
+    bounds = [  # (target, the ratio measuring it, its bound)
+        ("run / factorization ≤ 3", "run_over_factor", 3.0),
+        ("Newton iterations per step ≤ 6", "newton_per_step", 6.0),
+        ("wear step / factorization ≤ 0.05 (VTU every step)", "wear_over_factor", 0.05),
+        (
+            "wear step / factorization ≤ 0.05 (VTU every step, compression none)",
+            "wear_raw_vtu_over_factor",
+            0.05,
+        ),
+        (
+            "wear step / factorization ≤ 0.05 (a step without VTU, every = 10)",
+            "wear_no_output_over_factor",
+            0.05,
+        ),
+    ]
     target = [
-        {
-            "target": "run / factorization ≤ 3",
-            "measured": result["run_over_factor"],
-            "met": result["run_over_factor"] <= 3,
-        },
-        {
-            "target": "Newton iterations per step ≤ 6",
-            "measured": result["newton_per_step"],
-            "met": result["newton_per_step"] <= 6,
-        },
-        {
-            "target": "wear step / factorization ≤ 0.05 (VTU every step)",
-            "measured": result["wear_over_factor"],
-            "met": result["wear_over_factor"] <= 0.05,
-        },
-        {
-            "target": "wear step / factorization ≤ 0.05 (VTU every step, compression none)",
-            "measured": result["wear_raw_vtu_over_factor"],
-            "met": result["wear_raw_vtu_over_factor"] <= 0.05,
-        },
-        {
-            "target": "wear step / factorization ≤ 0.05 (a step without VTU, every = 10)",
-            "measured": result["wear_no_output_over_factor"],
-            "met": result["wear_no_output_over_factor"] <= 0.05,
-        },
+        {"target": name, "measured": result[key], "met": result[key] <= bound}
+        for name, key, bound in bounds
     ]
     table(target, ["target", "measured", "met"])
     print("iterations per step:", its.tolist())
