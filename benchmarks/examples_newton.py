@@ -20,14 +20,9 @@ import fefric.run
 from fefric.io.scene import load_scene
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
-FE_EXAMPLES = (
-    "block_sliding_2d",
-    "block_sliding_3d",
-    "drift_3d",
-    "hertz_2d",
-    "wear_circle_3d",
-    "wear_cylinder_2d",
-    "wear_punch_3d",
+#: the example scripts that run FE scenes (the others are single-point rules)
+FE_EXAMPLES = tuple(
+    sorted(p.stem for p in EXAMPLES.glob("*.py") if "import run_scene" in p.read_text())
 )
 
 

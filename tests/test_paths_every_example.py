@@ -15,14 +15,9 @@ import fefric.run
 from fefric.io.output import step_file
 from fefric.io.scene import load_scene
 
-FE_EXAMPLES = (
-    "block_sliding_2d",
-    "block_sliding_3d",
-    "drift_3d",
-    "hertz_2d",
-    "wear_circle_3d",
-    "wear_cylinder_2d",
-    "wear_punch_3d",
+#: the example scripts that run FE scenes (the others are single-point rules)
+FE_EXAMPLES = tuple(
+    sorted(p.stem for p in EXAMPLES.glob("*.py") if "import run_scene" in p.read_text())
 )
 RTOL = 1e-10
 FORCES = ("Fx", "Fy", "Fz", "Fn", "Ft1", "Ft2")
@@ -78,6 +73,10 @@ def _assert_same_runs(pairs):
             for name, value in fa.items():
                 scale = max(np.abs(value).max(), 1e-300)
                 assert np.abs(value - fb[name]).max() <= RTOL * scale, (fast, name)
+
+
+def test_every_fe_example_is_found():
+    assert len(FE_EXAMPLES) >= 7 and {"hertz_2d", "wear_punch_3d"} <= set(FE_EXAMPLES)
 
 
 @pytest.mark.parametrize("name", FE_EXAMPLES)
