@@ -123,6 +123,21 @@ def dense_schur(A, idx):
     )
 
 
+def _assert_solves(f, A, rng):
+    """``f`` solves A x = b for one and for three right-hand sides to 1e-12, leaves b
+    untouched and repeats itself."""
+    n = A.shape[0]
+    b = rng.normal(size=n)
+    x = f.solve(b)
+    assert x.shape == (n,)
+    assert np.abs(A @ x - b).max() <= 1e-12 * np.abs(b).max()
+    B = rng.normal(size=(n, 3))
+    X = f.solve(B)
+    assert X.shape == (n, 3)
+    assert np.abs(A @ X - B).max() <= 1e-12 * np.abs(B).max()
+    assert np.array_equal(f.solve(b), x)  # b untouched, repeatable
+
+
 @needs_pardiso
 def test_pardiso_schur_factor_small_spd():
     """One session: C from dense algebra, and A x = b solved for the full system."""
@@ -135,16 +150,10 @@ def test_pardiso_schur_factor_small_spd():
     assert f.n == n and f.backend == "pardiso" and f.factor_time >= 0
     C_ref = dense_schur(A, idx)
     assert np.abs(f.schur - C_ref).max() <= 1e-12 * np.abs(C_ref).max()
-    b = rng.normal(size=n)
-    x = f.solve(b)
-    assert x.shape == (n,)
-    assert np.abs(A @ x - b).max() <= 1e-12 * np.abs(b).max()
+    _assert_solves(f, A, rng)
     B = rng.normal(size=(n, 3))
     X = f.solve(B)
-    assert X.shape == (n, 3)
-    assert np.abs(A @ X - B).max() <= 1e-12 * np.abs(B).max()
     assert np.abs(f._solve_split(B) - X).max() <= 1e-12 * np.abs(X).max()
-    assert np.array_equal(f.solve(b), x)  # b untouched, repeatable
 
 
 @needs_pardiso
@@ -206,15 +215,7 @@ def test_superlu_schur_factor_small_spd():
         C_ref = dense_schur(A, idx) if k < n else A.toarray()[np.ix_(idx, idx)]
         assert np.abs(f.schur - C_ref).max() <= 1e-12 * np.abs(C_ref).max()
         assert np.array_equal(f.schur, f.schur.T)
-        b = rng.normal(size=n)
-        x = f.solve(b)
-        assert x.shape == (n,)
-        assert np.abs(A @ x - b).max() <= 1e-12 * np.abs(b).max()
-        B = rng.normal(size=(n, 3))
-        X = f.solve(B)
-        assert X.shape == (n, 3)
-        assert np.abs(A @ X - B).max() <= 1e-12 * np.abs(B).max()
-        assert np.array_equal(f.solve(b), x)  # b untouched, repeatable
+        _assert_solves(f, A, rng)
 
 
 def test_superlu_schur_factor_equals_backsubstitution_on_elasticity():

@@ -54,40 +54,51 @@ def _numbers(rows):
     return np.array([[float(r[k]) for k in keys] for r in rows])
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_killed_run_resumes_identically(tmp_path, sig):
+def _full_and_killed(tmp_path, text, rows, sig):
+    """Run the scene ``text`` to the end into ``full``, and again into ``cut``, killed by
+    ``sig`` once ``rows`` steps have converged: (scene file, full, cut, kept rows, stderr)."""
     scene = tmp_path / "scene.toml"
-    scene.write_text(SCENE)
+    scene.write_text(text)
     full, cut = tmp_path / "full", tmp_path / "cut"
     assert _run([str(scene), "--out", str(full), "--quiet"]).wait(timeout=300) == 0
-
     proc = _run([str(scene), "--out", str(cut), "--quiet"])
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline:  # wait for some converged steps, then kill
-        if (cut / "history.csv").exists() and len(_rows(cut)) >= 12:
+        if (cut / "history.csv").exists() and len(_rows(cut)) >= rows:
             break
-        time.sleep(0.05)
+        time.sleep(0.02)
     os.kill(proc.pid, sig)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err.decode()
-    kept = _rows(cut)
-    assert 12 <= len(kept) < 43, "the kill must land mid-run"
-    assert b"Traceback" not in err
-    # what was kept is a valid, readable series up to the last converged step
-    assert len(list(cut.glob("step_*.vtu"))) >= len(kept) - 1
+    kept = len(_rows(cut))
+    assert rows <= kept < 43, "the kill must land mid-run"
+    return scene, full, cut, kept, err
 
+
+def _resume_matches(scene, full, cut, names):
+    """Resume ``cut``: its history and the fields of the files ``names`` equal ``full``'s."""
     resumed = _run([str(scene), "--resume", str(cut), "--quiet"])
     _, err = resumed.communicate(timeout=300)
     assert resumed.returncode == 0, err.decode()
-
     a, b = _numbers(_rows(full)), _numbers(_rows(cut))
     assert a.shape == b.shape
     np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-15)
-    last = sorted(full.glob("step_*.vtu"))[-1].name
-    ma, mb = meshio.read(full / last), meshio.read(cut / last)
-    assert set(ma.point_data) == set(mb.point_data)
-    for name in ma.point_data:
-        np.testing.assert_allclose(mb.point_data[name], ma.point_data[name], rtol=1e-12, atol=1e-15)
+    for name in names:
+        ma, mb = meshio.read(full / name), meshio.read(cut / name)
+        assert set(ma.point_data) == set(mb.point_data)
+        for field in ma.point_data:
+            np.testing.assert_allclose(
+                mb.point_data[field], ma.point_data[field], rtol=1e-12, atol=1e-15
+            )
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_killed_run_resumes_identically(tmp_path, sig):
+    scene, full, cut, kept, err = _full_and_killed(tmp_path, SCENE, 12, sig)
+    assert b"Traceback" not in err
+    # what was kept is a valid, readable series up to the last converged step
+    assert len(list(cut.glob("step_*.vtu"))) >= kept - 1
+    _resume_matches(scene, full, cut, [sorted(full.glob("step_*.vtu"))[-1].name])
 
 
 def _scene_dict(every):
@@ -130,35 +141,11 @@ def test_output_every_changes_only_what_is_written(tmp_path):
 def test_killed_run_with_sparse_output_resumes_identically(tmp_path):
     """With output.every = 4 the checkpoint lags the last converged step: a resume
     recomputes the steps after it and matches the uninterrupted run."""
-    scene = tmp_path / "scene.toml"
-    scene.write_text(SCENE + "[output]\nevery = 4\n")
-    full, cut = tmp_path / "full", tmp_path / "cut"
-    assert _run([str(scene), "--out", str(full), "--quiet"]).wait(timeout=300) == 0
-    proc = _run([str(scene), "--out", str(cut), "--quiet"])
-    deadline = time.monotonic() + 300
-    while time.monotonic() < deadline:  # a kill off the output steps: 14 or 15 rows
-        if (cut / "history.csv").exists() and len(_rows(cut)) >= 14:
-            break
-        time.sleep(0.02)
-    os.kill(proc.pid, signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
-    assert proc.returncode == 130, err.decode()
-    kept = len(_rows(cut))
-    assert 14 <= kept < 43, "the kill must land mid-run"
+    text = SCENE + "[output]\nevery = 4\n"
+    scene, full, cut, kept, err = _full_and_killed(tmp_path, text, 14, signal.SIGINT)
     # the message names the last converged step and the checkpoint a resume starts from
     message = err.decode()
     assert f"results up to step {kept} kept" in message, message
     if kept % 4:
         assert f"continues from the checkpoint of step {kept - kept % 4}" in message, message
-    resumed = _run([str(scene), "--resume", str(cut), "--quiet"])
-    _, err = resumed.communicate(timeout=300)
-    assert resumed.returncode == 0, err.decode()
-    a, b = _numbers(_rows(full)), _numbers(_rows(cut))
-    assert a.shape == b.shape
-    np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-15)
-    for name in ("step_00040.vtu", "step_00043.vtu"):
-        ma, mb = meshio.read(full / name), meshio.read(cut / name)
-        for field in ma.point_data:
-            np.testing.assert_allclose(
-                mb.point_data[field], ma.point_data[field], rtol=1e-12, atol=1e-15
-            )
+    _resume_matches(scene, full, cut, ["step_00040.vtu", "step_00043.vtu"])
