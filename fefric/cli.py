@@ -1,4 +1,4 @@
-"""The command line: ``fefric run | diagrams | fit | plot``.
+"""The command line: ``fefric run | sweep | diagrams | fit | plot``.
 
 Bad input ends with one line ``fefric: error: <file>: <key> = <value>: <allowed>`` and
 exit status 2 (a traceback only with ``--debug``); a step that fails after all cuts
@@ -57,6 +57,21 @@ def build_parser():
         help="print the built-in default scene as TOML and exit",
     )
     run.add_argument(
+        "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks of errors"
+    )
+
+    sweep = sub.add_parser("sweep", help="run a parameter study (many scenes) on Dask")
+    sweep.add_argument("sweep", metavar="SWEEP.toml", help="base scene + parameters to vary")
+    sweep.add_argument("--out", metavar="DIR", required=True, help="the sweep's folder")
+    sweep.add_argument(
+        "--scheduler", metavar="ADDRESS", help="a Dask scheduler: tcp://host:8786 or its .json file"
+    )
+    sweep.add_argument(
+        "--workers", type=int, help="processes of the local cluster (default: cores)"
+    )
+    sweep.add_argument("--resume", action="store_true", help="skip the finished variants in DIR")
+    sweep.add_argument("--quiet", action="store_true", help="no progress output")
+    sweep.add_argument(
         "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks of errors"
     )
 
@@ -210,6 +225,10 @@ class _TerminateAsInterrupt:
         return False
 
 
+def _cmd_sweep(args):
+    return _import("fefric.sweeps.command", "command", "fefric sweep")(args)
+
+
 def _cmd_diagrams(args):
     from fefric.io.scene import read_toml
 
@@ -248,7 +267,13 @@ def _cmd_plot(args):
     return 0
 
 
-_COMMANDS = {"run": _cmd_run, "diagrams": _cmd_diagrams, "fit": _cmd_fit, "plot": _cmd_plot}
+_COMMANDS = {
+    "run": _cmd_run,
+    "sweep": _cmd_sweep,
+    "diagrams": _cmd_diagrams,
+    "fit": _cmd_fit,
+    "plot": _cmd_plot,
+}
 
 
 def _error(text, debug):

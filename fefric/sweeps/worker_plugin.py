@@ -1,0 +1,33 @@
+"""A Dask worker plugin for the local cluster's workers: Ctrl-C and warnings are the
+client's business.
+
+Ctrl-C on a terminal interrupts every process of its group, the local cluster's
+workers too, which would die mid-task with tracebacks; the client stops them itself.
+Workers started by the local cluster inherit SIGINT ignored (:mod:`fefric.sweeps.execute`);
+this plugin ignores it also in workers that the cluster restarts after a crash. Their
+logs are kept to errors: stopping a worker mid-task logs warnings that say nothing
+to a user (the client's own Dask log, e.g. "Restarting worker", is kept).
+"""
+
+import logging
+import signal
+
+from distributed.diagnostics.plugin import WorkerPlugin
+
+__all__ = ["QuietWorker"]
+
+
+class QuietWorker(WorkerPlugin):
+    """SIGINT ignored, and only errors logged, in the worker process."""
+
+    idempotent = True
+    name = "fefric-quiet-worker"
+
+    def setup(self, worker):
+        for name in list(logging.root.manager.loggerDict):
+            if name == "distributed" or name.startswith("distributed."):
+                logging.getLogger(name).setLevel(logging.ERROR)
+        try:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+        except ValueError:  # not the process's main thread
+            pass
