@@ -5,10 +5,11 @@ variant otherwise.
 >>> out = io.StringIO()
 >>> p = SweepProgress(3, stream=out, clock=iter(range(0, 100, 10)).__next__)
 >>> p.finished({"variant": "v000", "status": "ok", "wall_s": 9.5, "worker": "w1"}, running=2)
->>> p.finished({"variant": "v001", "status": "failed", "wall_s": 1.0, "worker": "w2"}, running=1)
+>>> p.finished({"variant": "v001", "status": "failed", "message": "step 3: no convergence",
+...             "wall_s": 1.0, "worker": "w2"}, running=1)
 >>> print(out.getvalue(), end="")
 v000 ok  9.5 s on w1  [1/3 done, 0 failed, 2 running, ETA 0:00:20]
-v001 failed  1.0 s on w2  [2/3 done, 1 failed, 1 running, ETA 0:00:15]
+v001 failed (step 3: no convergence)  1.0 s on w2  [2/3 done, 1 failed, 1 running, ETA 0:00:10]
 """
 
 import sys
@@ -90,8 +91,9 @@ class SweepProgress:
                 self.message(f"{row['variant']} failed: {row.get('message', '')}")
             self._bar()
             return
+        status = row["status"] if row["status"] == "ok" else f"failed ({row.get('message')})"
         self.stream.write(
-            f"{row['variant']} {row['status']}  {row['wall_s']:.1f} s on {row['worker']}  "
+            f"{row['variant']} {status}  {row['wall_s']:.1f} s on {row['worker']}  "
             f"[{self._status()}]\n"
         )
         self.stream.flush()

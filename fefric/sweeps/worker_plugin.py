@@ -12,7 +12,10 @@ to a user (the client's own Dask log, e.g. "Restarting worker", is kept).
 import logging
 import signal
 
-from distributed.diagnostics.plugin import WorkerPlugin
+try:
+    from distributed.diagnostics.plugin import WorkerPlugin
+except ImportError:  # without the [cluster] extra (this module is then not used)
+    WorkerPlugin = object
 
 __all__ = ["QuietWorker"]
 
