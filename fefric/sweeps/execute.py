@@ -119,7 +119,10 @@ def _client(client, scheduler, workers, notify):
             n_workers=workers,
             threads_per_worker=1,
             processes=True,
+            # no dashboard; the scheduler's HTTP server on a free port of localhost (its
+            # default, 8787, may be taken by another cluster: a warning on stderr)
             dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
         )
     with cluster, distributed.Client(cluster) as own:
         own.register_plugin(QuietWorker())

@@ -1,0 +1,297 @@
+"""Sweeps on Dask: the same histories as ``fefric run`` one by one, failures recorded,
+a killed worker's variant rerun, ``--resume`` after an interrupt, the Python API."""
+
+import csv
+import math
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+distributed = pytest.importorskip("distributed")
+
+from fefric.cli import main  # noqa: E402
+from fefric.io.scene import scene_from_dict  # noqa: E402
+from fefric.run import run_scene  # noqa: E402
+from fefric.sweeps.folders import publish  # noqa: E402
+from fefric.sweeps.task import VariantJob, run_variant  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENE = """
+[mesh]
+box = [1.0, 1.0, 0.5]
+cells = [3, 3, 2]
+[friction]
+limit = "elliptic"
+c1 = 0.4
+c2 = 0.2
+theta = 0.5
+potential = "elliptic"
+p = 0.5
+[[load]]
+steps = 2
+displacement = [0.0, 0.0, -0.01]
+[[load]]
+steps = 18
+displacement = [0.06, 0.02, -0.01]
+"""
+#: six variants; v002 cannot converge (one Newton iteration per attempt)
+SWEEP = """
+scene = "block.toml"
+mode = "zip"
+[parameters]
+friction.theta = [0.0, 0.3, 0.6, 0.9, 1.2, 1.5]
+friction.p = [0.2, 0.4, 0.6, 0.8, 0.3, 0.5]
+solver.max_iterations = [25, 25, 1, 25, 25, 25]
+"""
+IDS = [f"v{i:03d}" for i in range(6)]
+
+
+def _files(tmp_path, sweep=SWEEP):
+    (tmp_path / "block.toml").write_text(SCENE)
+    path = tmp_path / "sweep.toml"
+    path.write_text(textwrap.dedent(sweep))
+    return path
+
+
+def _sweep(args, **kw):
+    cmd = [sys.executable, "-m", "fefric", "sweep", *args]
+    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+
+
+def _rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def _history(folder):
+    rows = _rows(Path(folder) / "history.csv")
+    keys = [k for k in rows[0] if k != "wall_s"]
+    return np.array([[float(r[k]) for k in keys] for r in rows])
+
+
+def _reference(tmp_path, out, vid, capsys):
+    """``fefric run`` of the variant's own scene.toml: (exit status, folder, stderr)."""
+    ref = tmp_path / "ref" / vid
+    status = main(["run", str(out / vid / "scene.toml"), "--out", str(ref), "--quiet"])
+    return status, ref, capsys.readouterr().err
+
+
+def _assert_same_history(folder, ref):
+    np.testing.assert_allclose(_history(folder), _history(ref), rtol=1e-12, atol=1e-15)
+
+
+def test_sweep_on_two_processes_equals_runs_one_by_one(tmp_path, capsys):
+    sweep = _files(tmp_path)
+    out = tmp_path / "out"
+    proc = _sweep([str(sweep), "--out", str(out), "--workers", "2"])
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 3, err  # one variant failed, the others finished
+    assert "Traceback" not in err and "WARNING" not in err
+    summary = {r["variant"]: r for r in _rows(out / "summary.csv")}
+    assert list(summary) == IDS
+    assert [summary[v]["status"] for v in IDS] == ["ok", "ok", "failed", "ok", "ok", "ok"]
+    assert len({summary[v]["worker"] for v in IDS}) == 2  # both worker processes ran some
+    assert f"1 of 6 variants failed (the others finished); summary in {out / 'summary.csv'}" in err
+    for vid in IDS:
+        status, ref, ref_err = _reference(tmp_path, out, vid, capsys)
+        row = summary[vid]
+        if vid == "v002":  # the same failure, with the same converged steps kept
+            assert status == 3
+            reason = ref_err.removeprefix("fefric: error: ").split("; results up to")[0]
+            assert row["message"].split("; results up to")[0] == reason
+            assert f"  v002: {row['message']}" in err
+            assert not (out / vid / "history.csv").exists() or len(
+                _rows(out / vid / "history.csv")
+            ) == len(_rows(ref / "history.csv"))
+            continue
+        assert status == 0
+        _assert_same_history(out / vid, ref)
+        last = _rows(ref / "history.csv")[-1]
+        assert float(row["Fn"]) == float(last["Fn"]) and int(row["steps"]) == 20
+        assert float(row["Ft1_Fn"]) == pytest.approx(float(last["Ft1"]) / float(last["Fn"]), 1e-15)
+        ft = math.hypot(float(last["Ft1"]), float(last["Ft2"]))
+        assert float(row["Ft_Fn"]) == pytest.approx(ft / float(last["Fn"]), rel=1e-15)
+        iterations = [int(r["newton_iterations"]) for r in _rows(ref / "history.csv")]
+        assert int(row["newton_total"]) == sum(iterations)
+        assert int(row["newton_max"]) == max(iterations)
+        assert len(list((out / vid).glob("step_*.vtu"))) == 20  # an ordinary run folder
+    assert not (out / ".scratch").exists()
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """A LocalCluster of two single-threaded worker processes, and a client of it."""
+    with (
+        distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+        ) as c,
+        distributed.Client(c) as client,
+    ):
+        yield c, client
+
+
+def test_killed_worker_variant_is_rerun(tmp_path, cluster, capsys):
+    c, client = cluster
+    sweep = _files(tmp_path)
+    out = tmp_path / "out"
+    proc = _sweep([str(sweep), "--out", str(out), "--scheduler", c.scheduler_address])
+    killed = None
+    deadline = time.monotonic() + 120
+    while killed is None and time.monotonic() < deadline:
+        for history in (out / ".scratch").glob("*/history.csv"):
+            if len(_rows(history)) >= 3:  # a variant is under way: kill its worker
+                variant = history.parent.name.split(".")[0]
+                for worker, keys in client.processing().items():
+                    if any(f"-{variant}-" in k for k in keys):
+                        pid = client.run(os.getpid, workers=[worker])[worker]
+                        os.kill(pid, signal.SIGKILL)
+                        killed = (variant, worker)
+                        break
+            if killed:
+                break
+        time.sleep(0.02)
+    assert killed is not None, "no variant was caught running"
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 3, err
+    summary = {r["variant"]: r for r in _rows(out / "summary.csv")}
+    variant, worker = killed
+    assert summary[variant]["status"] == ("failed" if variant == "v002" else "ok")
+    assert summary[variant]["worker"] not in ("", worker)  # rerun on another worker
+    assert [summary[v]["status"] for v in IDS] == ["ok", "ok", "failed", "ok", "ok", "ok"]
+    if variant != "v002":
+        status, ref, _ = _reference(tmp_path, out, variant, capsys)
+        assert status == 0
+        _assert_same_history(out / variant, ref)
+
+
+def test_resume_after_interrupt_runs_only_the_missing_variants(tmp_path, capsys):
+    sweep = _files(tmp_path)
+    out = tmp_path / "out"
+    # Ctrl-C on a terminal: SIGINT to the whole process group (workers included)
+    proc = _sweep([str(sweep), "--out", str(out), "--workers", "2"], start_new_session=True)
+    deadline = time.monotonic() + 120
+    while len(list(out.glob("v*/sweep.json"))) < 2 and time.monotonic() < deadline:
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    done = {r["variant"] for r in _rows(out / "summary.csv") if r["status"] in ("ok", "failed")}
+    assert 2 <= len(done) < 6, "the interrupt must land mid-sweep"
+    assert err.splitlines()[-1] == (
+        f"fefric: interrupted; {len(done)} of 6 variants finished in {out} (summary.csv); "
+        f"continue with: fefric sweep {sweep} --out {out} --resume"
+    )
+    kept = {v: (out / v / "history.csv").stat().st_mtime_ns for v in done if v != "v002"}
+    ok_before = {v for v in done if v != "v002"}
+    proc = _sweep([str(sweep), "--out", str(out), "--workers", "2", "--resume"])
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 3, err
+    rerun = 6 - len(ok_before)  # the failed variant is not finished: it runs again
+    assert (
+        f"{len(ok_before)} of 6 variants already finished in {out}; running the other {rerun}"
+        in err
+    )
+    for v, mtime in kept.items():  # finished variants untouched
+        assert (out / v / "history.csv").stat().st_mtime_ns == mtime
+    summary = {r["variant"]: r for r in _rows(out / "summary.csv")}
+    assert [summary[v]["status"] for v in IDS] == ["ok", "ok", "failed", "ok", "ok", "ok"]
+    vid = max(set(IDS) - ok_before - {"v002"})  # one that ran after the interrupt
+    status, ref, _ = _reference(tmp_path, out, vid, capsys)
+    assert status == 0
+    _assert_same_history(out / vid, ref)
+
+
+def test_api_direction_sweep_gives_coulomb_force_along_the_slip(tmp_path, cluster):
+    """An isotropic block slid in directions β: the plane's friction force opposes the
+    slip, F_t = −μ F_n (cos β, sin β) (a Coulomb law in steady sliding)."""
+    import fefric
+
+    _, client = cluster
+    base = {
+        "mesh": {"box": [1.0, 1.0, 0.5], "cells": [3, 3, 2]},
+        "friction": {"limit": "coulomb", "mu": 0.3},
+        "load": [
+            {"steps": 2, "displacement": [0.0, 0.0, -0.01]},
+            {"steps": 12, "displacement": [0.04, 0.0, -0.01]},
+        ],
+    }
+    grid = {"load.1.direction": {"start": 0.0, "stop": 2 * math.pi, "num": 4, "endpoint": False}}
+    rows = fefric.sweep(base, grid, client=client, out=tmp_path / "s", write_vtu=False)
+    assert [r["status"] for r in rows] == ["ok"] * 4
+    for row, beta in zip(rows, np.arange(4) * math.pi / 2, strict=True):
+        assert row["load.1.direction"] == pytest.approx(beta)
+        assert row["Ft1_Fn"] == pytest.approx(-0.3 * math.cos(beta), abs=1e-3)
+        assert row["Ft2_Fn"] == pytest.approx(-0.3 * math.sin(beta), abs=1e-3)
+        assert row["Ft_Fn"] == pytest.approx(0.3, abs=1e-3)
+        assert Path(row["folder"], "history.csv").exists()
+        assert not list(Path(row["folder"]).glob("*.vtu"))
+    # again into the same folder: resume skips all four, a new sweep refuses it
+    again = fefric.sweep(base, grid, client=client, out=tmp_path / "s", resume=True)
+    assert [r["wall_s"] for r in again] == [r["wall_s"] for r in rows]
+    with pytest.raises(fefric.errors.InputError, match="holds an earlier sweep"):
+        fefric.sweep(base, grid, client=client, out=tmp_path / "s")
+
+
+def test_local_cluster_workers_are_single_threaded_and_ignore_ctrl_c():
+    from fefric.sweeps.execute import _client
+
+    def probe():
+        import threading
+
+        return (
+            {k: os.environ.get(k) for k in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")},
+            signal.getsignal(signal.SIGINT) == signal.SIG_IGN,
+            threading.active_count() > 0,
+        )
+
+    with _client(None, None, 2, print) as client:
+        info = client.run(probe)
+        threads = client.nthreads()
+    assert len(info) == 2 and set(threads.values()) == {1}
+    for env, ignores_interrupt, _ in info.values():
+        assert env == {"OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+        assert ignores_interrupt
+
+
+def test_results_come_back_with_the_task_when_the_worker_cannot_see_the_folder(tmp_path):
+    """A worker on another machine: the mesh file travels with the task, the run folder's
+    files come back in its result; the published folder equals a direct run."""
+    mesh = ROOT / "meshes" / "half_cylinder_2d.msh"
+    doc = {
+        "mesh": {"file": str(mesh), "contact": "contact", "loaded": "loaded"},
+        "friction": {"limit": "coulomb", "mu": 0.2},
+        "load": [
+            {"steps": 2, "displacement": [0.0, -0.02]},
+            {"steps": 2, "displacement": [0.02, -0.02]},
+        ],
+    }
+    out = tmp_path / "sweep"
+    out.mkdir()
+    (out / ".sweep-token").write_text("the client's token")
+    job = VariantJob("v000", doc, str(out), token="another sweep's token")
+    result = run_variant(job, (mesh.name, mesh.read_bytes()))
+    assert result.status == "ok", result.message
+    assert result.scratch is None and "history.csv" in result.files
+    assert "checkpoint.json" in result.files and "results.pvd" in result.files
+    publish(out, result)
+    run_scene(scene_from_dict(doc), tmp_path / "direct")
+    _assert_same_history(out / "v000", tmp_path / "direct")
+    # the same worker seeing the folder (token matches): a scratch folder under it
+    job = VariantJob("v001", doc, str(out), token="the client's token")
+    result = run_variant(job, (mesh.name, mesh.read_bytes()))
+    assert result.files is None and Path(result.scratch).parent == out / ".scratch"
+    publish(out, result)
+    _assert_same_history(out / "v001", tmp_path / "direct")
+    assert not Path(result.scratch).exists()
