@@ -176,7 +176,9 @@ def test_killed_worker_variant_is_rerun(tmp_path, cluster, capsys):
 
 
 def test_resume_after_interrupt_runs_only_the_missing_variants(tmp_path, capsys):
-    sweep = _files(tmp_path)
+    # the variants after the first three slide longer: the interrupt lands mid-sweep
+    longer = SWEEP + "load.1.steps = [18, 18, 18, 60, 60, 60]\n"
+    sweep = _files(tmp_path, longer)
     out = tmp_path / "out"
     # Ctrl-C on a terminal: SIGINT to the whole process group (workers included)
     proc = _sweep([str(sweep), "--out", str(out), "--workers", "2"], start_new_session=True)
@@ -245,7 +247,7 @@ def test_api_direction_sweep_gives_coulomb_force_along_the_slip(tmp_path, cluste
 
 
 def test_local_cluster_workers_are_single_threaded_and_ignore_ctrl_c():
-    from fefric.sweeps.execute import _client
+    from fefric.sweeps import local_client
 
     def probe():
         import threading
@@ -256,7 +258,7 @@ def test_local_cluster_workers_are_single_threaded_and_ignore_ctrl_c():
             threading.active_count() > 0,
         )
 
-    with _client(None, None, 2, print) as client:
+    with local_client(2) as client:
         info = client.run(probe)
         threads = client.nthreads()
     assert len(info) == 2 and set(threads.values()) == {1}

@@ -23,7 +23,8 @@ def _resume_command(args):
 
 def command(args):
     """Run ``fefric sweep`` with the parsed ``args``; return the exit status."""
-    from .execute import DaskUnavailable, run_sweep
+    from .cluster import DaskUnavailable
+    from .execute import run_sweep
     from .spec import read_sweep
 
     spec = read_sweep(args.sweep)

@@ -1,0 +1,113 @@
+"""Dask clients for a sweep: a local cluster, or the cluster at a scheduler's address.
+
+The local cluster has one single-threaded worker process per core, with BLAS and
+OpenMP pinned to one thread per worker before it imports numpy (the solver's small
+dense solves are fastest single-threaded, and a core per worker is the point).
+
+>>> local_cores() >= 1
+True
+"""
+
+import contextlib
+import os
+import signal
+
+from fefric.errors import InputError
+
+__all__ = ["local_client", "scheduler_client", "local_cores", "DaskUnavailable"]
+
+#: the BLAS / OpenMP threads of each local worker process, set before it imports numpy
+SINGLE_THREADED = {
+    "OMP_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+}
+
+
+class DaskUnavailable(RuntimeError):
+    """dask.distributed is not installed."""
+
+
+def _distributed():
+    try:
+        import distributed
+    except ImportError as err:
+        raise DaskUnavailable(
+            f"fefric sweep needs dask.distributed: pip install 'fefric[cluster]' ({err})"
+        ) from None
+    return distributed
+
+
+def local_cores():
+    """The cores this process may run on (its CPU affinity where the OS tells it)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+@contextlib.contextmanager
+def _ignoring_interrupt():
+    """SIGINT ignored within the block (in the main thread; elsewhere unchanged)."""
+    try:
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextlib.contextmanager
+def local_client(workers=None):
+    """A client of a new LocalCluster of ``workers`` (default: :func:`local_cores`)
+    single-threaded worker processes; both are closed at the end of the block.
+
+    Its workers ignore Ctrl-C (the client stops them) and log only errors.
+    """
+    distributed = _distributed()
+    import dask
+
+    from .worker_plugin import QuietWorker
+
+    environ = {**dask.config.get("distributed.nanny.pre-spawn-environ", {}), **SINGLE_THREADED}
+    # the worker processes inherit SIGINT ignored: Ctrl-C is the client's to handle
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}), _ignoring_interrupt():
+        cluster = distributed.LocalCluster(
+            n_workers=workers or local_cores(),
+            threads_per_worker=1,
+            processes=True,
+            # no dashboard; the scheduler's HTTP server on a free port of localhost (its
+            # default, 8787, may be taken by another cluster: a warning on stderr)
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+        )
+    with cluster, distributed.Client(cluster) as client:
+        client.register_plugin(QuietWorker())
+        yield client
+
+
+@contextlib.contextmanager
+def scheduler_client(address, notify=print):
+    """A client of the cluster at ``address`` (``tcp://host:8786``, or a scheduler file
+    ``*.json``); waits, saying so through ``notify``, until a worker has joined."""
+    distributed = _distributed()
+    kwargs = {"scheduler_file": address} if str(address).endswith(".json") else {}
+    try:
+        client = distributed.Client(None if kwargs else address, timeout="10s", **kwargs)
+    except (OSError, TimeoutError, ValueError) as err:
+        raise InputError(
+            "--scheduler",
+            str(address),
+            f"no Dask scheduler answers there ({err}); start one with `dask scheduler`",
+        ) from None
+    with client:
+        if not client.scheduler_info().get("workers"):
+            notify(
+                f"waiting for workers to join {client.scheduler.address} "
+                f"(start them with `dask worker {client.scheduler.address}`)"
+            )
+            client.wait_for_workers(1)
+        yield client
