@@ -16,8 +16,8 @@ default run. Measured, one after another in this process:
 
 Run ``OPENBLAS_NUM_THREADS=1 python benchmarks/sweep.py [--variants 16] [--cells 10 10 5]
 [--out DIR]``; prints a table and writes results/bench/sweep.csv. The runs go to tmpfs
-(/dev/shm) where there is one: every step is fsynced, which on a disk measures the disk. The speed-up needs two idle cores:
-run it when the load average is low (it is printed).
+(/dev/shm) where there is one: every step is fsynced, which on a disk measures the disk.
+The speed-up needs two idle cores: run it when the load average is low (it is printed).
 """
 
 import argparse
