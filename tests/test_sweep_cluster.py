@@ -297,3 +297,52 @@ def test_results_come_back_with_the_task_when_the_worker_cannot_see_the_folder(t
     publish(out, result)
     _assert_same_history(out / "v001", tmp_path / "direct")
     assert not Path(result.scratch).exists()
+
+
+def _can_unshare_mounts():
+    try:
+        return subprocess.run(["unshare", "-m", "true"], capture_output=True).returncode == 0
+    except OSError:
+        return False
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not _can_unshare_mounts(), reason="needs `unshare -m` (root)")
+def test_worker_that_cannot_see_the_folder_sends_the_results_back(tmp_path, capsys):
+    """A scheduler and workers started by hand, the workers in a mount namespace where
+    the sweep's folder is an empty tmpfs: as on another machine without a shared
+    filesystem. The runs come back through Dask and equal ``fefric run``'s."""
+    dask = str(Path(sys.executable).parent / "dask")
+    hidden = tmp_path / "hidden"
+    hidden.mkdir()
+    scheduler_file = tmp_path / "scheduler.json"
+    started = []
+    try:
+        cmd = [dask, "scheduler", "--scheduler-file", str(scheduler_file), "--port", "0"]
+        cmd += ["--dashboard-address", "127.0.0.1:0"]
+        started.append(subprocess.Popen(cmd, stderr=subprocess.DEVNULL, start_new_session=True))
+        worker = f"{dask} worker --scheduler-file {scheduler_file} --nworkers 2 --nthreads 1"
+        cmd = ["unshare", "-m", "sh", "-c", f"mount -t tmpfs none {hidden} && exec {worker}"]
+        started.append(subprocess.Popen(cmd, stderr=subprocess.DEVNULL, start_new_session=True))
+        deadline = time.monotonic() + 60
+        while not scheduler_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        sweep = _files(tmp_path)
+        out = hidden / "out"
+        proc = _sweep([str(sweep), "--out", str(out), "--scheduler", str(scheduler_file)])
+        _, err = proc.communicate(timeout=300)
+        assert proc.returncode == 3, err
+        with distributed.Client(scheduler_file=str(scheduler_file)) as client:
+            listings = client.run(os.listdir, str(hidden))
+        assert len(listings) == 2 and all(v == [] for v in listings.values())  # never seen
+    finally:
+        for p in started:
+            os.killpg(p.pid, signal.SIGTERM)
+            p.wait(timeout=60)
+    summary = {r["variant"]: r for r in _rows(out / "summary.csv")}
+    assert [summary[v]["status"] for v in IDS] == ["ok", "ok", "failed", "ok", "ok", "ok"]
+    for vid in ("v000", "v005"):
+        status, ref, _ = _reference(tmp_path, out, vid, capsys)
+        assert status == 0
+        _assert_same_history(out / vid, ref)
+        assert len(list((out / vid).glob("step_*.vtu"))) == 20
