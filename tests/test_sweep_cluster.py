@@ -346,3 +346,17 @@ def test_worker_that_cannot_see_the_folder_sends_the_results_back(tmp_path, caps
         assert status == 0
         _assert_same_history(out / vid, ref)
         assert len(list((out / vid).glob("step_*.vtu"))) == 20
+
+
+def test_scheduler_that_does_not_answer_exit_2_nothing_written(tmp_path):
+    sweep = _files(tmp_path)
+    out = tmp_path / "out"
+    proc = _sweep([str(sweep), "--out", str(out), "--scheduler", "tcp://127.0.0.1:1"])
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 2
+    (line,) = err.splitlines()
+    assert line.startswith(
+        "fefric: error: --scheduler = 'tcp://127.0.0.1:1': no Dask scheduler answers there ("
+    )
+    assert line.endswith("); start one with `dask scheduler`")
+    assert not out.exists()

@@ -2,6 +2,7 @@
 input as one line with exit status 2 before anything is started."""
 
 import math
+import sys
 import textwrap
 from pathlib import Path
 
@@ -273,3 +274,16 @@ def test_set_key_through_an_array_needs_an_index():
     doc = {"load": [{"steps": 1}]}
     with pytest.raises(InputError, match="load is an array of 1 in the base scene, not a table"):
         set_key(doc, ("load", "steps"), 2)
+
+
+def test_without_dask_the_sweep_says_how_to_install_it(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed fails
+    path = _write(
+        tmp_path, "[scene]\n[[scene.load]]\nsteps = 1\n[parameters]\nmaterial.nu = [0.2]\n"
+    )
+    assert main(["sweep", str(path), "--out", str(tmp_path / "o")]) == 1
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line.startswith(
+        "fefric: error: fefric sweep needs dask.distributed: pip install 'fefric[cluster]'"
+    )
+    assert not (tmp_path / "o").exists()

@@ -130,7 +130,8 @@ def run_sweep(
     all_variants = variants(spec)  # raises InputError for the first bad variant
     _check_workers(workers, client, scheduler)
     out_dir = Path(out_dir).resolve()
-    session = _Session(out_dir, folders.prepare(out_dir, resume, spec_record(spec)), spec.keys)
+    folders.check_free(out_dir, resume)
+    session = _Session(out_dir, spec.keys)
     todo = []
     for v in all_variants:
         if resume and folders.is_finished(out_dir, v):
@@ -140,34 +141,36 @@ def run_sweep(
             session.rows[v.index] = empty_row(v)
             todo.append(v)
     outcome = SweepOutcome(out_dir, [], skipped=len(all_variants) - len(todo))
-    session.progress = SweepProgress(len(all_variants), outcome.skipped, quiet, stream)
-    if outcome.skipped:
-        session.progress.message(
-            f"{outcome.skipped} of {len(all_variants)} variants already finished in {out_dir}; "
-            f"running the other {len(todo)}"
-        )
-    session.write_summary()
+    progress = SweepProgress(len(all_variants), outcome.skipped, quiet, stream)
+    session.progress = progress
+    # the cluster first: a scheduler that does not answer, or no dask, writes nothing
+    cluster = _client(client, scheduler, workers, progress.message) if todo else None
     try:
-        if todo:
-            with _terminate_as_interrupt():
-                with _client(client, scheduler, workers, session.progress.message) as dask:
-                    own = client is None and scheduler is None
-                    where = (
-                        f"{workers or local_cores()} local worker processes"
-                        if own
-                        else f"the cluster at {dask.scheduler.address}"
-                    )
-                    session.progress.message(
-                        f"running {len(todo)} variants on {where}; results in {out_dir}"
-                    )
-                    session.run(dask, todo, write_vtu, cancel_on_interrupt=not own)
+        with _terminate_as_interrupt(), cluster or contextlib.nullcontext() as dask:
+            session.token = folders.prepare(out_dir, spec_record(spec))
+            session.write_summary()
+            if outcome.skipped:
+                progress.message(
+                    f"{outcome.skipped} of {len(all_variants)} variants already finished in "
+                    f"{out_dir}; running the other {len(todo)}"
+                )
+            if todo:
+                own = client is None and scheduler is None
+                where = (
+                    f"{workers or local_cores()} local worker processes"
+                    if own
+                    else f"the cluster at {dask.scheduler.address}"
+                )
+                progress.message(f"running {len(todo)} variants on {where}; results in {out_dir}")
+                session.run(dask, todo, write_vtu, cancel_on_interrupt=not own)
         folders.finish(out_dir)
     except KeyboardInterrupt:
         outcome.interrupted = True
     finally:
         outcome.rows = session.ordered_rows()
-        session.write_summary()
-        session.progress.close()
+        if session.token is not None:  # the folder was prepared
+            session.write_summary()
+        progress.close()
         outcome.wall_s = time.perf_counter() - start
     outcome.failed = [r for r in outcome.rows if r["status"] == "failed"]
     return outcome
@@ -176,8 +179,9 @@ def run_sweep(
 class _Session:
     """The client's side of one sweep session: submit, publish, summarise."""
 
-    def __init__(self, out_dir, token, keys):
-        self.out_dir, self.token, self.keys = out_dir, token, keys
+    def __init__(self, out_dir, keys):
+        self.out_dir, self.keys = out_dir, keys
+        self.token = None  # set when the folder is prepared
         self.rows = {}  # variant index -> summary row
         self.variants = {}  # variant id -> Variant, of the submitted ones
         self.progress = None
@@ -188,9 +192,10 @@ class _Session:
     def write_summary(self):
         write_summary(self.out_dir, self.keys, self.ordered_rows())
 
-    def submit(self, dask, todo, write_vtu):
-        """One task per variant, its ``scene.toml`` saved first; {future: variant id}."""
-        meshes, futures = {}, {}
+    def submit(self, dask, todo, write_vtu, futures):
+        """One task per variant, its ``scene.toml`` saved first, added to ``futures``
+        ({future: variant id}, so that an interrupt meanwhile knows them)."""
+        meshes = {}
         for v in todo:
             folders.start_variant(self.out_dir, v)
             self.variants[v.id] = v
@@ -205,19 +210,19 @@ class _Session:
                 mesh = meshes[v.scene.mesh.file]
             key = f"fefric-variant-{v.id}-{self.token[:8]}"
             futures[dask.submit(run_variant, job, mesh, key=key, pure=False)] = v.id
-        return futures
 
     def run(self, dask, todo, write_vtu, cancel_on_interrupt):
-        futures = self.submit(dask, todo, write_vtu)
+        futures = {}
         try:
+            self.submit(dask, todo, write_vtu, futures)
             self.collect(dask, futures)
         except KeyboardInterrupt:
             # keep the variants that finished meanwhile, then stop the rest: a cluster
             # of our own by closing it, another by cancelling our tasks
-            self.progress.message(f"interrupted; stopping the {len(futures)} unfinished variants")
             _quiet_dask_logs()
             for future in [f for f in futures if f.status == "finished"]:
                 self.publish(future, futures.pop(future), running=0)
+            self.progress.message(f"interrupted; stopping the {len(futures)} unfinished variants")
             if cancel_on_interrupt:
                 dask.cancel(list(futures))
             raise

@@ -24,6 +24,7 @@ from fefric.io.toml_writer import dumps
 from .task import SCRATCH_NAME, TOKEN_NAME
 
 __all__ = [
+    "check_free",
     "prepare",
     "is_finished",
     "start_variant",
@@ -45,12 +46,9 @@ def _write_text(path, text):
     atomic_write(path, write)
 
 
-def prepare(out_dir, resume, record):
-    """Make ``out_dir`` ready for a sweep; return the token workers recognise it by.
-
-    A new sweep refuses a folder that holds an earlier one (nothing is overwritten);
-    ``resume`` continues it. ``record`` is the sweep table saved as ``sweep.toml``.
-    """
+def check_free(out_dir, resume):
+    """Refuse (InputError) a new sweep into a folder that holds an earlier one: nothing
+    is overwritten; ``resume`` continues it."""
     out_dir = Path(out_dir)
     earlier = [n for n in (SUMMARY_NAME, SPEC_NAME) if (out_dir / n).exists()]
     if earlier and not resume:
@@ -60,6 +58,14 @@ def prepare(out_dir, resume, record):
             f"holds an earlier sweep ({earlier[0]}); add --resume to continue it "
             "(finished variants are kept), or choose another folder",
         )
+
+
+def prepare(out_dir, record):
+    """Make ``out_dir`` ready for a sweep; return the token workers recognise it by.
+
+    ``record`` is the sweep table saved as ``sweep.toml``.
+    """
+    out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     # attempts interrupted in an earlier session are rerun from their start
     shutil.rmtree(out_dir / SCRATCH_NAME, ignore_errors=True)
