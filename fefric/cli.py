@@ -67,7 +67,7 @@ def build_parser():
         "--scheduler", metavar="ADDRESS", help="a Dask scheduler: tcp://host:8786 or its .json file"
     )
     sweep.add_argument(
-        "--workers", type=int, help="processes of the local cluster (default: cores)"
+        "--workers", type=int, metavar="N", help="processes of the local cluster (default: cores)"
     )
     sweep.add_argument("--resume", action="store_true", help="skip the finished variants in DIR")
     sweep.add_argument("--quiet", action="store_true", help="no progress output")

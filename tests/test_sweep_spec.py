@@ -287,3 +287,37 @@ def test_without_dask_the_sweep_says_how_to_install_it(tmp_path, capsys, monkeyp
         "fefric: error: fefric sweep needs dask.distributed: pip install 'fefric[cluster]'"
     )
     assert not (tmp_path / "o").exists()
+
+
+def test_progress_on_a_terminal_is_one_bar_with_done_failed_running_and_eta():
+    import io
+
+    from fefric.sweeps.progress import SweepProgress
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    out = Terminal()
+    ticks = iter([0.0, 5.0, 10.0])
+    p = SweepProgress(4, skipped=1, stream=out, clock=ticks.__next__)
+    p.tick(running=2)  # before any variant of this session: no ETA yet
+    p.finished({"variant": "v001", "status": "ok", "wall_s": 4.0, "worker": "w"}, running=2)
+    p.finished(
+        {"variant": "v002", "status": "failed", "message": "step 2: no", "wall_s": 1.0,
+         "worker": "w"},
+        running=1,
+    )  # fmt: skip
+    p.close()
+    screens = out.getvalue().split("\r")
+    assert screens[1] == "[######..................] 1/4 done, 0 failed, 2 running, ETA ?\x1b[K"
+    # 1 done in this session in 5 s: 5 s each for the 2 left
+    assert (
+        screens[2] == "[############............] 2/4 done, 0 failed, 2 running, ETA 0:00:10\x1b[K"
+    )
+    # a failure gets a line of its own above the bar; 2 done in 10 s, 1 left
+    assert screens[3] == "\x1b[Kv002 failed: step 2: no\n"
+    assert (
+        screens[4]
+        == "[##################......] 3/4 done, 1 failed, 1 running, ETA 0:00:05\x1b[K\n"
+    )
