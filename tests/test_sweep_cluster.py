@@ -258,9 +258,12 @@ def test_local_cluster_workers_are_single_threaded_and_ignore_ctrl_c():
             threading.active_count() > 0,
         )
 
+    keys = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "MALLOC_TRIM_THRESHOLD_", "PYTHONHASHSEED")
+    before = {k: os.environ.get(k) for k in keys}
     with local_client(2) as client:
         info = client.run(probe)
         threads = client.nthreads()
+    assert {k: os.environ.get(k) for k in keys} == before  # this process's is put back
     assert len(info) == 2 and set(threads.values()) == {1}
     for env, ignores_interrupt, _ in info.values():
         assert env == {"OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}

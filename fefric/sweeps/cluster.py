@@ -73,6 +73,24 @@ def local_client(workers=None):
     from .worker_plugin import QuietWorker
 
     environ = {**dask.config.get("distributed.nanny.pre-spawn-environ", {}), **SINGLE_THREADED}
+    # the nannies set these in this process too, before they start a worker: put back
+    # what the caller had once the cluster is closed
+    saved = {k: os.environ.get(k) for k in (*environ, "PYTHONHASHSEED")}
+    try:
+        with _local_cluster(distributed, dask, environ, workers) as cluster:
+            with distributed.Client(cluster) as client:
+                client.register_plugin(QuietWorker())
+                yield client
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
+
+
+@contextlib.contextmanager
+def _local_cluster(distributed, dask, environ, workers):
     # the worker processes inherit SIGINT ignored: Ctrl-C is the client's to handle
     with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}), _ignoring_interrupt():
         cluster = distributed.LocalCluster(
@@ -84,9 +102,8 @@ def local_client(workers=None):
             dashboard_address=None,
             scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
         )
-    with cluster, distributed.Client(cluster) as client:
-        client.register_plugin(QuietWorker())
-        yield client
+    with cluster:
+        yield cluster
 
 
 @contextlib.contextmanager
