@@ -9,7 +9,6 @@ import time
 from pathlib import Path
 
 from fefric.io.scene import DEFAULT_SCENE, scene_from_dict
-from fefric.solve import newton
 
 RESULTS = Path(__file__).resolve().parent.parent / "results" / "bench"
 
@@ -40,41 +39,38 @@ def condensed_matrix(d):
     import numpy as np
     import scipy.sparse as sp
 
+    from fefric.fem import ConstrainedSystem
     from fefric.solve.model import build_model
 
-    model = build_model(scene(d), "full")
-    seg = model.system_for(tuple(d["load"][0].get("modes", ("displacement",) * 3)))
-    K = seg.system.reduced_stiffness
-    idx = seg.contact_index.ravel()
+    model = build_model(scene(d))
+    modes = tuple(d["load"][0].get("modes", ("displacement",) * model.dim))
+    system = ConstrainedSystem(model.stiffness, model.dim, model.block.loaded_nodes, modes)
+    K = system.reduced_stiffness
+    idx = system.reduced_index(model.contact_dofs.ravel())
     k = float(np.mean(K.diagonal()[idx]))
     A = (K + sp.csr_matrix((np.full(idx.size, k), (idx, idx)), shape=K.shape)).tocsr()
     return A, idx, model
 
 
 class SolverSpy:
-    """Records the Newton solvers run_scene builds (to read their timings)."""
+    """Records the Newton paths run_scene builds (to read their timings and stats)."""
 
     def __enter__(self):
+        import fefric.solve.model as model
+
         self.solvers = []
-        self._make = newton.make_solver
-        spy = self
+        self._model = model
+        self._make = model.make_path
 
         def make(*args, **kwargs):
-            solver = spy._make(*args, **kwargs)
-            spy.solvers.append(solver)
-            return solver
+            self.solvers.append(self._make(*args, **kwargs))
+            return self.solvers[-1]
 
-        newton.make_solver = make
-        import fefric.solve.model as model  # imports make_solver by name
-
-        self._model = model
-        self._model_make = model.make_solver
-        model.make_solver = make
+        model.make_path = make
         return self
 
     def __exit__(self, *exc):
-        newton.make_solver = self._make
-        self._model.make_solver = self._model_make
+        self._model.make_path = self._make
 
 
 def timed(fn, *args, **kwargs):

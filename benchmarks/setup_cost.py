@@ -1,18 +1,18 @@
-"""Setup cost of the condensed Newton path on the 3D block, old route against new, one run.
+"""Setup cost of the condensed Newton path on the 3D block, in factorizations, one run.
 
 The matrix is the condensed path's K_reg = K̄ + springs on the contact DOFs (built as in
-``_common.condensed_matrix``). Timed, best of ``--repeat``, alternating:
+``_common.condensed_matrix``). Timed, best of ``--repeat``:
 
-* ``factor``: one factorization of K_reg (the unit of issue 5's budget)
-* ``old``: :func:`factorize` + :func:`schur_complement` (PARDISO: a second session with
-  ``iparm[35] = 1``; SuperLU: 1,323 back-substitutions and a dense Cholesky inverse)
-* ``new``: :func:`schur_factorization` (PARDISO: one session, ``iparm[35] = 2``; SuperLU:
-  :class:`SuperLUSchurFactor`, the contact DOFs ordered last, C from the trailing block of U)
-* ``solve``: one back-substitution per RHS (10 RHS at once) with the old and the new factor
+* ``factorize``: one factorization of K_reg by the backend (the unit of the budgets);
+* ``schur_factorization``: the factor and the dense Schur complement on the contact DOFs
+  from one factorization (PARDISO: one session, ``iparm[35] = 2``; SuperLU: the contact
+  DOFs ordered last, C from the trailing block of U);
+* ``schur_by_backsubstitution`` (``--superlu``): C from one back-substitution per
+  contact DOF, the route schur_factorization avoids;
+* a back-substitution per right-hand side (10 at once) with each factor;
 
-and the stiffness assembly. Checks that old and new give the same C and solves.
-``--orderings`` also times :class:`SuperLUSchurFactor` with other interior orderings:
-groups of equal rows of A (not A^2), no groups, and splu of A_ii itself (its perm_c).
+and the stiffness assembly. Checks that the routes give the same C and solves.
+``--orderings`` also times :class:`SuperLUSchurFactor` with other interior orderings.
 
     .venv/bin/python benchmarks/setup_cost.py [--cells 20,20,10] [--superlu] [--orderings]
 """
@@ -24,19 +24,14 @@ import numpy as np
 import scipy.sparse as sp
 from _common import block_scene, condensed_matrix, machine, table, write_csv
 
-import fefric.solve.linear as linear
+import fefric.solve.schur as schur
 from fefric.fem import stiffness_matrix
-from fefric.solve.linear import (
-    SuperLUSchurFactor,
-    factorize,
-    pardiso_available,
-    schur_complement,
-    schur_factorization,
-)
+from fefric.solve.factorization import SuperLUFactor, factorize, pardiso_available
+from fefric.solve.schur import SuperLUSchurFactor, schur_by_backsubstitution, schur_factorization
 
 
 def _rows_of_a_groups(A):
-    """Groups of equal consecutive rows of A itself (as the prototype grouped)."""
+    """Groups of equal consecutive rows of A itself (instead of A²)."""
     A = sp.csr_matrix(A)
     A.sort_indices()
     rows = [A.indices[A.indptr[i] : A.indptr[i + 1]] for i in range(A.shape[0])]
@@ -47,13 +42,13 @@ def _rows_of_a_groups(A):
 def _direct_order(A, idx):
     """Interior order from SuperLU's own MMD on A_ii: one more factorization."""
     inner = np.setdiff1d(np.arange(A.shape[0]), idx)
-    lu = linear.SuperLUFactor(A[inner][:, inner], symmetric=True)._lu
+    lu = SuperLUFactor(A[inner][:, inner], symmetric=True)._lu
     return inner[np.argsort(lu.perm_c)]
 
 
 def orderings(A, idx, t_f):
-    """SuperLUSchurFactor with other interior orderings (one run each, alternated)."""
-    groups, order = linear._node_groups, linear._interior_order
+    """SuperLUSchurFactor with other interior orderings (one run each)."""
+    groups, order = schur._node_groups, schur._interior_order
     variants = {
         "A^2 node groups (library)": (groups, order),
         "equal rows of A": (_rows_of_a_groups, order),
@@ -62,34 +57,27 @@ def orderings(A, idx, t_f):
     }
     rows = []
     for name, (g, o) in variants.items():
-        linear._node_groups, linear._interior_order = g, o
+        schur._node_groups, schur._interior_order = g, o
         try:
             t = time.perf_counter()
             f = SuperLUSchurFactor(A, idx)
             t = time.perf_counter() - t
         finally:
-            linear._node_groups, linear._interior_order = groups, order
-        nnz = f._lu.L.nnz
-        del f
+            schur._node_groups, schur._interior_order = groups, order
         rows.append(
             {
                 "backend": "superlu",
                 "route": f"ordering: {name}",
                 "seconds": t,
                 "per_factor": t / t_f,
-                "nnz_L": nnz,
+                "nnz_L": f._lu.L.nnz,
             }
         )
     return rows
 
 
-def solve_seconds(factor, b, repeat):
-    """Seconds per RHS of ``factor.solve`` on the RHS block ``b``."""
-    return best(lambda: factor.solve(b), repeat) / b.shape[1]
-
-
 def best(fn, repeat):
-    times, out = [], None
+    times = []
     for _ in range(repeat):
         t = time.perf_counter()
         out = fn()
@@ -112,48 +100,43 @@ def main(argv=None):
     t = best(lambda: stiffness_matrix(model.block, model.E, model.nu), args.repeat)
     rows.append({"backend": "-", "route": "assembly (stiffness_matrix)", "seconds": t})
     backends = (["pardiso"] if pardiso_available() else []) + (["superlu"] if args.superlu else [])
+    B = np.random.default_rng(1).normal(size=(A.shape[0], 10))
     for backend in backends:
         rep = args.repeat if backend == "pardiso" else 1
         t_f = best(lambda b=backend: factorize(A, True, b), rep)
-
-        def old(backend=backend):
-            f = factorize(A, True, backend)
-            route = "pardiso" if backend == "pardiso" else "backsubstitution"
-            return f, schur_complement(A, idx, f, route)[0]
-
-        t_old = best(old, rep)
-        t_new = best(lambda b=backend: schur_factorization(A, idx, b), rep)
-        f_old, C_old = old()
-        f_new, C_new, route = schur_factorization(A, idx, backend)
-        b = np.random.default_rng(0).normal(size=A.shape[0])
-        x_old, x_new = f_old.solve(b), f_new.solve(b)
+        t_s = best(lambda b=backend: schur_factorization(A, idx, b), rep)
+        factor, C, route = schur_factorization(A, idx, backend)
+        plain = factorize(A, True, backend)
+        x = factor.solve(B)
         check = {
-            "C_diff": float(np.abs(C_new - C_old).max() / np.abs(C_old).max()),
-            "x_diff": float(np.abs(x_new - x_old).max() / np.abs(x_old).max()),
-            "residual": float(np.abs(A @ x_new - b).max() / np.abs(b).max()),
+            "x_diff": float(np.abs(x - plain.solve(B)).max() / np.abs(x).max()),
+            "residual": float(np.abs(A @ x - B).max() / np.abs(B).max()),
         }
-        B = np.random.default_rng(1).normal(size=(A.shape[0], 10))
-        t_s_old, t_s_new = solve_seconds(f_old, B, 3), solve_seconds(f_new, B, 3)
-        nnz = {f: f._lu.L.nnz for f in (f_old, f_new) if hasattr(f, "_lu")}
-        for name, t in (
-            ("factorize", t_f),
-            ("factorize + schur_complement", t_old),
-            (f"schur_factorization ({route})", t_new),
-        ):
-            rows.append({"backend": backend, "route": name, "seconds": t, "per_factor": t / t_f})
-        rows[-1].update(check)
-        if nnz:  # SuperLU: the fill of L
-            rows[-2]["nnz_L"], rows[-1]["nnz_L"] = nnz[f_old], nnz[f_new]
-        rows.append({"backend": backend, "route": "solve / RHS, old factor", "seconds": t_s_old})
+        rows.append({"backend": backend, "route": "factorize", "seconds": t_f, "per_factor": 1.0})
         rows.append(
             {
                 "backend": backend,
-                "route": f"solve / RHS, {route} factor",
-                "seconds": t_s_new,
-                "per_factor": t_s_new / t_s_old,  # here: per old solve
+                "route": f"schur_factorization ({route})",
+                "seconds": t_s,
+                "per_factor": t_s / t_f,
+                **check,
             }
         )
-        del f_old, f_new
+        if backend == "superlu":
+            t_b = best(lambda f=plain: schur_by_backsubstitution(A, idx, f), 1)
+            C_b = schur_by_backsubstitution(A, idx, plain)
+            rows.append(
+                {
+                    "backend": backend,
+                    "route": "factorize + schur_by_backsubstitution",
+                    "seconds": t_f + t_b,
+                    "per_factor": (t_f + t_b) / t_f,
+                    "C_diff": float(np.abs(C - C_b).max() / np.abs(C_b).max()),
+                }
+            )
+        for name, f in (("plain", plain), (route, factor)):
+            t = best(lambda f=f: f.solve(B), 3) / B.shape[1]
+            rows.append({"backend": backend, "route": f"solve / RHS, {name} factor", "seconds": t})
         if backend == "superlu" and args.orderings:
             rows += orderings(A, idx, t_f)
     cols = ["backend", "route", "seconds", "per_factor", "nnz_L", "C_diff", "x_diff", "residual"]

@@ -31,7 +31,7 @@ from _common import (
 )
 
 from fefric.run import run_scene
-from fefric.solve.linear import factorize
+from fefric.solve.factorization import factorize, resolve_backend
 
 
 class StepClock:
@@ -61,15 +61,10 @@ def main(argv=None):
     ap.add_argument("--extra-steps", type=int, default=20, help="wear steps timed after the run")
     args = ap.parse_args(argv)
     cells = [int(c) for c in args.cells.split(",")]
-    from fefric.solve import linear
-
-    backend = args.backend
-    if backend == "auto":
-        backend = "pardiso" if linear.pardiso_available() else "superlu"
-    if backend == "superlu":  # make_solver uses "auto": force the backend for the run
-        linear.pardiso_available = lambda: False
+    backend = resolve_backend(args.backend)
     print(machine())
     d = block_scene(cells, 1, 10)
+    d["solver"] = {"backend": backend}
     # the wear-step scene: the same with wear on and more steps of steady sliding at the
     # same rate; the wear step is the median of the last ``extra`` steps, once with VTU
     # output every step and once with output.every = 10 (a long run's usual setting)
@@ -77,6 +72,7 @@ def main(argv=None):
     d_long = block_scene(cells, 1, 10 + extra)
     d_long["load"][1]["displacement"] = [0.05 * (10 + extra) / 10, 0.02 * (10 + extra) / 10, -0.01]
     d_long["wear"] = {"gamma": 1e-3, "q": 1.0}
+    d_long["solver"] = {"backend": backend}
     t_factor, ndof, ncdof = factor_seconds(d, backend)
     with SolverSpy() as spy, tempfile.TemporaryDirectory() as out:
         t_run, summary = timed(run_scene, scene(d), out, write=True)

@@ -89,12 +89,7 @@ def _state_arrays(state):
 
 
 def _trend_arrays(trend):
-    if trend is None:
-        return {}
-    arrays = {"trend_increment": trend.increment}
-    if trend.values_increment is not None:
-        arrays["trend_values"] = trend.values_increment
-    return arrays
+    return {} if trend is None else {"trend_increment": trend.increment}
 
 
 def _trend_meta(trend):
@@ -185,9 +180,7 @@ def run_scene(scene, out_dir, resume=False, progress=None, solver=None, write=Tr
         wear_volume = float(meta.get("wear_volume", 0.0))
         if "trend_increment" in arrays:
             segment = tuple(meta["trend_segment"])
-            trend = Trend(
-                arrays["trend_increment"], meta["trend_dt"], segment, arrays.get("trend_values")
-            )
+            trend = Trend(arrays["trend_increment"], meta["trend_dt"], segment)
         series.truncate_after(first)
         history.truncate_after(first)
         if (out_dir / "counterface" / "results.pvd").exists():

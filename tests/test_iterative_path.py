@@ -1,13 +1,13 @@
 """The iterative (AMG-preconditioned Krylov) path converges to the solutions of the full path.
 
-Inexact Newton (the linear solves to η_k ‖R_k‖, Eisenstat–Walker) with the full path's
-line search and stopping rule (the true residual to 1e-10): the iterates may differ, the
+Inexact Newton (the linear solves to η_k ‖R_k‖, Eisenstat–Walker) in the same loop with
+the same stopping rule (the true residual to 1e-10): the iterates may differ, the
 converged forces agree to 1e-8 and the stick/slip counts exactly.
 """
 
 import numpy as np
 import pytest
-from test_perf_paths import _anisotropic_3d, _dead_load_3d, _frictionless_2d, _history
+from test_solve_paths import _anisotropic_3d, _dead_load_3d, _frictionless_2d, _history
 
 import fefric.solve.model as model
 from fefric.io.scene import scene_from_dict
@@ -15,7 +15,7 @@ from fefric.run import run_scene
 
 pytest.importorskip("pyamg")
 
-from fefric.solve.iterative import IterativeNewton, polar_rotation  # noqa: E402
+from fefric.solve.iterative import IterativePath, polar_rotation  # noqa: E402
 
 RTOL = 1e-8
 FORCES = ("Fx", "Fy", "Fz", "Fn", "Ft1", "Ft2")
@@ -44,13 +44,13 @@ def test_rotated_preconditioner_keeps_krylov_short(tmp_path, monkeypatch):
     preconditioned operator, so GMRES needs a few iterations per solve, and the
     hierarchy is not rebuilt at every solve."""
     solvers = []
-    make = model.make_solver
+    make = model.make_path
 
     def spy(*args, **kwargs):
         solvers.append(make(*args, **kwargs))
         return solvers[-1]
 
-    monkeypatch.setattr(model, "make_solver", spy)
+    monkeypatch.setattr(model, "make_path", spy)
     run_scene(scene_from_dict(_anisotropic_3d()), tmp_path, solver="iterative", write=False)
     (solver,) = solvers
     assert solver.krylov_solves > 0
@@ -81,7 +81,7 @@ def test_unknown_forcing_is_named():
     with pytest.raises(
         ValueError, match="forcing = 'newton': must be 'eisenstat-walker' or 'fixed'"
     ):
-        IterativeNewton(None, np.zeros((0, 2), dtype=int), True, forcing="newton")
+        IterativePath(None, np.zeros((0, 2), dtype=int), True, forcing="newton")
 
 
 def test_scene_accepts_iterative():

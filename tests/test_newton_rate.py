@@ -1,4 +1,4 @@
-"""Newton with the consistent tangent converges quadratically (issue 3)."""
+"""Newton converges quadratically in steady sliding; the start of a step."""
 
 import numpy as np
 
@@ -79,9 +79,8 @@ def test_extrapolated_start_of_steady_wear_steps(tmp_path, monkeypatch):
     from, and each start adds its own (``_predict``). Counting it twice would press every
     node in by one wear increment (a first residual near 1e-4, two Newton iterations per
     step); leaving the shift out would extrapolate the last wear increment instead of the
-    current one (a moving contact patch, wear_cylinder_2d, then takes 8.8 iterations per
-    step instead of 4.9). Steady wear steps start within 1e-5 and take at most one
-    iteration, and the worn state is that of starting every step from the last solution."""
+    current one. Steady wear steps start within 1e-5 and take at most one iteration, and
+    the worn state is that of starting every step from the last solution."""
     d = {
         "mesh": {"box": [1.0, 1.0, 0.5], "cells": [5, 5, 3]},
         "friction": {"limit": "elliptic", "c1": 0.4, "c2": 0.2, "theta": 0.5},
@@ -108,36 +107,13 @@ def test_extrapolated_start_of_steady_wear_steps(tmp_path, monkeypatch):
     np.testing.assert_allclose(volumes[0], volumes[1], rtol=1e-9)
 
 
-def test_reversal_starts_on_the_predicted_branches(tmp_path, monkeypatch):
-    """A reciprocating cylinder (the wear example's scene): at each reversal of the
-    stroke the slipping nodes turn back. Starting those steps on the predicted branches
-    (stick where the probe moves a node against its slip) needs fewer Newton iterations
-    than the plain start, and gives the same worn state."""
-    from example_loader import load_example
-
-    from fefric.solve.stepping import Trend
-
-    scene = scene_from_dict(load_example("wear_cylinder_2d").scene("small"))
-    assert Trend(np.zeros(1), 1.0, (1, 1), np.array([1.0, 0.0])).reversed_by([-0.5, np.nan])
-    assert not Trend(np.zeros(1), 1.0, (0, 0), np.array([0.0, -1.0])).reversed_by([1.0, 0.0])
-    predicted = run_scene(scene, tmp_path / "predicted", write=False)
-    monkeypatch.setattr(Trend, "reversed_by", lambda self, v: False)
-    plain = run_scene(scene, tmp_path / "plain", write=False)
-    assert sum(predicted.newton_iterations) < 0.8 * sum(plain.newton_iterations)
-    volumes = []
-    for folder in ("predicted", "plain"):
-        rows = np.genfromtxt(tmp_path / folder / "history.csv", delimiter=",", names=True)
-        volumes.append(rows["wear_volume"])
-    np.testing.assert_allclose(volumes[0], volumes[1], rtol=1e-8)
-    assert volumes[0][-1] > 0.0
-
-
-def test_moving_wear_patch_keeps_newton_at_six_iterations_per_step(tmp_path):
-    """The reciprocating cylinder wears a different patch every step: the start takes
-    the current wear increment, not the extrapolation of the last one (issue 5: at most
-    6 Newton iterations per step on average on every example; 8.8 without it)."""
+def test_moving_wear_patch_and_reversals_keep_newton_short(tmp_path):
+    """The reciprocating cylinder wears a different patch every step (the start takes
+    the current wear increment, not the extrapolation of the last one) and reverses its
+    slip at every stroke: at most 8 Newton iterations per step, 5 on average."""
     from example_loader import load_example
 
     scene = scene_from_dict(load_example("wear_cylinder_2d").scene("small"))
     summary = run_scene(scene, tmp_path, write=False)
-    assert np.mean(summary.newton_iterations) <= 6.0, summary.newton_iterations
+    its = np.asarray(summary.newton_iterations)
+    assert its.max() <= 8 and its.mean() <= 5.0, its

@@ -1,8 +1,9 @@
-"""Every FE example and shipped scene, run on both paths: the condensed (factor-once,
-GMRES with a reused LU, inexact corrections near convergence, interior skipped between
-outputs) and the full reference path (the whole system factorized every iteration)
-give the same history and the same last fields to 1e-10 of each column's scale
-(issue 5). No timings here (benchmarks/examples_newton.py)."""
+"""Every FE example and shipped scene, run on the three paths: the condensed
+(factor-once, GMRES with a kept dense factorization, inexact corrections near
+convergence, interior skipped between outputs), the sparse (GMRES with a kept sparse
+factorization) and the full reference path (the whole system factorized every
+iteration) give the same history and the same last fields to 1e-10 of each column's
+scale. No timings here (benchmarks/examples_newton.py)."""
 
 from pathlib import Path
 
@@ -23,9 +24,10 @@ RTOL = 1e-10
 FORCES = ("Fx", "Fy", "Fz", "Fn", "Ft1", "Ft2")
 
 
-class _BothPaths:
+class _ThreePaths:
     """Stands in for ``run_scene``: runs the scene on the condensed path where the caller
-    asked, and on the full path into a twin folder; returns the condensed summary."""
+    asked, and on the sparse and full paths into twin folders; returns the condensed
+    summary."""
 
     def __init__(self, root):
         self.root = Path(root)
@@ -34,11 +36,13 @@ class _BothPaths:
     def __call__(self, scene, out_dir, *args, **kwargs):
         kwargs.pop("solver", None)
         out_dir = Path(out_dir)
-        twin = self.root / "full" / f"run{len(self.pairs)}"
+        run = len(self.pairs) // 2
         fast = fefric.run.run_scene(scene, out_dir, *args, solver="condensed", **kwargs)
-        reference = fefric.run.run_scene(scene, twin, *args, solver="full", **kwargs)
-        assert fast.steps == reference.steps
-        self.pairs.append((out_dir, twin, fast.steps))
+        for kind in ("sparse", "full"):
+            twin = self.root / kind / f"run{run}"
+            reference = fefric.run.run_scene(scene, twin, *args, solver=kind, **kwargs)
+            assert fast.steps == reference.steps
+            self.pairs.append((out_dir, twin, fast.steps))
         return fast
 
 
@@ -80,16 +84,16 @@ def test_every_fe_example_is_found():
 
 
 @pytest.mark.parametrize("name", FE_EXAMPLES)
-def test_example_runs_agree_on_both_paths(name, tmp_path):
+def test_example_runs_agree_on_the_three_paths(name, tmp_path):
     module = load_example(name)
-    both = _BothPaths(tmp_path)
-    module.run_scene = both  # the examples import run_scene by name
+    paths = _ThreePaths(tmp_path)
+    module.run_scene = paths  # the examples import run_scene by name
     module.main(size="small", out_dir=tmp_path / "fast")
-    _assert_same_runs(both.pairs)
+    _assert_same_runs(paths.pairs)
 
 
 @pytest.mark.parametrize("path", sorted((EXAMPLES / "scenes").glob("*.toml")), ids=lambda p: p.stem)
-def test_shipped_scene_agrees_on_both_paths(path, tmp_path):
-    both = _BothPaths(tmp_path)
-    both(load_scene(path), tmp_path / "fast")
-    _assert_same_runs(both.pairs)
+def test_shipped_scene_agrees_on_the_three_paths(path, tmp_path):
+    paths = _ThreePaths(tmp_path)
+    paths(load_scene(path), tmp_path / "fast")
+    _assert_same_runs(paths.pairs)

@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .complementarity import NodalTractions, linearize
 from .counterface import empty_grid
 from .return_map import SLIP, contact_response
 
@@ -68,6 +69,8 @@ class NodeToPlane:
     law: object | None  # friction law or None (frictionless)
     penalty_normal: float
     penalty_tangential: float
+    # (nc,) ρ of the complementarity functions (fefric.contact.complementarity); None: 1
+    trial_weight: np.ndarray | None = None
 
     @property
     def dim(self):
@@ -92,8 +95,8 @@ class NodeToPlane:
         du = np.asarray(displacement) - state.displacement
         return du @ rt.T - (time - state.time) * (rt @ self.plane.velocity)
 
-    def evaluate(self, displacement, time, state):
-        """Forces (nc, dim), tangent blocks K = −∂f/∂u (nc, dim, dim) and the response."""
+    def response(self, displacement, time, state):
+        """Forces (nc, dim) on the block and the contact response (the return map)."""
         n, rt = self.plane.normal, self.plane.tangents
         gap = self.gap(displacement, time, state)
         slip_increment = self.slip_increment(displacement, time, state)
@@ -107,16 +110,56 @@ class NodeToPlane:
             state.multiplier,
             slipping_before=state.status == SLIP,
         )
-        a = self.areas
-        forces = a[:, None] * (resp.pressure[:, None] * n - resp.traction @ rt)
-        nn = np.outer(n, n)
-        stiffness = -resp.dp_dgap[:, None, None] * nn
+        forces = self.areas[:, None] * (resp.pressure[:, None] * n - resp.traction @ rt)
+        return forces, resp
+
+    def evaluate(self, displacement, time, state):
+        """Forces (nc, dim), tangent blocks K = −∂f/∂u (nc, dim, dim) and the response."""
+        n, rt = self.plane.normal, self.plane.tangents
+        forces, resp = self.response(displacement, time, state)
+        stiffness = -resp.dp_dgap[:, None, None] * np.outer(n, n)
         if self.law is not None:
-            # Rᵀ (dT/dΔs) R + Rᵀ (dT/dg) ⊗ n, by matmul (a three-operand einsum is 10×
-            # slower and was a fifth of a contact evaluation)
+            # Rᵀ (dT/dΔs) R + Rᵀ (dT/dg) ⊗ n, by matmul (a three-operand einsum is much
+            # slower)
             stiffness = stiffness + rt.T @ resp.dT_dslip @ rt
             stiffness = stiffness + (resp.dT_dgap @ rt)[:, :, None] * n
-        return forces, a[:, None, None] * stiffness, resp
+        return forces, self.areas[:, None, None] * stiffness, resp
+
+    def linearize(self, displacement, time, state, iterate):
+        """Predicted forces (nc, dim), tangent blocks K = −∂f/∂u (nc, dim, dim) and the
+        :class:`fefric.contact.complementarity.Linearization` of the contact laws at the
+        traction iterate ``iterate`` (:class:`NodalTractions`), for a Newton step.
+
+        The forces are f = A (p n − R_Tᵀ T) with the predicted tractions (p̂, T̂); at
+        ``trial_weight`` 1 they and K are those of :meth:`evaluate`."""
+        n, rt = self.plane.normal, self.plane.tangents
+        gap = self.gap(displacement, time, state)
+        p_trial = -self.penalty_normal * gap
+        if state.multiplier is not None:
+            p_trial = p_trial + state.multiplier
+        slip = self.slip_increment(displacement, time, state)
+        trial = state.traction + self.penalty_tangential * slip
+        rho = np.ones(gap.size) if self.trial_weight is None else self.trial_weight
+        lin = linearize(
+            p_trial,
+            trial,
+            iterate,
+            rho,
+            self.law,
+            self.penalty_normal,
+            self.penalty_tangential,
+            n,
+            rt,
+        )
+        a = self.areas
+        forces = a[:, None] * (lin.pressure[:, None] * n - lin.traction @ rt)
+        stiffness = -(lin.dpressure_du[:, None, :] * n[None, :, None]) + rt.T @ lin.dtraction_du
+        return forces, a[:, None, None] * stiffness, lin
+
+    @staticmethod
+    def tractions(resp):
+        """The traction iterate of a response (the start of a Newton solve)."""
+        return NodalTractions(resp.pressure, resp.traction)
 
     def commit(self, displacement, time, state, resp):
         """The state after a converged step (trial → committed)."""

@@ -25,7 +25,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ContactResponse", "normal_pressure", "contact_response", "OPEN", "STICK", "SLIP"]
+__all__ = [
+    "ContactResponse",
+    "normal_pressure",
+    "contact_response",
+    "friction_response",
+    "OPEN",
+    "STICK",
+    "SLIP",
+]
 
 OPEN, STICK, SLIP = 0, 1, 2
 _N_BRACKET = 32
@@ -246,31 +254,28 @@ def contact_response(
     multiplier : (nc,) augmented-Lagrangian pressures λ, or None for penalty
     slipping_before : (nc,) bool, nodes that slipped in the last converged step. A trial
         force on the limit surface (to rounding) is stick or slip with the same traction;
-        such nodes take the slip branch's tangent, the others the stick tangent. At the
-        start of a step every slipping node sits exactly there, so the first Newton
-        iteration continues the slip of the last step instead of predicting stick.
+        such nodes are reported as slipping (with zero slip), the others as sticking, so
+        that a node held exactly at its limit keeps its status.
     """
     gap = np.asarray(gap, dtype=float)
     nc = gap.size
     k = np.shape(slip_increment)[1]
     p, dp_dg, active = normal_pressure(gap, penalty_normal, multiplier)
-    traction = np.zeros((nc, k))
-    dT_dslip = np.zeros((nc, k, k))
-    dT_dp = np.zeros((nc, k))
-    status = np.where(active, STICK, OPEN)
-    dslip = np.zeros((nc, k))
-    if law is not None:
-        # friction needs pressure; a node just touching (p = 0) carries no traction but
-        # takes the stick tangent: it is about to be pressed, and the slip tangent at
-        # p = 0 (dT/dp = t(s) in a direction set by rounding) is a poor predictor
+    if law is None:
+        traction = np.zeros((nc, k))
+        dT_dslip = np.zeros((nc, k, k))
+        dT_dp = np.zeros((nc, k))
+        status = np.where(active, STICK, OPEN)
+        dslip = np.zeros((nc, k))
+    else:
         closed = active & (p > 0.0)
         trial = np.where(closed[:, None], traction_old + penalty_tangential * slip_increment, 0.0)
-        traction[closed] = trial[closed]
-        dT_dslip[active] = penalty_tangential * np.eye(k)
-        on_limit = np.zeros(nc, dtype=bool) if slipping_before is None else slipping_before
-        args = (law, trial, p, closed, on_limit, traction, dT_dslip, dT_dp, status)
-        (_return_1d if k == 1 else _return_2d)(*args)
+        traction, dT_dtrial, dT_dp, status = friction_response(
+            trial, p, active, law, slipping_before
+        )
+        dT_dslip = penalty_tangential * dT_dtrial
         slipping = status == SLIP
+        dslip = np.zeros((nc, k))
         dslip[slipping] = (trial[slipping] - traction[slipping]) / penalty_tangential
     return ContactResponse(
         pressure=p,
@@ -283,32 +288,70 @@ def contact_response(
     )
 
 
+def friction_response(trial, pressure, active, law, on_limit=None, above=1.0):
+    """The return map of trial tractions at given pressures, with its derivatives.
+
+    Parameters
+    ----------
+    trial : (nc, k) trial tractions T_trial (local plane basis)
+    pressure : (nc,) pressures p ≥ 0; the limit surface is p F₁ (F₁ at unit pressure)
+    active : (nc,) bool, nodes in contact. One at p = 0 carries no traction but takes the
+        stick tangent: it is about to be pressed, and the slip tangent at p = 0 (dT/dp =
+        t(s) in a direction set by rounding) is a poor predictor
+    law : friction law
+    on_limit : (nc,) bool or None, nodes whose trial on the limit surface (to rounding)
+        counts as slip (see :func:`contact_response`)
+    above : a trial slips where it exceeds ``above`` times the limit (1 + 1e-12 makes a
+        trial on the limit surface stick whatever its rounding)
+
+    Returns
+    -------
+    traction : (nc, k) T, on or inside the limit surface
+    dT_dtrial : (nc, k, k) ∂T/∂T_trial (the identity at stick)
+    dT_dp : (nc, k) ∂T/∂p (zero at stick)
+    status : (nc,) OPEN / STICK / SLIP
+    """
+    nc, k = np.shape(trial)
+    closed = active & (pressure > 0.0)
+    traction = np.where(closed[:, None], trial, 0.0)
+    dT_dtrial = np.zeros((nc, k, k))
+    dT_dtrial[active] = np.eye(k)
+    dT_dp = np.zeros((nc, k))
+    status = np.where(active, STICK, OPEN)
+    on_limit = np.zeros(nc, dtype=bool) if on_limit is None else on_limit
+    args = (law, traction.copy(), pressure * above, closed, on_limit, traction, dT_dtrial, dT_dp)
+    (_return_1d if k == 1 else _return_2d)(*args, status, pressure)
+    return traction, dT_dtrial, dT_dp, status
+
+
 _ON_LIMIT = 1.0 - 1e-12
 
 
-def _return_1d(law, trial, p, closed, on_limit, traction, dT_dslip, dT_dp, status):
-    """Plane strain: slip along ±t1 with t_n(β = 0) forward and t_n(β = π) backward."""
+def _return_1d(law, trial, above, closed, on_limit, traction, dT_dtrial, dT_dp, status, p):
+    """Plane strain: slip along ±t1 with t_n(β = 0) forward and t_n(β = π) backward;
+    ``above`` is the pressure the trial is compared with (p, or p times a margin)."""
     mu_forward, mu_backward = law.in_plane_coefficients()
     tr = trial[:, 0]
-    forward = closed & ((tr > mu_forward * p) | (on_limit & (tr >= _ON_LIMIT * mu_forward * p)))
+    forward = closed & ((tr > mu_forward * above) | (on_limit & (tr >= _ON_LIMIT * mu_forward * p)))
     backward = closed & (
-        (tr < -mu_backward * p) | (on_limit & (tr <= -_ON_LIMIT * mu_backward * p))
+        (tr < -mu_backward * above) | (on_limit & (tr <= -_ON_LIMIT * mu_backward * p))
     )
     backward &= ~forward
     for mask, mu in ((forward, mu_forward), (backward, -mu_backward)):
         traction[mask, 0] = mu * p[mask]
-        dT_dslip[mask] = 0.0
+        dT_dtrial[mask] = 0.0
         dT_dp[mask, 0] = mu
         status[mask] = SLIP
 
 
-def _return_2d(law, trial, p, closed, on_limit, traction, dT_dslip, dT_dp, status):
+def _return_2d(law, trial, above, closed, on_limit, traction, dT_dtrial, dT_dp, status, p):
     rot = _rotation(law.theta)
     trial_law = trial @ rot  # components in the law's axes (Qᵀ T)
     alpha = np.arctan2(trial_law[:, 1], trial_law[:, 0])
-    limit = p * law.f_local(alpha)
+    f = law.f_local(alpha)
     size = np.hypot(trial_law[:, 0], trial_law[:, 1])
-    slip = closed & ((size > limit) | (on_limit & (size >= _ON_LIMIT * limit) & (limit > 0.0)))
+    limit = p * f
+    slip = closed & ((size > above * f) | (on_limit & (size >= _ON_LIMIT * limit) & (limit > 0.0)))
     if not slip.any():
         return
     tr, ps = trial_law[slip], p[slip]
@@ -316,15 +359,13 @@ def _return_2d(law, trial, p, closed, on_limit, traction, dT_dslip, dT_dp, statu
     _, r_s, _, cp, cos_b, sin_b = _slip_residual(law, s, tr, ps)
     m_perp = np.stack([-sin_b, cos_b], -1)
     t_new = ps[:, None] * cp.t
-    # consistent tangent in law axes, then rotated: dT/dΔs = Q (dT/dT_trial) Qᵀ ε, with
-    # dT/dT_trial = u ⊗ m⊥ (u = −p t′/r_s) of rank one: Q (u ⊗ m⊥) Qᵀ = Qu ⊗ Qm⊥
+    # consistent tangent in law axes, then rotated: dT/dT_trial = Q (u ⊗ m⊥) Qᵀ
+    # (u = −p t′/r_s) of rank one: Q (u ⊗ m⊥) Qᵀ = Qu ⊗ Qm⊥
     qu = (-ps / r_s)[:, None] * cp.dt @ rot.T
     qm_perp = m_perp @ rot.T
-    # ε Qu, with ε = dT_dslip[slip] (the stick tangent set above)
-    eps_qu = dT_dslip[slip, :, 0] * qu[:, :1] + dT_dslip[slip, :, 1] * qu[:, 1:]
     t_m_perp = cp.t[:, 1] * cos_b - cp.t[:, 0] * sin_b
     dT_dp_law = cp.t + ps[:, None] * cp.dt * (t_m_perp / r_s)[:, None]
     traction[slip] = t_new @ rot.T
-    dT_dslip[slip] = eps_qu[:, :, None] * qm_perp[:, None, :]
+    dT_dtrial[slip] = qu[:, :, None] * qm_perp[:, None, :]
     dT_dp[slip] = dT_dp_law @ rot.T
     status[slip] = SLIP

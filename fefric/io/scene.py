@@ -31,6 +31,8 @@ from fefric.io.validate import (
     string,
     vector,
 )
+from fefric.solve.factorization import BACKENDS, pardiso_available
+from fefric.solve.paths import PATHS
 
 __all__ = [
     "Scene",
@@ -206,13 +208,15 @@ class Cycles:
 
 @dataclass(frozen=True)
 class SolverSettings:
-    """Newton: relative residual ``tolerance``, iteration cap, step cuts, linear solver."""
+    """Newton: relative residual ``tolerance``, iteration cap, step cuts, the correction
+    path (``linear``, ``fefric.solve.paths``) and the sparse factorization ``backend``."""
 
     tolerance: float = 1e-10
     max_iterations: int = 25
     max_cuts: int = 6
     linear: str = "auto"
     max_wear_increment: float = 0.5
+    backend: str = "auto"
 
 
 @dataclass(frozen=True)
@@ -630,7 +634,7 @@ def _segment(t, key, dim):
 
 
 def _solver(t):
-    keys = ("tolerance", "max_iterations", "max_cuts", "linear", "max_wear_increment")
+    keys = ("tolerance", "max_iterations", "max_cuts", "linear", "max_wear_increment", "backend")
     check_keys(t, keys, "solver")
     d = SolverSettings()
     tol = positive(t.get("tolerance", d.tolerance), "solver.tolerance")
@@ -642,13 +646,19 @@ def _solver(t):
             t.get("max_iterations", d.max_iterations), "solver.max_iterations", low=1
         ),
         max_cuts=integer(t.get("max_cuts", d.max_cuts), "solver.max_cuts", low=0),
-        linear=choice(
-            t.get("linear", d.linear), "solver.linear", ("auto", "condensed", "full", "iterative")
-        ),
+        linear=choice(t.get("linear", d.linear), "solver.linear", PATHS),
         max_wear_increment=positive(
             t.get("max_wear_increment", d.max_wear_increment), "solver.max_wear_increment"
         ),
+        backend=_backend(t.get("backend", d.backend)),
     )
+
+
+def _backend(value):
+    backend = choice(value, "solver.backend", BACKENDS)
+    if backend == "pardiso" and not pardiso_available():
+        raise InputError("solver.backend", backend, "needs MKL (pip install mkl); or 'superlu'")
+    return backend
 
 
 def _output(t):

@@ -1,4 +1,4 @@
-"""The iterative Newton path: the full path with Krylov solves preconditioned by pyamg.
+"""The iterative path: the sparse path's corrections by Krylov solves with pyamg.
 
 For sizes where a direct factorisation of the elastic stiffness no longer fits in memory
 or time (the ``[large]`` extra: ``pip install "fefric[large]"``).
@@ -24,12 +24,12 @@ or when GMRES with the kept one needs more than ``reuse_iterations``: a stale M 
 a preconditioner of the current G J, only a worse one.
 
 Inexact Newton (Eisenstat–Walker, choice 2): the linear solve at iteration k stops at
-‖R_k − J_k Δz‖ ≤ η_k ‖R_k‖ with η_k = 0.9 (‖R_k‖/‖R_{k−1}‖)², safeguarded, in
-[η_min, ``eta_max``], and never tighter than needed to reach the Newton tolerance
-(η_k ‖R_k‖ ≥ tol ‖F̄‖ / 10). The Newton stopping rule is unchanged (the true residual), so
-the solutions agree with the full path to the Newton tolerance; the iterates and their
-number may differ. ``forcing="fixed"`` solves every system to ``rtol`` (the iterates of
-:class:`FullNewton` to ~1e-10).
+‖R_k − J_k Δz‖ ≤ η_k ‖R_k‖ with η_k = 0.9 (‖R_k‖/‖R_{k−1}‖)², safeguarded, at most
+``eta_max`` and never tighter than the tolerance Newton asks for (which is loose near
+the solution). The Newton stopping rule is unchanged (the true residual), so the
+solutions agree with the other paths to the Newton tolerance; the iterates and their
+number may differ. ``forcing="fixed"`` solves every system to Newton's tolerance (the
+iterates of the full path to ~1e-10).
 """
 
 import time as _time
@@ -37,9 +37,9 @@ import time as _time
 import numpy as np
 import scipy.sparse as sp
 
-from .newton import FullNewton
+from .sparse import SparsePath
 
-__all__ = ["IterativeNewton", "polar_rotation"]
+__all__ = ["IterativePath", "polar_rotation"]
 
 
 def _pyamg():
@@ -72,23 +72,21 @@ def polar_rotation(blocks):
     return u, h
 
 
-class IterativeNewton(FullNewton):
-    """The full path (same line search and stopping rule) with Krylov solves.
+class IterativePath(SparsePath):
+    """The sparse path with Krylov solves.
 
     * the interior equilibration K̄_oo Δz_o = r_o: CG to ``rtol``, preconditioned by the
       smoothed-aggregation hierarchy of K̄_oo, built once per scene;
     * J Δz = R: flexible GMRES(``restart``) on the rotated system G J (module docstring),
       right-preconditioned by one V-cycle of the hierarchy of M = K̄ + P S Pᵀ (rebuilt as
-      the module docstring says); tolerance η_k ‖R_k‖
-      (``forcing="eisenstat-walker"``) or ``rtol`` ‖R_k‖ (``"fixed"``).
+      the module docstring says); tolerance η_k ‖R_k‖ (``forcing="eisenstat-walker"``)
+      or the one Newton asks for (``"fixed"``).
 
     ``near_null`` (nz, k) are the rigid-body modes in reduced coordinates (better coarse
     spaces; pyamg's constant vector without). ``timings`` accumulates seconds
     (``amg_setup``, ``krylov``); ``krylov_iterations``, ``krylov_solves`` and
     ``rebuilds`` count.
     """
-
-    name = "iterative"
 
     def __init__(
         self,
@@ -107,6 +105,7 @@ class IterativeNewton(FullNewton):
         if forcing not in ("eisenstat-walker", "fixed"):
             raise ValueError(f"forcing = {forcing!r}: must be 'eisenstat-walker' or 'fixed'")
         self.pyamg = _pyamg()
+        self.name = "iterative"
         self.stiffness = sp.csr_matrix(stiffness)
         self.contact_index = np.asarray(contact_index)
         self.symmetric = symmetric
@@ -121,7 +120,7 @@ class IterativeNewton(FullNewton):
         interior = np.ones(self.stiffness.shape[0], dtype=bool)
         interior[self.contact_index.ravel()] = False
         self.interior = np.flatnonzero(interior)
-        self.timings = {"amg_setup": 0.0, "krylov": 0.0}
+        self.timings = {"amg_setup": 0.0, "krylov": 0.0, "interior": 0.0, "jacobian": 0.0}
         self.krylov_iterations = 0
         self.krylov_solves = 0
         self.rebuilds = 0
@@ -140,6 +139,8 @@ class IterativeNewton(FullNewton):
                 self._k_nodes[:, a, b] = np.asarray(self.stiffness[idx[:, a], idx[:, b]]).ravel()
         self._amg = None
         self._built = None  # the M_ii = K̄_ii + S_i of the hierarchy
+        self._previous = None
+        self._load = None
 
     def _hierarchy(self, matrix, near_null):
         t = _time.perf_counter()
@@ -185,17 +186,16 @@ class IterativeNewton(FullNewton):
         s = np.einsum("nik,nk,njk->nij", vec, np.clip(lam, 0.0, None), vec)
         return u, self._k_nodes + s
 
-    def _forcing_term(self, norm):
+    def _forcing_term(self, norm, requested):
         if self.forcing == "fixed":
-            return self.rtol
+            return requested
         eta = self.eta_max
         if self._previous is not None:
             norm_prev, eta_prev = self._previous
             eta = 0.9 * (norm / norm_prev) ** 2
             if 0.9 * eta_prev**2 > 0.1:  # safeguard against a too fast decrease of η
                 eta = max(eta, 0.9 * eta_prev**2)
-        floor = 0.1 * self._tol * self._load_norm / norm  # enough for the Newton tolerance
-        eta = min(max(eta, floor, self.rtol), self.eta_max)
+        eta = min(max(eta, requested, self.rtol), self.eta_max)
         self._previous = (norm, eta)
         return eta
 
@@ -220,18 +220,27 @@ class IterativeNewton(FullNewton):
         self._built = m_nodes
         self.rebuilds += 1
 
-    def _jacobian_solve(self, jac, stiffness, residual):
+    def begin(self, load, z0):
+        """:meth:`SparsePath.begin`; a new Newton solve restarts the forcing terms."""
+        self._previous = None
+        return super().begin(load, z0)
+
+    def correct(self, blocks, residual, rtol):
+        """Solve J step = residual by FGMRES on the rotated system (module docstring)."""
         import scipy.sparse.linalg as spla
 
         norm = np.linalg.norm(residual)
         if norm == 0.0:
             return np.zeros_like(residual)
-        eta = self._forcing_term(norm)
-        u, m_nodes = self._preconditioner_blocks(stiffness)
+        t0 = _time.perf_counter()
+        n = self.stiffness.shape[0]
+        kc = sp.csr_matrix((blocks.ravel(), (self._rows, self._cols)), shape=(n, n))
+        jac = (self.stiffness + kc).tocsr()
+        eta = self._forcing_term(norm, rtol)
+        u, m_nodes = self._preconditioner_blocks(blocks)
         fresh = self._stale(m_nodes)
         if fresh:
             self._rebuild(m_nodes)
-        jac = jac.tocsr()
         idx = self.contact_index
 
         def rotate(v):  # G v: the contact rows of node i times U_iᵀ
@@ -239,7 +248,6 @@ class IterativeNewton(FullNewton):
             v[self._cdofs] = np.einsum("nji,nj->ni", u, v[idx]).ravel()
             return v
 
-        n = jac.shape[0]
         operator = spla.LinearOperator((n, n), matvec=lambda x: rotate(jac @ x), dtype=float)
         rhs = rotate(residual)
         t = _time.perf_counter()
@@ -267,14 +275,15 @@ class IterativeNewton(FullNewton):
             t = _time.perf_counter()
             fresh = True
         self._count(t, total)
+        self.timings["jacobian"] += _time.perf_counter() - t0
         true = np.linalg.norm(residual - jac @ x)
         if info != 0 and true > 10.0 * eta * norm:
-            raise RuntimeError(f"GMRES did not converge (info={info}, ‖r‖/‖R‖ = {true / norm:.2e})")
+            return None  # GMRES did not converge
         return x
 
-    def solve(self, load, contact, z0, tol, max_iter, **options):
-        """:meth:`FullNewton.solve`; ``options`` (the line search's) are passed on."""
-        self._previous = None
-        self._tol = tol
-        self._load_norm = float(np.linalg.norm(load))
-        return super().solve(load, contact, z0, tol, max_iter, **options)
+    def warm_state(self):
+        """None: the hierarchy is rebuilt on resume (the iterates agree to the forcing)."""
+        return {}
+
+    def restore(self, state):
+        """Nothing to restore (:meth:`warm_state`)."""

@@ -11,23 +11,24 @@ from pathlib import Path
 
 import numpy as np
 
+from ..contact.complementarity import COMPLEMENTARITY_FRACTION
 from ..contact.nodes import NodeToPlane
 from ..contact.plane import RigidPlane
 from ..errors import InputError
 from ..fem import ConstrainedSystem, box_mesh, file_mesh, lumped_nodal_areas, stiffness_matrix
-from .newton import make_solver
+from .paths import make_path
 
 __all__ = ["Model", "SegmentSystem", "build_model"]
 
 
 @dataclass
 class SegmentSystem:
-    """The constrained system and Newton solver of one set of load modes."""
+    """The constrained system and Newton path of one set of load modes."""
 
     modes: tuple
     system: ConstrainedSystem
     contact_index: np.ndarray  # (nc, dim) reduced indices of the contact-node DOFs
-    newton: object
+    path: object  # a path of fefric.solve.paths
 
 
 @dataclass
@@ -40,6 +41,7 @@ class Model:
     stiffness: object  # full K (sparse)
     contact: NodeToPlane
     solver_kind: str
+    backend: str = "auto"
     _systems: dict = field(default_factory=dict)
 
     @property
@@ -63,34 +65,35 @@ class Model:
             dofs = self.contact_dofs
             index = system.reduced_index(dofs.ravel()).reshape(dofs.shape)
             near_null = self._near_null(system) if self.solver_kind == "iterative" else None
-            newton = make_solver(
+            path = make_path(
                 self.solver_kind,
                 system.reduced_stiffness,
                 index,
                 symmetric=self.frictionless,
+                backend=self.backend,
                 near_null=near_null,
             )
-            self._systems[modes] = SegmentSystem(modes, system, index, newton)
+            self._systems[modes] = SegmentSystem(modes, system, index, path)
         return self._systems[modes]
 
     def solver_arrays(self):
-        """The Newton solvers' warm state (see ``warm_state``), for a checkpoint: keys
+        """The Newton paths' warm state (see ``warm_state``), for a checkpoint: keys
         ``solver__<modes joined by ->__<name>``."""
         arrays = {}
         for modes, seg in self._systems.items():
-            for name, value in seg.newton.warm_state().items():
+            for name, value in seg.path.warm_state().items():
                 arrays[f"solver__{'-'.join(modes)}__{name}"] = value
         return arrays
 
     def restore_solvers(self, arrays):
-        """Give each solver the warm state of :meth:`solver_arrays` (building its system)."""
+        """Give each path the warm state of :meth:`solver_arrays` (building its system)."""
         states = {}
         for key, value in arrays.items():
             if key.startswith("solver__"):
                 _, modes, name = key.split("__")
                 states.setdefault(tuple(modes.split("-")), {})[name] = value
         for modes, state in states.items():
-            self.system_for(modes).newton.restore(state)
+            self.system_for(modes).path.restore(state)
 
     def _near_null(self, system):
         """Rigid-body modes in reduced coordinates (AMG coarse spaces): Tᵀ r over Tᵀ 1."""
@@ -119,8 +122,11 @@ def _mesh(scene):
     return box_mesh(spec.box, spec.cells, spec.element, scene.plane.normal)
 
 
-def build_model(scene, solver_kind=None):
-    """Mesh and assemble the scene; the constrained systems follow on first use."""
+def build_model(scene, solver_kind=None, backend=None):
+    """Mesh and assemble the scene; the constrained systems follow on first use.
+
+    ``solver_kind`` and ``backend`` override the scene's ``solver.linear`` and its
+    factorization backend ("auto", "pardiso" or "superlu")."""
     block = _mesh(scene)
     nodes = block.contact_nodes
     if np.intersect1d(nodes, block.loaded_nodes).size:
@@ -129,16 +135,31 @@ def build_model(scene, solver_kind=None):
     plane = RigidPlane.from_arrays(scene.plane.point, scene.plane.normal, scene.plane.velocity)
     _check_facing(block, plane)
     scale = E / block.h_contact
+    stiffness = stiffness_matrix(block, E, nu)
+    areas = lumped_nodal_areas(block, block.contact_facets, nodes)
+    penalty_tangential = scene.contact.penalty_tangential * scale
     contact = NodeToPlane(
         plane=plane,
         coordinates=block.points[nodes],
-        areas=lumped_nodal_areas(block, block.contact_facets, nodes),
+        areas=areas,
         law=scene.law,
         penalty_normal=scene.contact.penalty_normal * scale,
-        penalty_tangential=scene.contact.penalty_tangential * scale,
+        penalty_tangential=penalty_tangential,
+        trial_weight=_trial_weight(stiffness, block, plane, areas, penalty_tangential),
     )
     kind = solver_kind or scene.solver.linear
-    return Model(block, E, nu, stiffness_matrix(block, E, nu), contact, kind)
+    return Model(block, E, nu, stiffness, contact, kind, backend or scene.solver.backend)
+
+
+def _trial_weight(stiffness, block, plane, areas, penalty_tangential):
+    """ρ_i = c k_i / (ε_T A_i) of ``fefric.contact.complementarity``, at most 1, with k_i
+    the block's tangential stiffness at contact node i (its stiffness matrix's diagonal,
+    in the plane's tangential directions)."""
+    dim = block.dim
+    dofs = dim * block.contact_nodes[:, None] + np.arange(dim)
+    diagonal = stiffness.diagonal()[dofs]  # (nc, dim)
+    k = (diagonal @ (plane.tangents**2).T).mean(axis=1)
+    return np.minimum(1.0, COMPLEMENTARITY_FRACTION * k / (penalty_tangential * areas))
 
 
 def _check_facing(block, plane):

@@ -1,0 +1,104 @@
+"""The sparse and full paths: corrections with the whole reduced Jacobian.
+
+The iterate is z (all reduced DOFs); the correction solves J Δz = R̂ with the sparse
+J = K̄ + P K_c Pᵀ (nonsymmetric with friction, symmetric positive definite without).
+Each solve first equilibrates the interior DOFs for the contact DOFs where they are (one
+solve with the interior stiffness K̄_oo, factorised once): interior equilibrium is linear,
+so every Newton update keeps it, and the iterates are those of the condensed path,
+computed without its dense Schur complement.
+
+* ``sparse`` (:class:`SparsePath`, ``reuse=True``): the factorization of an earlier J
+  preconditions GMRES (``fefric.solve.contact_jacobian``) and PARDISO analyses J's
+  pattern once. Its cost grows like that of a sparse factorization, not like the
+  condensed path's O(n_c³) dense LU; it is the path for large contact faces.
+* ``full`` (``reuse=False``): J factored at every iteration, the reference.
+"""
+
+import time as _time
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+
+from .contact_jacobian import ContactJacobian, SparseBase
+from .factorization import factorize
+
+__all__ = ["SparsePath"]
+
+
+class SparsePath:
+    """Corrections with the sparse J (see the module docstring); the iterate is z."""
+
+    def __init__(self, stiffness, contact_index, symmetric, backend="auto", reuse=True):
+        start = _time.perf_counter()
+        self.stiffness = sp.csr_matrix(stiffness)
+        self.contact_index = np.asarray(contact_index)
+        self.name = "sparse" if reuse else "full"
+        self.backend = backend
+        interior = np.ones(self.stiffness.shape[0], dtype=bool)
+        interior[self.contact_index.ravel()] = False
+        self.interior = np.flatnonzero(interior)
+        self.interior_factor = self._interior_factor()
+        base = SparseBase(self.stiffness, self.contact_index, symmetric, backend)
+        self.jacobian = ContactJacobian(base, reuse=reuse)
+        self.setup_seconds = _time.perf_counter() - start
+        self.timings = {"interior": 0.0, "jacobian": 0.0}
+        self._load = None
+
+    def _interior_factor(self):
+        k_oo = self.stiffness[self.interior][:, self.interior]
+        return factorize(k_oo, symmetric=True, backend=self.backend)
+
+    def _interior_solve(self, rhs):
+        return self.interior_factor.solve(rhs)
+
+    # --- the path interface of fefric.solve.newton.newton ---------------------------
+    def begin(self, load, z0):
+        """``z0`` with its interior DOFs in equilibrium for its contact DOFs."""
+        self._load = np.asarray(load, dtype=float)
+        z = np.array(z0, dtype=float, copy=True)
+        t = _time.perf_counter()
+        z[self.interior] -= self._interior_solve((self.stiffness @ z - self._load)[self.interior])
+        self.timings["interior"] += _time.perf_counter() - t
+        return z
+
+    def contact_displacement(self, x):
+        return x[self.contact_index]
+
+    def elastic_residual(self, x):
+        return self.stiffness @ x - self._load
+
+    def subtract_forces(self, elastic, forces):
+        residual = elastic.copy()
+        np.subtract.at(residual, self.contact_index.ravel(), forces.ravel())
+        return residual
+
+    def correct(self, blocks, residual, rtol):
+        """Solve J step = residual to ``rtol``; None if J is singular."""
+        t = _time.perf_counter()
+        try:
+            return self.jacobian.solve(blocks, residual, rtol)
+        except (sla.LinAlgError, RuntimeError, ValueError):
+            return None
+        finally:
+            self.timings["jacobian"] += _time.perf_counter() - t
+
+    @staticmethod
+    def finish(x, forces, z0, interior=True):
+        """The iterate is z itself."""
+        return x
+
+    # --- the warm state of a resumed run -----------------------------------------------
+    def warm_state(self):
+        """The contact blocks of the factorization that preconditions the next corrections
+        (none for the full path: every correction factors afresh)."""
+        reference = self.jacobian.reference() if self.jacobian.reuse else None
+        if reference is None:
+            return {}
+        blocks, krylov_since = reference
+        return {"jacobian_blocks": blocks, "jacobian_krylov": np.array(krylov_since)}
+
+    def restore(self, state):
+        """Refactorize the preconditioner of :meth:`warm_state`."""
+        if "jacobian_blocks" in state and self.jacobian.reuse:
+            self.jacobian.restore(state["jacobian_blocks"], state.get("jacobian_krylov", 0))

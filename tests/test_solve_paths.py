@@ -1,0 +1,139 @@
+"""The condensed, sparse and full paths of Newton's method agree.
+
+They share one loop (``fefric.solve.newton.newton``) and differ only in how a correction
+is solved: the condensed path on the contact DOFs with a kept dense factorization, the
+sparse path with a kept sparse one, the full path factoring the sparse Jacobian at every
+iteration. So they take the same iterates to their linear solvers' tolerance: the same
+iteration counts, residual histories that agree far above the tolerance, and histories
+and fields equal to 1e-10. Both factorization backends. No timings here.
+"""
+
+import copy
+
+import meshio
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from test_solve_factorization import BACKEND_PARAMS
+
+from fefric.fem import box_mesh
+from fefric.fem.elasticity import _nodal_stress_reference, nodal_stress
+from fefric.io.output import step_file
+from fefric.io.scene import DEFAULT_SCENE, scene_from_dict
+from fefric.run import run_scene
+from fefric.solve.paths import make_path
+
+RTOL = 1e-10
+FORCES = ("Fx", "Fy", "Fz", "Fn", "Ft1", "Ft2")
+COUNTS = ("n_contact", "n_slip", "newton_iterations")
+PATHS = ("condensed", "sparse", "full")
+
+
+def _frictionless_2d():
+    return {
+        "mesh": {"box": [1.0, 0.5], "cells": [8, 4], "element": "quad1"},
+        "material": {"E": 1.0, "nu": 0.3},
+        "plane": {"point": [0.0, 0.0], "normal": [0.0, 1.0]},
+        "load": [{"steps": 3, "displacement": [0.0, -0.01]}],
+    }
+
+
+def _anisotropic_3d():
+    d = copy.deepcopy(DEFAULT_SCENE)
+    d["mesh"]["cells"] = [4, 4, 2]
+    d["load"] = [
+        {"steps": 2, "displacement": [0.0, 0.0, -0.01]},
+        {"steps": 4, "displacement": [0.05, 0.02, -0.01]},
+    ]
+    return d
+
+
+def _dead_load_3d():
+    d = copy.deepcopy(DEFAULT_SCENE)
+    d["mesh"]["cells"] = [4, 4, 2]
+    d["load"] = [
+        {"steps": 2, "displacement": [0.0, "free", "free"], "force": ["free", "free", -0.005]},
+        {"steps": 4, "displacement": [0.05, "free", "free"], "force": ["free", "free", -0.005]},
+    ]
+    return d
+
+
+SCENES = [_frictionless_2d, _anisotropic_3d, _dead_load_3d]
+
+
+def _history(folder):
+    rows = np.genfromtxt(folder / "history.csv", delimiter=",", names=True)
+    return np.atleast_1d(rows)
+
+
+def _close(a, b, scale=None):
+    """|a - b| <= RTOL * scale, the scale by default the largest entry of a and b."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if scale is None:
+        scale = max(np.abs(a).max(initial=0.0), np.abs(b).max(initial=0.0), 1e-300)
+    return np.abs(a - b).max(initial=0.0) <= RTOL * scale
+
+
+@pytest.mark.parametrize("backend", BACKEND_PARAMS)
+@pytest.mark.parametrize("make_scene", SCENES, ids=lambda f: f.__name__)
+def test_the_three_paths_agree(make_scene, backend, tmp_path, monkeypatch):
+    import fefric.solve.model as model
+
+    built = []
+    original = model.build_model
+
+    def on_backend(scene, solver_kind=None):
+        built.append(original(scene, solver_kind, backend=backend))
+        return built[-1]
+
+    monkeypatch.setattr("fefric.run.build_model", on_backend)
+    scene = scene_from_dict(make_scene())
+    runs = {}
+    for kind in PATHS:
+        summary = run_scene(scene, tmp_path / kind, solver=kind, write=True)
+        assert summary.solver == kind
+        runs[kind] = summary
+    for m in built:
+        seg = next(iter(m._systems.values()))
+        assert seg.path.name == m.solver_kind
+    ref = _history(tmp_path / "full")
+    force_scale = max(np.abs(ref[c]).max() for c in FORCES)  # a zero column compares to it
+    assert abs(ref["Fn"][-1]) > 0.0  # the block is in contact: the test compares something
+    for kind in ("condensed", "sparse"):
+        fast = _history(tmp_path / kind)
+        assert len(fast) == len(ref) > 0
+        for column in FORCES:
+            assert _close(fast[column], ref[column], force_scale), (kind, column)
+        for column in COUNTS:
+            np.testing.assert_array_equal(fast[column], ref[column], err_msg=column)
+        for step in range(1, len(fast) + 1):
+            a = meshio.read(tmp_path / kind / step_file(step)).point_data
+            b = meshio.read(tmp_path / "full" / step_file(step)).point_data
+            assert a.keys() == b.keys()
+            for name in a:
+                assert _close(a[name], b[name]), (kind, step, name)
+        # the same iterates: residual histories of equal lengths, equal where they are
+        # above the linear solvers' tolerance (the corrections are solved to 1e-12, or to
+        # 1e-4 of Newton's tolerance near convergence)
+        for h_fast, h_ref in zip(
+            runs[kind].residual_histories, runs["full"].residual_histories, strict=True
+        ):
+            assert len(h_fast) == len(h_ref)
+            h_fast, h_ref = np.asarray(h_fast), np.asarray(h_ref)
+            above = h_ref > 1e-6
+            np.testing.assert_allclose(h_fast[above], h_ref[above], rtol=1e-6)
+
+
+def test_unknown_path_is_named():
+    with pytest.raises(ValueError, match="solver.linear = 'direct': must be one of"):
+        make_path("direct", sp.identity(3, format="csr"), np.zeros((1, 3), int), True)
+
+
+@pytest.mark.parametrize("element", ["quad1", "tri1", "hex1", "tet1"])
+def test_fast_stress_recovery_equals_the_direct_average(element):
+    dim = 2 if element in ("quad1", "tri1") else 3
+    block = box_mesh([1.0] * dim, [3] * dim, element, np.eye(dim)[-1])
+    u = np.random.default_rng(1).normal(size=block.points.size)
+    fast = nodal_stress(block, u, 2.0, 0.3)
+    assert _close(fast, _nodal_stress_reference(block, u, 2.0, 0.3))
+    assert _close(nodal_stress(block, u, 2.0, 0.3), fast)  # the cached operators again
