@@ -1,7 +1,7 @@
 """Record, then compare, the results of every example and shipped scene (a refactoring check).
 
 ``record DIR`` runs each FE example script's ``main(size)`` and each
-``examples/scenes/*.toml`` scene into ``DIR/<name>/``; ``compare REF NEW`` reports the
+``examples/scenes/*.toml`` scene into ``DIR/<name>/`` (scenes into ``DIR/scenes/<name>/``); ``compare REF NEW`` reports the
 largest difference of every history.csv column (wall time excluded) and of every point
 field of every VTU file, relative to the column's or field's largest magnitude, and
 exits 1 if one exceeds ``--tol`` (1e-12). Not a test: a change of the Newton solver
@@ -39,7 +39,7 @@ def record(out, size):
         module.main(size=size, out_dir=out / name)
         print("recorded", name, flush=True)
     for path in sorted((EXAMPLES / "scenes").glob("*.toml")):
-        run_scene(load_scene(path), out / path.stem)
+        run_scene(load_scene(path), out / "scenes" / path.stem)
         print("recorded", path.name, flush=True)
 
 
