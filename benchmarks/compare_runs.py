@@ -1,7 +1,7 @@
 """Record, then compare, the results of every example and shipped scene (a refactoring check).
 
-``record DIR`` runs each FE example script's ``main(size)`` and each
-``examples/scenes/*.toml`` scene into ``DIR/<name>/`` (scenes into ``DIR/scenes/<name>/``); ``compare REF NEW`` reports the
+``record DIR`` runs each FE example script's ``main(size)`` into ``DIR/<name>/`` and each
+``examples/scenes/*.toml`` scene into ``DIR/scenes/<name>/``; ``compare REF NEW`` reports the
 largest difference of every history.csv column (wall time excluded) and of every point
 field of every VTU file, relative to the column's or field's largest magnitude, and
 exits 1 if one exceeds ``--tol`` (1e-12). Not a test: a change of the Newton solver

@@ -15,7 +15,6 @@ from pathlib import Path
 
 import numpy as np
 
-from fefric.io.output import clear_results
 from fefric.io.scene import scene_from_dict
 from fefric.run import run_scene
 
@@ -43,7 +42,6 @@ def scene_dict(size="small"):
 def main(size="small", out_dir=None):
     """Force history and the two coefficients of the law."""
     out_dir = Path(out_dir or OUT)
-    clear_results(out_dir)
     scene = scene_from_dict(scene_dict(size))
     summary = run_scene(scene, out_dir)
     h = np.genfromtxt(out_dir / "history.csv", delimiter=",", names=True)

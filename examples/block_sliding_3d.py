@@ -18,7 +18,7 @@ from pathlib import Path
 import meshio
 import numpy as np
 
-from fefric.io.output import clear_results, step_file
+from fefric.io.output import step_file
 from fefric.io.scene import DEFAULT_SCENE, scene_from_dict
 from fefric.laws import point_rule
 from fefric.run import run_scene
@@ -43,7 +43,6 @@ def main(size="small", out_dir=None):
     """Run the scene; return the force and slip directions per step and the rule's."""
     out_dir = Path(out_dir or OUT)
     scene = scene_from_dict(scene_dict(size))
-    clear_results(out_dir)
     summary = run_scene(scene, out_dir)
     h = np.genfromtxt(out_dir / "history.csv", delimiter=",", names=True)
     steps = h["step"].astype(int)

@@ -15,7 +15,7 @@ from pathlib import Path
 import meshio
 import numpy as np
 
-from fefric.io.output import clear_results, step_file
+from fefric.io.output import step_file
 from fefric.io.scene import scene_from_dict
 from fefric.run import run_scene
 
@@ -63,7 +63,6 @@ def main(size="small", out_dir=None):
     rows = []
     for theta in thetas:
         folder = out_dir / f"theta_{theta:.3f}"
-        clear_results(folder)
         scene = scene_from_dict(scene_dict(theta, cells))
         summary = run_scene(scene, folder)
         n = scene.total_steps

@@ -2,7 +2,7 @@
 wear rate = a3 t_n^q, with a1 = 0.111, a2 = 0.018, a3 = 6.72, q = 2.78.
 
 Points are sampled from (37) on β ∈ [0, π] (ERRATA §3.9), exactly and with small seeded
-multiplicative noise, and the four constants recovered by ``fit_jacobs``.
+multiplicative noise, and the four constants recovered by ``fit_jacobs_model``.
 Run ``python examples/fit_jacobs.py`` to print the table and write results/fit_jacobs.png.
 """
 
@@ -10,7 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from fefric.laws.fitting import fit_jacobs, fit_wear, jacobs_tn
+from fefric.laws import jacobs_model
+from fefric.laws.fitting import fit_jacobs_model, fit_wear
 
 TRUE = {"a1": 0.111, "a2": 0.018, "a3": 6.72, "q": 2.78}
 
@@ -18,7 +19,7 @@ TRUE = {"a1": 0.111, "a2": 0.018, "a3": 6.72, "q": 2.78}
 def sample(n_points=25, noise=0.0, seed=1994):
     """(β, t_n, rate) from eqn (37) with relative Gaussian noise of size ``noise``."""
     beta = np.linspace(0.0, np.pi, n_points)
-    t_n = jacobs_tn(beta, TRUE["a1"], TRUE["a2"])
+    t_n = jacobs_model(beta, TRUE["a1"], TRUE["a2"])[0]
     rate = TRUE["a3"] * t_n ** TRUE["q"]
     rng = np.random.default_rng(seed)
     t_n = t_n * (1.0 + noise * rng.standard_normal(n_points))
@@ -31,7 +32,7 @@ def main(n_points=25, noise=0.01, seed=1994):
     results = {}
     for name, level in (("exact", 0.0), ("noisy", noise)):
         beta, t_n, rate = sample(n_points, level, seed)
-        a1, a2, a3, q = fit_jacobs(beta, t_n, rate)
+        a1, a2, a3, q = fit_jacobs_model(beta, t_n, rate)
         results[name] = {"a1": a1, "a2": a2, "a3": a3, "q": q}
     beta, t_n, rate = sample(n_points, 0.0, seed)
     wear = fit_wear(beta, rate, t_n)
@@ -50,7 +51,7 @@ if __name__ == "__main__":
     beta, t_n, rate = sample(25, 0.01, 1994)
     fit = results["noisy"]
     fine = np.linspace(0.0, np.pi, 200)
-    model_t = jacobs_tn(fine, fit["a1"], fit["a2"])
+    model_t = jacobs_model(fine, fit["a1"], fit["a2"])[0]
     fig = Figure(figsize=(9, 3.5), layout="constrained")
     ax1, ax2 = fig.subplots(1, 2)
     ax1.plot(beta, t_n, "o", label="samples (1 % noise)")

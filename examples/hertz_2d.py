@@ -14,7 +14,7 @@ from pathlib import Path
 import meshio
 import numpy as np
 
-from fefric.io.output import clear_results, step_file
+from fefric.io.output import step_file
 from fefric.io.scene import scene_from_dict
 from fefric.run import run_scene
 
@@ -32,7 +32,6 @@ SIZES = {
 
 def solve(mesh_name, out_dir):
     out_dir.mkdir(parents=True, exist_ok=True)
-    clear_results(out_dir)
     mesh = str(ROOT / "meshes" / mesh_name)
     scene = scene_from_dict(
         {

@@ -6,32 +6,20 @@ with exit status 3, an interrupt (Ctrl-C, SIGTERM) with 130 — in both cases th
 results of the converged steps are kept.
 """
 
-import os
-
-# The contact Newton solves many small dense systems, for which threaded OpenBLAS is
-# several times slower than one thread on these machines (BENCHMARKS.md); set before
-# numpy is first imported, and only where the user has not chosen.
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-
-import argparse  # noqa: E402
-import math  # noqa: E402
-import signal
+import argparse
 import sys
 import tomllib
 import traceback
 from pathlib import Path
 
 from fefric.errors import ConvergenceError, InputError
+from fefric.validate import integer, number_list
 
 __all__ = ["main", "build_parser"]
 
 EXIT_INPUT = 2
 EXIT_CONVERGENCE = 3
 EXIT_INTERRUPT = 130
-
-
-class _Unavailable(RuntimeError):
-    """A part of fefric that this command needs is not installed / not written yet."""
 
 
 def build_parser():
@@ -51,6 +39,12 @@ def build_parser():
         "--resume", metavar="DIR", help="continue the run in DIR from its last checkpoint"
     )
     run.add_argument("--quiet", action="store_true", help="no progress output")
+    run.add_argument(
+        "--blas-threads",
+        default="1",
+        metavar="N",
+        help="OpenBLAS threads (default 1: fastest for the contact Newton's small systems)",
+    )
     run.add_argument(
         "--print-default",
         action="store_true",
@@ -101,29 +95,8 @@ def build_parser():
     return parser
 
 
-def _numbers(text, key, positive=False):
-    """Comma-separated numbers of an option, as a tuple of floats."""
-    try:
-        values = tuple(float(x) for x in text.split(",") if x.strip())
-    except ValueError:
-        values = None
-    ok = values and all(math.isfinite(v) and (v > 0 or not positive) for v in values)
-    if not ok:
-        allowed = "must be comma-separated " + ("numbers > 0" if positive else "numbers")
-        raise InputError(key, text, allowed)
-    return values
-
-
-def _import(module, name, what):
-    import importlib
-
-    try:
-        return getattr(importlib.import_module(module), name)
-    except (ImportError, AttributeError) as err:
-        raise _Unavailable(f"{what} is not available ({module}.{name}: {err})") from err
-
-
 def _cmd_run(args):
+    from fefric.io.output import last_step
     from fefric.io.scene import default_scene, load_scene
 
     if args.print_default:
@@ -132,6 +105,7 @@ def _cmd_run(args):
 
         sys.stdout.write(dumps(DEFAULT_SCENE))
         return 0
+    blas_threads = integer(_as_number(args.blas_threads), "--blas-threads", low=1)
     scene = load_scene(args.scene) if args.scene else default_scene()
     if args.resume:
         if args.out and Path(args.out).resolve() != Path(args.resume).resolve():
@@ -140,91 +114,68 @@ def _cmd_run(args):
             )
         out_dir = Path(args.resume)
     else:
-        out_dir = (
-            Path(args.out)
-            if args.out
-            else Path("results") / (Path(args.scene).stem if args.scene else "default")
-        )
-    run_scene = _import("fefric.run", "run_scene", "fefric run")
-    start_step = _prepare_out_dir(scene, out_dir, resume=bool(args.resume))
+        name = Path(args.scene).stem if args.scene else "default"
+        out_dir = Path(args.out) if args.out else Path("results") / name
     from fefric.io.progress import Progress
+    from fefric.run import run_scene
 
+    start_step = (last_step(out_dir) or 0) if args.resume else 0
     progress = Progress(scene.total_steps, quiet=args.quiet, start_step=start_step)
-    args._out_dir = out_dir
-    with _TerminateAsInterrupt(), progress:
-        run_scene(scene, out_dir, resume=bool(args.resume), progress=progress)
+    try:
+        with progress:
+            run_scene(
+                scene,
+                out_dir,
+                resume=bool(args.resume),
+                progress=progress,
+                blas_threads=blas_threads,
+            )
+    except ConvergenceError as err:
+        _error(f"{err}{_kept(out_dir, err.last_step)}", args.debug)
+        return EXIT_CONVERGENCE
+    except KeyboardInterrupt:
+        if args.debug:
+            traceback.print_exc()
+        print(f"fefric: interrupted{_kept(out_dir)}", file=sys.stderr)
+        return EXIT_INTERRUPT
     return 0
 
 
-def _prepare_out_dir(scene, out_dir, resume):
-    """Check a --resume folder (checkpoint, same scene); for a new run clear the files
-    of an earlier run in ``out_dir`` and save the scene as ``out_dir/scene.toml``.
-
-    Returns the step the run starts after (0 for a new run).
-    """
-    from fefric.io.output import atomic_write, clear_results, last_step
-    from fefric.io.scene import read_toml, scene_from_dict, scene_to_dict
-    from fefric.io.toml_writer import dumps
-
-    saved = out_dir / "scene.toml"
-    if resume:
-        if not (out_dir / "checkpoint.json").exists():
-            raise InputError("--resume", str(out_dir), "has no checkpoint.json to resume from")
-        if saved.exists():
-            previous = scene_from_dict(read_toml(saved), file=str(saved))
-            if previous != scene:
-                raise InputError(
-                    "--resume",
-                    str(out_dir),
-                    f"was run with another scene "
-                    f"({saved}); resume with that scene or choose a new --out",
-                )
-        return last_step(out_dir) or 0
-    out_dir.mkdir(parents=True, exist_ok=True)
-    clear_results(out_dir)
-    text = dumps(scene_to_dict(scene))
-
-    def write(tmp):
-        Path(tmp).write_text(text, encoding="utf-8")
-
-    atomic_write(saved, write)
-    return 0
-
-
-class _TerminateAsInterrupt:
-    """Within the block, SIGTERM raises KeyboardInterrupt (as Ctrl-C does)."""
-
-    def __enter__(self):
-        def handler(signum, frame):
-            raise KeyboardInterrupt
-
+def _as_number(text):
+    """An option's text as an int or float where it reads as one (else unchanged)."""
+    for kind in (int, float):
         try:
-            self.previous = signal.signal(signal.SIGTERM, handler)
-        except ValueError:  # not in the main thread
-            self.previous = None
-        return self
+            return kind(text)
+        except ValueError:
+            pass
+    return text
 
-    def __exit__(self, *exc):
-        if self.previous is not None:
-            signal.signal(signal.SIGTERM, self.previous)
-        return False
+
+def _kept(out_dir, written=None):
+    """``; results up to step N kept in DIR`` (N: ``written``, else the last row of the
+    folder's history), with the checkpoint a resume starts from when it is earlier."""
+    from fefric.io.output import last_history_step, last_step
+
+    written = last_history_step(out_dir) if written is None else written
+    checkpoint = last_step(out_dir)
+    if not written and checkpoint is None:
+        return f"; no step converged, nothing kept in {out_dir}"
+    text = f"; results up to step {written or checkpoint} kept in {out_dir}"
+    if checkpoint is not None and written and checkpoint < written:
+        text += f" (--resume continues from the checkpoint of step {checkpoint})"
+    return text
 
 
 def _cmd_diagrams(args):
-    from fefric.io.scene import read_toml
+    from fefric.laws import law_from_table
+    from fefric.laws.diagrams import write_diagrams
+    from fefric.validate import read_toml
 
     doc = read_toml(args.law)
     table = doc["friction"] if isinstance(doc.get("friction"), dict) else doc
-    q_values = _numbers(args.q, "--q", positive=True)
-    try:
-        n_beta = int(args.n_beta)
-    except ValueError:
-        n_beta = 0
-    if n_beta < 2:
-        raise InputError("--n-beta", args.n_beta, "must be an integer >= 2")
-    beta = _numbers(args.beta, "--beta") if args.beta is not None else None
-    law_from_table = _import("fefric.laws", "law_from_table", "fefric diagrams")
-    write_diagrams = _import("fefric.laws.diagrams", "write_diagrams", "fefric diagrams")
+    q_values = number_list(args.q, "--q", positive=True)
+    n_beta = integer(_as_number(args.n_beta), "--n-beta", low=2)
+    beta = number_list(args.beta, "--beta") if args.beta is not None else None
     try:
         law = law_from_table(table, key="friction")
     except InputError as err:
@@ -234,9 +185,27 @@ def _cmd_diagrams(args):
 
 
 def _cmd_fit(args):
-    cli_fit = _import("fefric.laws.fitting", "cli_fit", "fefric fit")
-    status = cli_fit(args)
-    return 0 if status is None else int(status)
+    """``fefric fit limit DATA.csv`` (Fig. 11) or ``fefric fit wear DATA.csv`` (eqn 37):
+    prints the fitted table as TOML (and writes it to ``--out``)."""
+    from fefric.io.measured import read_columns
+    from fefric.io.toml_writer import dumps
+    from fefric.laws.fitting import fit_limit, fit_wear
+
+    if args.what == "limit":
+        columns = read_columns(args.data, ("beta", "t_n"))
+        fit = fit_limit(columns["beta"], columns["t_n"], args.limit, args.terms, args.p)
+        comment = f"rms of t_n = {fit.rms:.3g}"
+        table = {"friction": fit.table}
+    else:
+        columns = read_columns(args.data, ("beta", "t_n", "wear_rate"))
+        fit = fit_wear(columns["beta"], columns["wear_rate"], columns["t_n"])
+        comment = f"wear_rate = gamma * t_n^q (eqn 37, gamma per unit N v), rms = {fit.rms:.3g}"
+        table = {"wear": fit.table}
+    text = f"# fitted to {args.data}: {comment}\n" + dumps(table)
+    print(text, end="")
+    if args.out:
+        Path(args.out).write_text(text, encoding="utf-8")
+    return 0
 
 
 def _cmd_plot(args):
@@ -255,20 +224,6 @@ def _error(text, debug):
     if debug:
         traceback.print_exc()
     print(f"fefric: error: {text}", file=sys.stderr)
-
-
-def _kept(out_dir):
-    from fefric.io.output import last_history_step, last_step
-
-    if out_dir is None:
-        return ""
-    written, checkpoint = last_history_step(out_dir), last_step(out_dir)
-    if written is None and checkpoint is None:
-        return f"; no step converged, nothing kept in {out_dir}"
-    text = f"; results up to step {written or checkpoint} kept in {out_dir}"
-    if checkpoint is not None and written is not None and checkpoint < written:
-        text += f" (--resume continues from the checkpoint of step {checkpoint})"
-    return text
 
 
 def main(argv=None):
@@ -290,19 +245,10 @@ def main(argv=None):
     except FileNotFoundError as err:
         _error(f"{err.filename}: no such file", debug)
         return EXIT_INPUT
-    except ConvergenceError as err:
-        kept = "" if "kept in" in str(err) else _kept(getattr(args, "_out_dir", None))
-        _error(f"{err}{kept}", debug)
-        return EXIT_CONVERGENCE
-    except _Unavailable as err:
-        _error(str(err), debug)
-        return 1
     except KeyboardInterrupt:
         if debug:
             traceback.print_exc()
-        out_dir = getattr(args, "_out_dir", None)
-        kept = _kept(out_dir).removeprefix("; ") if out_dir is not None else "nothing written"
-        print(f"fefric: interrupted; {kept}", file=sys.stderr)
+        print("fefric: interrupted; nothing written", file=sys.stderr)
         return EXIT_INTERRUPT
 
 

@@ -1,6 +1,10 @@
-"""Errors that fefric reports to the user as one line (no traceback)."""
+"""Errors that fefric reports to the user as one line (no traceback).
 
-__all__ = ["InputError", "ConvergenceError", "check_range"]
+They carry their parts as data (``InputError.key``, ``ConvergenceError.last_step``), so
+that the command line builds its messages from fields instead of parsing text.
+"""
+
+__all__ = ["InputError", "ConvergenceError", "RunInterrupted"]
 
 
 class InputError(ValueError):
@@ -27,34 +31,21 @@ class InputError(ValueError):
 
 
 class ConvergenceError(RuntimeError):
-    """Newton (with all step cuts) failed; the converged steps are kept."""
+    """Newton (with all step cuts) failed.
 
-
-def check_range(key, value, low=None, high=None, low_open=False, high_open=False):
-    """Raise InputError unless ``low (<|<=) value (<|<=) high``; return float(value).
-
-    >>> check_range("material.E", 2.0, 0.0, low_open=True)
-    2.0
-    >>> check_range("material.E", 0.0, 0.0, low_open=True)
-    Traceback (most recent call last):
-    ...
-    fefric.errors.InputError: material.E = 0.0: must be > 0
+    ``last_step`` is the last converged step (0: none) and ``out_dir`` the folder that
+    keeps the results up to it, once :func:`fefric.run.run_scene` has set them.
     """
-    import math
 
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(key, value, "must be a number") from None
-    if isinstance(value, bool) or not math.isfinite(x):
-        raise InputError(key, value, "must be a finite number")
-    lo_ok = low is None or (x > low if low_open else x >= low)
-    hi_ok = high is None or (x < high if high_open else x <= high)
-    if lo_ok and hi_ok:
-        return x
-    if low is not None and high is not None:
-        lb, hb = ("(" if low_open else "["), (")" if high_open else "]")
-        raise InputError(key, value, f"must be in {lb}{low:g}, {high:g}{hb}")
-    if low is not None:
-        raise InputError(key, value, f"must be {'>' if low_open else '>='} {low:g}")
-    raise InputError(key, value, f"must be {'<' if high_open else '<='} {high:g}")
+    def __init__(self, message, last_step=None, out_dir=None):
+        super().__init__(message)
+        self.last_step, self.out_dir = last_step, out_dir
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """A run stopped by Ctrl-C or SIGTERM; the results up to ``last_step`` (0: none)
+    are kept in ``out_dir``."""
+
+    def __init__(self, last_step, out_dir):
+        super().__init__(f"interrupted after step {last_step}")
+        self.last_step, self.out_dir = last_step, out_dir

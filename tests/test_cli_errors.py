@@ -24,14 +24,20 @@ def _fake_solver(monkeypatch, fail_at=None, error=ConvergenceError):
     """Install a fake ``fefric.run.run_scene`` that writes history + checkpoints."""
     calls = []
 
-    def run_scene(scene, out_dir, resume=False, progress=None):
+    def run_scene(scene, out_dir, resume=False, progress=None, **options):
         calls.append(
-            {"scene": scene, "out_dir": Path(out_dir), "resume": resume, "progress": progress}
+            {
+                "scene": scene,
+                "out_dir": Path(out_dir),
+                "resume": resume,
+                "progress": progress,
+                **options,
+            }
         )
         history = HistoryWriter(out_dir, ["step", "time", "newton_iterations"])
         for step in range(1, 4):
             if step == fail_at:
-                raise error(f"step {step}: Newton did not converge after 6 cuts")
+                raise error(f"step {step}: Newton did not converge after 6 cuts", step - 1, out_dir)
             history.append({"step": step, "time": 0.1 * step, "newton_iterations": 2})
             write_checkpoint(out_dir, {"u": np.zeros(3)}, {"step": step})
             progress.update(step, time=0.1 * step, iterations=2)
@@ -49,23 +55,10 @@ def test_run_calls_solver_with_scene_and_default_out(tmp_path, monkeypatch, caps
     (call,) = calls
     assert call["out_dir"] == Path("results/block_sliding_3d") and call["resume"] is False
     assert call["scene"].total_steps == 25 and call["progress"].quiet
-    assert (tmp_path / "results/block_sliding_3d/scene.toml").exists()
+    assert call["blas_threads"] == 1
     assert capsys.readouterr().err == ""
     assert main(["run", "--quiet"]) == 0
     assert calls[-1]["out_dir"] == Path("results/default")
-
-
-def test_new_run_clears_earlier_results_only(tmp_path, monkeypatch):
-    _fake_solver(monkeypatch)
-    out = tmp_path / "out"
-    out.mkdir()
-    for name in ("step_00099.vtu", "results.pvd", "history.csv", "checkpoint_00099.npz"):
-        (out / name).write_text("old")
-    (out / "notes.txt").write_text("mine")
-    assert main(["run", str(SCENE), "--out", str(out), "--quiet"]) == 0
-    assert not (out / "step_00099.vtu").exists() and not (out / "checkpoint_00099.npz").exists()
-    assert (out / "notes.txt").read_text() == "mine"
-    assert last_step(out) == 3 and "old" not in (out / "history.csv").read_text()
 
 
 def test_convergence_error_exit_3_keeps_results(tmp_path, monkeypatch, capsys):
@@ -80,36 +73,11 @@ def test_convergence_error_exit_3_keeps_results(tmp_path, monkeypatch, capsys):
 
 
 def test_keyboard_interrupt_exit_130(tmp_path, monkeypatch, capsys):
-    _fake_solver(monkeypatch, fail_at=2, error=lambda msg: KeyboardInterrupt())
+    _fake_solver(monkeypatch, fail_at=2, error=lambda *args: KeyboardInterrupt())
     out = tmp_path / "out"
     assert main(["run", str(SCENE), "--out", str(out), "--quiet"]) == 130
     err = capsys.readouterr().err
     assert err == f"fefric: interrupted; results up to step 1 kept in {out}\n"
-
-
-def test_resume_checks_folder_and_scene(tmp_path, monkeypatch, capsys):
-    calls = _fake_solver(monkeypatch)
-    out = tmp_path / "out"
-    assert main(["run", str(SCENE), "--resume", str(out), "--quiet"]) == 2
-    assert "--resume = " in capsys.readouterr().err  # no checkpoint yet
-    assert main(["run", str(SCENE), "--out", str(out), "--quiet"]) == 0
-    assert main(["run", str(SCENE), "--resume", str(out), "--quiet"]) == 0
-    assert calls[-1]["resume"] is True and calls[-1]["progress"].start_step == 3
-    other = tmp_path / "other.toml"
-    other.write_text(SCENE.read_text().replace("E = 1.0", "E = 2.0"))
-    assert main(["run", str(other), "--resume", str(out)]) == 2
-    err = capsys.readouterr().err
-    assert "was run with another scene" in err and err.count("\n") == 1
-    assert main(["run", str(SCENE), "--resume", str(out), "--out", str(tmp_path / "x")]) == 2
-    assert "must be the --resume folder" in capsys.readouterr().err
-
-
-def test_missing_solver_is_one_line(tmp_path, monkeypatch, capsys):
-    monkeypatch.setitem(sys.modules, "fefric.run", None)
-    assert main(["run", str(SCENE), "--out", str(tmp_path / "o")]) == 1
-    err = capsys.readouterr().err
-    assert err.startswith("fefric: error: fefric run is not available") and err.count("\n") == 1
-    assert not (tmp_path / "o").exists()
 
 
 def test_no_command_prints_help(capsys):
@@ -122,7 +90,7 @@ def test_no_command_prints_help(capsys):
     [
         (["--q", "0.5,-1"], "--q = '0.5,-1': must be comma-separated numbers > 0"),
         (["--q", "a,b"], "--q = 'a,b'"),
-        (["--n-beta", "1"], "--n-beta = '1': must be an integer >= 2"),
+        (["--n-beta", "1"], "--n-beta = 1: must be an integer >= 2"),
         (["--beta", "0.1,x"], "--beta = '0.1,x': must be comma-separated numbers"),
     ],
 )
@@ -186,11 +154,15 @@ def test_plot_unknown_field_lists_fields(tmp_path, capsys):
 
 FAKE_RUN = textwrap.dedent(
     """
-    import sys, time, types
+    import signal, sys, time, types
     import numpy as np
     from fefric.io.output import HistoryWriter, write_checkpoint
 
-    def run_scene(scene, out_dir, resume=False, progress=None):
+    def run_scene(scene, out_dir, resume=False, progress=None, **options):
+        def interrupt(signum, frame):  # as the real run_scene does
+            raise KeyboardInterrupt
+
+        signal.signal(signal.SIGTERM, interrupt)
         history = HistoryWriter(out_dir, ["step", "time"])
         for step in range(1, scene.total_steps + 1):
             history.append({"step": step, "time": 0.1 * step})

@@ -9,7 +9,8 @@ import skfem as fem
 from skfem.io.meshio import HEX_MAPPING
 
 from fefric.errors import InputError
-from fefric.fem import box_mesh, file_mesh
+from fefric.fem import box_mesh, element_names, file_mesh
+from fefric.io.scene import scene_from_dict
 
 MESHES = Path(__file__).resolve().parents[1] / "meshes"
 SIZE3 = [1.0, 2.0, 0.5]
@@ -79,23 +80,31 @@ def test_default_normal_and_h():
     ("size", "cells", "element", "key"),
     [
         ([1.0], [1], "quad1", "mesh.box"),
-        ([1.0, -1.0], [1, 1], "quad1", "mesh.box"),
+        ([1.0, -1.0], [1, 1], "quad1", "mesh.box[1]"),
         ([1.0, 1.0], [1, 1, 1], "quad1", "mesh.cells"),
-        ([1.0, 1.0], [1, 0], "quad1", "mesh.cells"),
-        ([1.0, 1.0], [1, 1.5], "quad1", "mesh.cells"),
+        ([1.0, 1.0], [1, 0], "quad1", "mesh.cells[1]"),
+        ([1.0, 1.0], [1, 1.5], "quad1", "mesh.cells[1]"),
         ([1.0, 1.0], [1, 1], "hex1", "mesh.element"),
         ([1.0, 1.0, 1.0], [1, 1, 1], "hex8", "mesh.element"),
     ],
 )
 def test_box_validation(size, cells, element, key):
+    """A box is checked once, by the scene schema (box_mesh takes it as given)."""
+    load = {"steps": 1, "displacement": [0.0] * len(size)}
     with pytest.raises(InputError) as err:
-        box_mesh(size, cells, element)
+        scene_from_dict({"mesh": {"box": size, "cells": cells, "element": element}, "load": [load]})
     assert err.value.key == key
 
 
 def test_box_element_message():
-    with pytest.raises(InputError, match=r"mesh.element = 'hex8': must be one of hex1, tet1"):
-        box_mesh([1.0, 1.0, 1.0], [1, 1, 1], "hex8")
+    with pytest.raises(InputError, match=r"mesh.element = 'hex8': must be one of 'hex1', 'tet1'"):
+        scene_from_dict(
+            {
+                "mesh": {"box": [1.0, 1.0, 1.0], "cells": [1, 1, 1], "element": "hex8"},
+                "load": [{"steps": 1, "displacement": [0.0, 0.0, 0.0]}],
+            }
+        )
+    assert element_names(2) == ("quad1", "tri1") and element_names(3) == ("hex1", "tet1")
 
 
 def test_half_cylinder_file():
@@ -121,7 +130,7 @@ def test_file_mesh_3d_and_errors(tmp_path):
     assert np.allclose(bm.points[bm.loaded_nodes, 2], 0.5)
     with pytest.raises(InputError) as err:
         file_mesh(MESHES / "block_tet_3d.msh", contact_name="bottom")
-    assert err.value.key == "mesh.contact" and "contact, loaded" in str(err.value)
+    assert err.value.key == "mesh.contact" and "'contact', 'loaded'" in str(err.value)
     with pytest.raises(InputError) as err:
         file_mesh(MESHES / "block_tet_3d.msh", loaded_name="top")
     assert err.value.key == "mesh.loaded"

@@ -2,10 +2,13 @@
 
 import copy
 import math
+import shutil
 import subprocess
 import sys
 from pathlib import Path
 
+import meshio
+import numpy as np
 import pytest
 
 from fefric.cli import main
@@ -340,49 +343,73 @@ def test_default_scene_round_trip_via_toml(tmp_path):
     assert load_scene(_write(tmp_path, scene_to_dict(s), "b.toml")) == s
 
 
-def test_mesh_file_relative_to_scene(tmp_path):
-    meshio = pytest.importorskip("meshio")
-    import numpy as np
+MESHES = Path(__file__).resolve().parents[1] / "meshes"
 
+
+def test_mesh_file_relative_to_scene(tmp_path):
+    """A relative mesh.file is taken from the scene's folder, resolved once, and read
+    into the scene (the block mesh the model uses)."""
     folder = tmp_path / "meshes"
     folder.mkdir()
-    points = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
-    mesh = meshio.Mesh(points, [("tetra", np.array([[0, 1, 2, 3]]))])
-    meshio.write(folder / "one.vtu", mesh)
+    shutil.copy(MESHES / "block_tet_3d.msh", folder / "block.msh")
     d = copy.deepcopy(GOOD)
-    d["mesh"] = {"file": "meshes/one.vtu", "contact": "bottom", "loaded": "top"}
+    d["mesh"] = {"file": "meshes/block.msh", "contact": "contact", "loaded": "loaded"}
     s = load_scene(_write(tmp_path, d))
     assert s.dim == 3 and s.mesh.element == "tet1"
-    assert Path(s.mesh.file) == (folder / "one.vtu").resolve()
+    assert Path(s.mesh.file) == (folder / "block.msh").resolve()
+    assert s.mesh.block.element == "tet1" and s.mesh.block.contact_nodes.size > 0
     del d["mesh"]["loaded"]
     with pytest.raises(InputError, match=r"mesh\.loaded = missing: required with mesh\.file"):
         load_scene(_write(tmp_path, d))
 
 
-def test_mesh_file_boundary_names_checked(tmp_path):
-    meshio = pytest.importorskip("meshio")
-    import numpy as np
-
+def _one_tet(path, bottom, top):
+    """A Gmsh file of one tetrahedron with the named facet groups bottom and top."""
     points = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
     mesh = meshio.Mesh(
         points,
-        [("tetra", np.array([[0, 1, 2, 3]])), ("triangle", np.array([[0, 1, 2], [0, 1, 3]]))],
+        [("tetra", np.array([[0, 1, 2, 3]])), ("triangle", np.array([bottom, top]))],
         cell_data={
             "gmsh:physical": [np.array([3]), np.array([1, 2])],
             "gmsh:geometrical": [np.array([1]), np.array([1, 2])],
         },
         field_data={"body": np.array([3, 3]), "bottom": np.array([1, 2]), "top": np.array([2, 2])},
     )
-    meshio.write(tmp_path / "named.msh", mesh, file_format="gmsh22", binary=False)
+    meshio.write(path, mesh, file_format="gmsh22", binary=False)
+
+
+def test_mesh_file_boundary_names_checked(tmp_path):
+    shutil.copy(MESHES / "block_tet_3d.msh", tmp_path / "block.msh")
     d = copy.deepcopy(GOOD)
-    d["mesh"] = {"file": "named.msh", "contact": "bottom", "loaded": "top"}
-    assert load_scene(_write(tmp_path, d)).mesh.contact == "bottom"
+    d["mesh"] = {"file": "block.msh", "contact": "contact", "loaded": "loaded"}
+    assert load_scene(_write(tmp_path, d)).mesh.contact == "contact"
     d["mesh"]["loaded"] = "lid"
-    with pytest.raises(InputError, match=r"mesh\.loaded = 'lid': no such boundary.*'bottom'"):
+    with pytest.raises(InputError, match=r"mesh\.loaded = 'lid': no such boundary.*'contact'"):
         load_scene(_write(tmp_path, d))
     (tmp_path / "garbage.msh").write_text("not a mesh")
     d["mesh"]["file"] = "garbage.msh"
     with pytest.raises(InputError, match=r"mesh\.file = 'garbage.msh': cannot be read"):
+        load_scene(_write(tmp_path, d))
+
+
+def test_mesh_file_geometry_checked_by_the_scene(tmp_path):
+    """Boundaries sharing nodes, a contact face turned away from the plane and a mesh
+    without named boundaries are rejected by the scene check, before a run starts."""
+    _one_tet(tmp_path / "tet.msh", bottom=[0, 1, 2], top=[0, 1, 3])
+    d = copy.deepcopy(GOOD)
+    d["mesh"] = {"file": "tet.msh", "contact": "bottom", "loaded": "top"}
+    with pytest.raises(InputError, match=r"mesh\.contact = .*share nodes"):
+        load_scene(_write(tmp_path, d))
+    shutil.copy(MESHES / "block_tet_3d.msh", tmp_path / "block.msh")
+    d["mesh"] = {"file": "block.msh", "contact": "contact", "loaded": "loaded"}
+    d["plane"] = {"normal": [0.0, 0.0, -1.0]}
+    with pytest.raises(InputError, match=r"plane\.normal = \[0.0, 0.0, -1.0\]: the contact"):
+        load_scene(_write(tmp_path, d))
+    points = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
+    meshio.write(tmp_path / "plain.vtu", meshio.Mesh(points, [("tetra", [[0, 1, 2, 3]])]))
+    d["mesh"]["file"] = "plain.vtu"
+    del d["plane"]
+    with pytest.raises(InputError, match=r"mesh\.contact = 'contact': no such boundary.*none"):
         load_scene(_write(tmp_path, d))
 
 

@@ -15,10 +15,10 @@ FRICTION_CASES = [
     ({**ELL, "limit": "superelliptic", "n": 0.9}, "friction.n", "0.9", "must be >= 1"),
     ({**ELL, "potential": "elliptic", "p": 1.4}, "friction.p", "1.4", "[0, 1]"),
     ({**ELL, "potential": "elliptic", "p": -0.1}, "friction.p", "-0.1", "[0, 1]"),
-    ({**ELL, "potential": "power"}, "friction.p", "'missing'", "required"),
+    ({**ELL, "potential": "power"}, "friction.p", "missing", "required"),
     ({**ELL, "tehta": 0.1}, "friction.tehta", "0.1", "did you mean 'theta'?"),
     ({**ELL, "c3": 0.1}, "friction.c3", "0.1", "allowed: limit, theta, potential, p, c1, c2"),
-    ({**ELL, "limit": "eliptic"}, "friction.limit", "'eliptic'", "coulomb, elliptic"),
+    ({**ELL, "limit": "eliptic"}, "friction.limit", "'eliptic'", "'coulomb', 'elliptic'"),
     ({"c1": 0.4, "c2": 0.2}, "friction.limit", "None", "must be one of"),
     ({"limit": "fourier", "a": [0.5, 0.0, 0.6]}, "friction.a", "[0.5, 0.0, 0.6]", "> 0"),
     ({"limit": "fourier", "a": []}, "friction.a", "[]", "list of numbers"),
@@ -26,7 +26,7 @@ FRICTION_CASES = [
     ({**ASP, "phi": 1.6}, "friction.phi", "1.6", "[0, 1.5708)"),
     ({**ASP, "phi1": 1.5707963267948966, "phi2": 0.2}, "friction.phi1", "1.57", "1.5708)"),
     ({**ASP, "phi": 0.3, "phi1": 0.2}, "friction.phi", "0.3", "either phi or phi1 and phi2"),
-    ({**ASP, "phi1": 0.3}, "friction.phi2", "'missing'", "required"),
+    ({**ASP, "phi1": 0.3}, "friction.phi2", "missing", "required"),
     ({**ASP, "mu": 0.0, "phi": 0.3}, "friction.mu", "0.0", "must be > 0"),
     (
         {"limit": "fourier", "a": [2.0, 0.0, 0.5], "potential": "power", "p": 0.3},
@@ -56,7 +56,7 @@ FRICTION_CASES = [
     ({"limit": "coulomb", "mu": 0.3, "p": 0.5}, "friction.p", "0.5", "not used"),
     ({"limit": "coulomb", "mu": 0.3, "potential": "x"}, "friction.potential", "'x'", "power"),
     ({"limit": "coulomb", "mu": float("nan")}, "friction.mu", "nan", "finite number"),
-    ({"limit": "coulomb", "mu": True}, "friction.mu", "True", "must be a number"),
+    ({"limit": "coulomb", "mu": True}, "friction.mu", "true", "must be a number"),
     ({"limit": "coulomb", "mu": 0.3, "theta": "x"}, "friction.theta", "'x'", "number"),
 ]
 
@@ -75,7 +75,7 @@ WEAR_CASES = [
     ({"gamma": 1e-4, "q": 0}, "wear.q", "0", "must be > 0"),
     ({"gamma": 1e-4, "q": -1.0}, "wear.q", "-1.0", "must be > 0"),
     ({"gamma": -1.0}, "wear.gamma", "-1.0", "must be >= 0"),
-    ({"q": 1.0}, "wear.gamma", "'missing'", "required"),
+    ({"q": 1.0}, "wear.gamma", "missing", "required"),
     ({"gamma": 1.0, "qq": 1.0}, "wear.qq", "1.0", "did you mean 'q'?"),
     ({"gamma": 1.0, "counterface_fraction": 1.5}, "wear.counterface_fraction", "1.5", "[0, 1]"),
 ]

@@ -1,13 +1,14 @@
 """Identification (Fig. 11, eqn 37): recovered parameters from exact synthetic data."""
 
-import types
+import tomllib
 
 import numpy as np
 import pytest
 
+from fefric.cli import main
 from fefric.errors import InputError
-from fefric.laws import point_rule
-from fefric.laws.fitting import cli_fit, fit_jacobs, fit_limit, fit_wear, jacobs_tn, limit_law
+from fefric.laws import jacobs_model, point_rule
+from fefric.laws.fitting import fit_jacobs_model, fit_limit, fit_wear, limit_law
 
 BETA = np.linspace(0.0, np.pi, 31)
 
@@ -49,18 +50,15 @@ def test_fit_limit_keeps_the_potential_convex():
 
 
 def test_fit_wear_and_jacobs():
-    t_n = jacobs_tn(BETA, 0.111, 0.018)
-    rate = 6.72 * t_n**2.78
+    t_n, rate = jacobs_model(BETA, 0.111, 0.018, 6.72, 2.78)
     wear = fit_wear(BETA, rate, t_n)
     assert (wear.a3, wear.q) == pytest.approx((6.72, 2.78), rel=1e-10)
-    wear = fit_wear(BETA, rate, lambda b: jacobs_tn(b, 0.111, 0.018))
+    wear = fit_wear(BETA, rate, lambda b: jacobs_model(b, 0.111, 0.018)[0])
     assert wear.q == pytest.approx(2.78, rel=1e-10)
-    assert fit_jacobs(BETA, t_n, rate) == pytest.approx((0.111, 0.018, 6.72, 2.78), rel=1e-9)
+    assert fit_jacobs_model(BETA, t_n, rate) == pytest.approx((0.111, 0.018, 6.72, 2.78), rel=1e-9)
 
 
-def test_cli_fit_prints_toml(tmp_path, capsys):
-    import tomllib
-
+def test_fit_command_prints_toml(tmp_path, capsys):
     true = limit_law("fourier", [0.1, 0.0, 0.035], 0.05)
     path = tmp_path / "tn.csv"
     t_n = point_rule(true, BETA).t_n
@@ -72,18 +70,16 @@ def test_cli_fit_prints_toml(tmp_path, capsys):
             for b, t, r in zip(BETA, t_n, rate, strict=True)
         )
     )
-    args = types.SimpleNamespace(kind="limit", data=str(path), limit="fourier", terms=3, p=0.05)
-    assert cli_fit(args) == 0
+    assert main(["fit", "limit", str(path), "--terms", "3", "--p", "0.05"]) == 0
     table = tomllib.loads(capsys.readouterr().out)["friction"]
     np.testing.assert_allclose(table["a"], [0.1, 0.0, 0.035], atol=1e-10)
     assert table["potential"] == "power" and table["p"] == 0.05
-    args = types.SimpleNamespace(what="wear", data=str(path), out=str(tmp_path / "w.toml"))
-    assert cli_fit(args) == 0
-    wear = tomllib.loads(capsys.readouterr().out)["wear"]
+    out = tmp_path / "w.toml"
+    assert main(["fit", "wear", str(path), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    wear = tomllib.loads(printed)["wear"]
     assert (wear["gamma"], wear["q"]) == pytest.approx((6.72, 2.78), rel=1e-10)
-    assert (tmp_path / "w.toml").exists()
+    assert out.read_text() == printed
     path.write_text("beta,x\n0,1\n1,2\n")
-    with pytest.raises(InputError, match="must include beta,t_n"):
-        cli_fit(
-            types.SimpleNamespace(kind="limit", data=str(path), limit="fourier", terms=2, p=None)
-        )
+    assert main(["fit", "limit", str(path)]) == 2
+    assert "must include beta,t_n" in capsys.readouterr().err

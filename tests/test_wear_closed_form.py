@@ -21,8 +21,8 @@ import pytest
 
 from fefric.io.output import read_checkpoint
 from fefric.io.scene import scene_from_dict
-from fefric.laws import jacobs_fit, point_rule
-from fefric.laws.fitting import fit_limit, fit_wear, jacobs_tn
+from fefric.laws import jacobs_model, point_rule
+from fefric.laws.fitting import fit_limit, fit_wear
 from fefric.run import run_scene
 
 SCALE = 1e-9  # friction "off" to this relative size: uniform pressure
@@ -201,9 +201,9 @@ def test_jacobs_fit_reproduced_by_sliding_at_several_directions(out_dir):
     a1, a2, a3, q = 0.111, 0.018, 6.72, 2.78
     RATE_UNIT = 1e-3  # γ = a3 · 1e-3 (wear is linear in γ): the pressure barely redistributes
     sample = np.linspace(0.0, np.pi / 2, 19)
-    fit = fit_limit(sample, jacobs_tn(sample, a1, a2), "fourier", terms=4, p=0.0)
+    fit = fit_limit(sample, jacobs_model(sample, a1, a2)[0], "fourier", terms=4, p=0.0)
     fine = np.linspace(0.0, np.pi / 2, 91)
-    law_error = np.max(np.abs(point_rule(fit.law, fine).t_n / jacobs_tn(fine, a1, a2) - 1.0))
+    law_error = np.max(np.abs(point_rule(fit.law, fine).t_n / jacobs_model(fine, a1, a2)[0] - 1.0))
     assert law_error < 0.035
     friction = dict(fit.table)
     friction["a"] = [float(x) for x in friction["a"]]
@@ -223,7 +223,7 @@ def test_jacobs_fit_reproduced_by_sliding_at_several_directions(out_dir):
     np.testing.assert_allclose(t_n, point_rule(fit.law, betas).t_n, rtol=1e-6)
     measured = fit_wear(betas, rates, t_n)
     assert (measured.a3, measured.q) == pytest.approx((a3, q), rel=1e-6)
-    _, jacobs_rate = jacobs_fit(betas, a1, a2, a3, q)
+    _, jacobs_rate = jacobs_model(betas, a1, a2, a3, q)
     np.testing.assert_allclose(rates, jacobs_rate, rtol=q * law_error * 1.05)
     # across the quadrant the rate rises by ((a1 + a2)/a1)^q = 1.5 (Fig. 6); the fitted
     # law is not monotone in between (it wiggles where Jacobs' t_n is flat)

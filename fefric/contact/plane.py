@@ -47,6 +47,8 @@ class RigidPlane:
 
     @classmethod
     def from_arrays(cls, point, normal, velocity=None):
+        """A plane from array-likes; ``normal`` of any length is normalised (a scene's
+        plane is normalised by the scene check and built directly)."""
         normal = np.asarray(normal, dtype=float)
         normal = normal / np.linalg.norm(normal)
         point = np.asarray(point, dtype=float)

@@ -8,14 +8,9 @@ vertices; the areas sum to the measure of the boundary (its length in 2D).
 import numpy as np
 import skfem as fem
 
-__all__ = ["lumped_nodal_areas"]
+from fefric.fem.mesh import ELEMENTS
 
-_SCALAR = {
-    "quad1": fem.ElementQuad1,
-    "tri1": fem.ElementTriP1,
-    "hex1": fem.ElementHex1,
-    "tet1": fem.ElementTetP1,
-}
+__all__ = ["lumped_nodal_areas"]
 
 
 @fem.LinearForm
@@ -52,5 +47,5 @@ def lumped_nodal_areas(block_mesh, facets, nodes=None):
         nodes = np.unique(mesh.facets[:, facets])
     if len(facets) == 0:
         return np.zeros(len(nodes))
-    basis = fem.FacetBasis(mesh, _SCALAR[block_mesh.element](), facets=facets, intorder=2)
+    basis = fem.FacetBasis(mesh, ELEMENTS[block_mesh.element].scalar(), facets=facets, intorder=2)
     return _one.assemble(basis)[np.asarray(nodes, dtype=np.int64)]

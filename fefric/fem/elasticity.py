@@ -21,15 +21,16 @@ import numpy as np
 import scipy.sparse as sp
 import skfem as fem
 
-__all__ = ["lame", "scalar_basis", "stiffness_matrix", "nodal_stress", "von_mises"]
+from fefric.fem.mesh import ELEMENTS
 
-#: element name -> (scalar skfem element, integration order of the fast path)
-_SCALAR = {
-    "quad1": (fem.ElementQuad1, 3),  # 2x2 Gauss
-    "tri1": (fem.ElementTriP1, 1),  # 1 point
-    "hex1": (fem.ElementHex1, 3),  # 2x2x2 Gauss
-    "tet1": (fem.ElementTetP1, 1),  # 1 point
-}
+__all__ = [
+    "lame",
+    "scalar_basis",
+    "stiffness_matrix",
+    "StressRecovery",
+    "nodal_stress",
+    "von_mises",
+]
 
 
 def lame(E, nu):
@@ -46,8 +47,9 @@ def scalar_basis(block_mesh, intorder=None):
 
     Its local function ``a`` on element ``e`` belongs to node ``mesh.t[a, e]``.
     """
-    element, order = _SCALAR[block_mesh.element]
-    return fem.Basis(block_mesh.mesh, element(), intorder=order if intorder is None else intorder)
+    element = ELEMENTS[block_mesh.element]
+    order = element.intorder if intorder is None else intorder
+    return fem.Basis(block_mesh.mesh, element.scalar(), intorder=order)
 
 
 def _gradients(basis):
@@ -137,20 +139,13 @@ def _quadrature_stress(block_mesh, u, E, nu, basis):
     return sigma
 
 
-_RECOVERY_CACHE = {}  # id(skfem mesh) -> (mesh, operators); a few meshes at most
-
-
 def _gradient_recovery(block_mesh):
     r"""Sparse operators ``M[i]`` (nnodes, nnodes): nodal average of ``du/dx_i``.
 
     ``(M[i] @ U)[n, c]`` is the volume-weighted average of ``du_c/dx_i`` over the
-    quadrature points around node ``n`` (weights :math:`\int N_a\,dV`). Built once per
-    mesh, so the stress of each written step is ``dim`` sparse products.
+    quadrature points around node ``n`` (weights :math:`\int N_a\,dV`).
     """
     mesh = block_mesh.mesh
-    hit = _RECOVERY_CACHE.get(id(mesh))
-    if hit is not None and hit[0] is mesh:
-        return hit[1]
     basis = scalar_basis(block_mesh)
     G, _ = _gradients(basis)  # (nloc, dim, nel, nqp)
     phi = np.stack([np.asarray(b[0]) for b in basis.basis])  # (nloc, nel, nqp)
@@ -162,36 +157,44 @@ def _gradient_recovery(block_mesh):
     coeff /= weight[t.T][None, :, :, None]
     rows = np.broadcast_to(t.T[:, :, None], coeff.shape[1:]).ravel()
     cols = np.broadcast_to(t.T[:, None, :], coeff.shape[1:]).ravel()
-    ops = [sp.csr_matrix((c.ravel(), (rows, cols)), shape=(nn, nn)) for c in coeff]
-    if len(_RECOVERY_CACHE) >= 4:
-        _RECOVERY_CACHE.clear()
-    _RECOVERY_CACHE[id(mesh)] = (mesh, ops)
-    return ops
+    return [sp.csr_matrix((c.ravel(), (rows, cols)), shape=(nn, nn)) for c in coeff]
 
 
-def nodal_stress(block_mesh, u, E, nu):
-    r"""Cauchy stress at the nodes, shape (nnodes, 3, 3).
+class StressRecovery:
+    r"""Cauchy stress at the nodes of one mesh and material, shape (nnodes, 3, 3).
 
     Quadrature-point stresses are averaged to the nodes with the weights
     :math:`\int N_a\,dV` (a lumped L2 projection, i.e. volume weighted); a uniform
     stress is recovered exactly. The stress is linear in the displacement gradient, so
-    the gradient is averaged (one sparse product per axis, the operators built once per
-    mesh) and the stress taken from it. In 2D (plane strain) :math:`\sigma_{zz} =
+    the gradient is averaged (one sparse product per axis, with operators built once
+    here) and the stress taken from it. In 2D (plane strain) :math:`\sigma_{zz} =
     \nu(\sigma_{xx} + \sigma_{yy})` and the out-of-plane shears are zero.
     """
-    lam, mu = lame(E, nu)
-    dim = block_mesh.dim
-    U = np.asarray(u, dtype=float).reshape(-1, dim)
-    ops = _gradient_recovery(block_mesh)
-    grad_u = np.stack([op @ U for op in ops], axis=2)  # (nn, c, i) = du_c/dx_i
-    nn = U.shape[0]
-    eps = np.zeros((nn, 3, 3))
-    eps[:, :dim, :dim] = 0.5 * (grad_u + grad_u.transpose(0, 2, 1))
-    tr = np.trace(eps, axis1=1, axis2=2)
-    sigma = 2.0 * mu * eps
-    for i in range(3):
-        sigma[:, i, i] += lam * tr
-    return sigma
+
+    def __init__(self, block_mesh, E, nu):
+        self.dim = block_mesh.dim
+        self.lam, self.mu = lame(E, nu)
+        self.operators = _gradient_recovery(block_mesh)
+
+    def __call__(self, u):
+        """The nodal stress of the displacement ``u`` (ndof,)."""
+        dim = self.dim
+        U = np.asarray(u, dtype=float).reshape(-1, dim)
+        grad_u = np.stack([op @ U for op in self.operators], axis=2)  # (nn, c, i) = du_c/dx_i
+        nn = U.shape[0]
+        eps = np.zeros((nn, 3, 3))
+        eps[:, :dim, :dim] = 0.5 * (grad_u + grad_u.transpose(0, 2, 1))
+        tr = np.trace(eps, axis1=1, axis2=2)
+        sigma = 2.0 * self.mu * eps
+        for i in range(3):
+            sigma[:, i, i] += self.lam * tr
+        return sigma
+
+
+def nodal_stress(block_mesh, u, E, nu):
+    """:class:`StressRecovery` of one displacement (a run keeps one recovery instead,
+    so that its operators are built once)."""
+    return StressRecovery(block_mesh, E, nu)(u)
 
 
 def _nodal_stress_reference(block_mesh, u, E, nu):

@@ -6,23 +6,80 @@ generated box (:func:`box_mesh`) or a Gmsh file with named physical groups
 (:func:`file_mesh`).
 """
 
+import contextlib
+import io
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import skfem as fem
 
 from fefric.errors import InputError
 
-__all__ = ["vtk_cells", "BlockMesh", "box_mesh", "file_mesh", "ELEMENTS"]
+__all__ = [
+    "vtk_cells",
+    "BlockMesh",
+    "box_mesh",
+    "file_mesh",
+    "check_facing",
+    "ELEMENTS",
+    "ElementType",
+    "ELEMENT_ALIASES",
+    "QUADRATIC_ELEMENTS",
+    "element_names",
+]
 
-#: element name -> (skfem mesh class, dimension)
+
+class ElementType(NamedTuple):
+    """An element: its skfem mesh class, dimension, scalar skfem element and the
+    integration order of the stiffness (2x2(x2) Gauss points for quads and hexes, one
+    point for the constant-strain triangles and tetrahedra)."""
+
+    mesh: type
+    dim: int
+    scalar: type
+    intorder: int
+
+
+#: The elements fefric assembles, by name. The first of each dimension is a generated
+#: box's default. This table is the one list of elements: the scene schema, the
+#: assembly, the contact areas and the output ask it.
 ELEMENTS = {
-    "quad1": (fem.MeshQuad, 2),
-    "tri1": (fem.MeshTri, 2),
-    "hex1": (fem.MeshHex, 3),
-    "tet1": (fem.MeshTet, 3),
+    "quad1": ElementType(fem.MeshQuad1, 2, fem.ElementQuad1, 3),
+    "tri1": ElementType(fem.MeshTri1, 2, fem.ElementTriP1, 1),
+    "hex1": ElementType(fem.MeshHex1, 3, fem.ElementHex1, 3),
+    "tet1": ElementType(fem.MeshTet1, 3, fem.ElementTetP1, 1),
 }
+
+#: Other names of the elements (node counts, meshio names), for "did you mean" hints.
+ELEMENT_ALIASES = {
+    "quad4": "quad1",
+    "quad": "quad1",
+    "tri3": "tri1",
+    "triangle": "tri1",
+    "hex8": "hex1",
+    "hexahedron": "hex1",
+    "tet4": "tet1",
+    "tetra": "tet1",
+}
+
+#: Quadratic elements by their names and skfem mesh classes: not supported (the
+#: assembly, the lumped contact areas and the stress recovery are for linear elements).
+QUADRATIC_ELEMENTS = {
+    **dict.fromkeys(("quad2", "quad8", "quad9", "tri2", "tri6", "triangle6"), 2),
+    **dict.fromkeys(("hex2", "hex20", "hex27", "tet2", "tet10", "tetra10"), 3),
+}
+_QUADRATIC_MESHES = (fem.MeshQuad2, fem.MeshTri2, fem.MeshHex2, fem.MeshTet2)
+
+
+def element_names(dim):
+    """The element names of a dimension, the default first.
+
+    >>> element_names(3)
+    ('hex1', 'tet1')
+    """
+    return tuple(name for name, element in ELEMENTS.items() if element.dim == dim)
 
 
 @dataclass
@@ -36,7 +93,7 @@ class BlockMesh:
     dim : int
         2 (plane strain) or 3.
     element : str
-        One of :data:`ELEMENTS` (``quad1``, ``tri1``, ``hex1``, ``tet1``).
+        A name of :data:`ELEMENTS` (``quad1``, ``tri1``, ``hex1``, ``tet1``).
     contact_facets, loaded_facets : ndarray of int
         Facet indices (columns of ``mesh.facets``) of the two boundaries.
     contact_nodes, loaded_nodes : ndarray of int
@@ -103,42 +160,22 @@ def _make(mesh, element, contact_facets, loaded_facets):
     )
 
 
-def _check_box(size, cells, element):
-    try:
-        size = [float(s) for s in size]
-    except (TypeError, ValueError):
-        raise InputError("mesh.box", size, "must be 2 or 3 positive numbers") from None
-    if len(size) not in (2, 3) or not all(np.isfinite(s) and s > 0 for s in size):
-        raise InputError("mesh.box", size, "must be 2 or 3 positive numbers")
-    dim = len(size)
-    ok = (
-        not isinstance(cells, str)
-        and hasattr(cells, "__len__")
-        and len(cells) == dim
-        and all(isinstance(c, int | np.integer) and not isinstance(c, bool) for c in cells)
-        and all(c > 0 for c in cells)
-    )
-    if not ok:
-        raise InputError("mesh.cells", cells, f"must be {dim} positive integers (one per box side)")
-    allowed = [name for name, (_, d) in ELEMENTS.items() if d == dim]
-    if element not in allowed:
-        raise InputError("mesh.element", element, f"must be one of {', '.join(allowed)}")
-    return size, [int(c) for c in cells], dim
-
-
 def box_mesh(size, cells, element=None, plane_normal=None):
     """Mesh the block ``[0, Lx] x [0, Ly] (x [0, Lz])``.
+
+    The arguments are those of a validated scene (:mod:`fefric.io.scene` checks them);
+    they are not checked again here.
 
     Parameters
     ----------
     size : sequence of float
-        ``(Lx, Ly)`` for 2D plane strain or ``(Lx, Ly, Lz)`` for 3D.
+        ``(Lx, Ly)`` for 2D plane strain or ``(Lx, Ly, Lz)`` for 3D, positive.
     cells : sequence of int
-        Number of cells per side, same length as ``size``.
+        Number of cells per side (>= 1), same length as ``size``.
     element : str, optional
-        ``quad1`` / ``tri1`` (2D), ``hex1`` / ``tet1`` (3D); default quad1 / hex1.
+        One of :func:`element_names` of the dimension; default its first.
     plane_normal : sequence of float, optional
-        Unit normal of the rigid plane, pointing into the block (default: +y in 2D,
+        Normal of the rigid plane, pointing into the block (default: +y in 2D,
         +z in 3D). The contact face is the box face whose outward normal is most
         anti-parallel to it; the loaded face is the opposite one.
 
@@ -151,22 +188,12 @@ def box_mesh(size, cells, element=None, plane_normal=None):
     >>> bm = box_mesh([2.0, 1.0], [4, 2], "quad1")
     >>> bm.contact_nodes.tolist(), bm.h_contact
     ([0, 3, 6, 9, 12], 0.5)
-    >>> box_mesh([1.0, 1.0], [2, 2], "hex1")
-    Traceback (most recent call last):
-    ...
-    fefric.errors.InputError: mesh.element = 'hex1': must be one of quad1, tri1
     """
-    dim = len(size) if hasattr(size, "__len__") else 0
-    if element is None:
-        element = "hex1" if dim == 3 else "quad1"
-    size, cells, dim = _check_box(size, cells, element)
-    if plane_normal is None:
-        plane_normal = np.eye(dim)[-1]
-    n = np.asarray(plane_normal, dtype=float)
-    if n.shape != (dim,) or not np.all(np.isfinite(n)) or not np.any(n):
-        raise InputError("plane.normal", list(plane_normal), f"must be {dim} numbers, not all 0")
+    dim = len(size)
+    element = element_names(dim)[0] if element is None else element
+    n = np.eye(dim)[-1] if plane_normal is None else np.asarray(plane_normal, dtype=float)
     axes = [np.linspace(0.0, L, c + 1) for L, c in zip(size, cells, strict=True)]
-    mesh = ELEMENTS[element][0].init_tensor(*axes)
+    mesh = ELEMENTS[element].mesh.init_tensor(*axes)
     # outward normals of the faces are -e_i (x_i = 0) and +e_i (x_i = L_i);
     # the most anti-parallel to n: the largest |n_i|, on the side opposite to sign(n_i)
     axis = int(np.argmax(np.abs(n)))
@@ -179,19 +206,15 @@ def box_mesh(size, cells, element=None, plane_normal=None):
     return _make(mesh, element, contact, loaded)
 
 
-_FROM_SKFEM = {
-    fem.MeshQuad1: "quad1",
-    fem.MeshTri1: "tri1",
-    fem.MeshHex1: "hex1",
-    fem.MeshTet1: "tet1",
-}
+_FROM_SKFEM = {element.mesh: name for name, element in ELEMENTS.items()}
 
 
 def file_mesh(path, contact_name="contact", loaded_name="loaded"):
     """Read a Gmsh ``.msh`` (any format meshio reads) with named boundaries.
 
     The mesh is 2D (plane strain) when its cells are triangles or quadrilaterals
-    (the z coordinates are then all equal and are dropped).
+    (the z coordinates are then all equal and are dropped). The scene schema reads a
+    scene's mesh file with this, once, into the :class:`BlockMesh` the model uses.
 
     Parameters
     ----------
@@ -213,20 +236,51 @@ def file_mesh(path, contact_name="contact", loaded_name="loaded"):
     path = Path(path)
     if not path.is_file():
         raise InputError("mesh.file", str(path), "no such file")
-    try:
-        mesh = fem.Mesh.load(str(path))
-    except (Exception, SystemExit) as exc:  # meshio raises many kinds, even SystemExit
-        raise InputError("mesh.file", str(path), f"cannot be read as a mesh ({exc})") from None
+    mesh = _load(path)
     element = _FROM_SKFEM.get(type(mesh))
     if element is None:
-        allowed = "triangles, quadrilaterals, tetrahedra or hexahedra (linear)"
+        allowed = "triangles, quadrilaterals, tetrahedra or hexahedra"
+        if isinstance(mesh, _QUADRATIC_MESHES):
+            allowed = f"linear {allowed} (its cells are quadratic, which are not supported)"
         raise InputError("mesh.file", str(path), f"must contain {allowed}")
     boundaries = dict(mesh.boundaries or {})
-    available = ", ".join(sorted(boundaries)) or "(none)"
+    available = ", ".join(repr(n) for n in sorted(boundaries)) or "none"
     for key, name in (("mesh.contact", contact_name), ("mesh.loaded", loaded_name)):
         if name not in boundaries:
-            raise InputError(key, name, f"must be a boundary of {path.name}: {available}")
+            raise InputError(key, name, f"no such boundary in {path.name}; it has {available}")
     return _make(mesh, element, boundaries[contact_name], boundaries[loaded_name])
+
+
+def _load(path):
+    """skfem's mesh of a file; meshio's messages on stdout and stderr are kept for the
+    error (it prints some, and raises many kinds of exceptions, even SystemExit)."""
+    chatter = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(chatter), contextlib.redirect_stderr(chatter):
+            return fem.Mesh.load(str(path))
+    except (Exception, SystemExit) as err:
+        reason = chatter.getvalue() if isinstance(err, SystemExit) else str(err)
+        reason = " ".join(reason.split()) or type(err).__name__
+        raise InputError("mesh.file", str(path), f"cannot be read as a mesh: {reason}") from None
+
+
+def check_facing(block, normal):
+    """Raise InputError unless the block is a valid body for the plane of ``normal``:
+    the contact and loaded boundaries share no node, and the contact boundary faces the
+    plane (its outward normal against ``normal``, which points into the block)."""
+    if np.intersect1d(block.contact_nodes, block.loaded_nodes).size:
+        raise InputError(
+            "mesh.contact", "contact/loaded", "the contact and loaded boundaries share nodes"
+        )
+    centre = block.points.mean(axis=0)
+    contact_centre = block.points[block.contact_nodes].mean(axis=0)
+    if (contact_centre - centre) @ np.asarray(normal) >= 0.0:
+        raise InputError(
+            "plane.normal",
+            [float(x) for x in normal],
+            "the contact boundary faces away from the plane (the normal must point into the "
+            "block, from the contact boundary towards the block's interior)",
+        )
 
 
 def vtk_cells(block_mesh):

@@ -16,7 +16,7 @@ import io
 import json
 import os
 import re
-import tempfile
+import secrets
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -44,8 +44,6 @@ CHECKPOINT_NAME = "checkpoint.json"
 #: compression of the VTU data arrays (``output.compression``); "none" writes them raw
 COMPRESSIONS = ("zlib", "lzma", "none")
 _TMP_PREFIX = ".tmp-"
-_UMASK = os.umask(0)
-os.umask(_UMASK)
 
 
 def step_file(step):
@@ -72,10 +70,8 @@ def atomic_write(path, write):
     named ``.tmp-*`` and is ignored by every reader.
     """
     path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=_TMP_PREFIX + path.name + ".", dir=path.parent)
-    os.close(fd)
+    tmp = _new_temporary(path)
     try:
-        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; results are ordinary files
         write(tmp)
         with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
@@ -85,6 +81,18 @@ def atomic_write(path, write):
             os.remove(tmp)
         raise
     _fsync_dir(path.parent)
+
+
+def _new_temporary(path):
+    """A new empty file ``.tmp-<name>.<random>`` beside ``path``, with the permissions of
+    an ordinary file (0666 less the umask, applied by the system), unlike mkstemp's 0600."""
+    while True:
+        tmp = path.parent / f"{_TMP_PREFIX}{path.name}.{secrets.token_hex(4)}"
+        try:
+            os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+            return str(tmp)
+        except FileExistsError:
+            continue
 
 
 def _atomic_text(path, text):

@@ -6,7 +6,7 @@ from .limits import AsperityLimit, Coulomb, Elliptic, Fourier, Superelliptic
 from .potentials import Associated, EllipticPotential, PowerPotential
 from .rule import PointRule, inverse_rule, point_rule
 from .table import admissible_p, law_from_table, load_law
-from .wear import WearLaw, jacobs_fit, wear_from_table
+from .wear import WearLaw, jacobs_model, wear_from_table
 
 __all__ = [
     "asperity",
@@ -30,6 +30,6 @@ __all__ = [
     "law_from_table",
     "load_law",
     "WearLaw",
-    "jacobs_fit",
+    "jacobs_model",
     "wear_from_table",
 ]

@@ -7,14 +7,14 @@
   p are penalised during the search and never returned.
 * :func:`fit_wear` — (a3, q) of rate = a3 t_n^q, eqn (37)₂ (eqn 36 with γ N v ≡ a3):
   linear in log space, then refined by least squares on the rates.
-* :func:`fit_jacobs` — all four constants of Jacobs et al.'s eqn (37).
-* :func:`cli_fit` — ``fefric fit limit|wear DATA.csv``; prints a TOML table.
+* :func:`fit_jacobs_model` — all four constants of Jacobs et al.'s eqn (37)
+  (:func:`fefric.laws.wear.jacobs_model` evaluates it).
+
+The command ``fefric fit`` (:mod:`fefric.cli`) reads the data and writes the tables.
 """
 
-import csv
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -24,6 +24,7 @@ from .law import PotentialLaw
 from .limits import Elliptic, Fourier, Superelliptic
 from .potentials import Associated, EllipticPotential, PowerPotential
 from .rule import point_rule
+from .wear import jacobs_model
 
 __all__ = [
     "LimitFit",
@@ -31,10 +32,7 @@ __all__ = [
     "limit_law",
     "fit_limit",
     "fit_wear",
-    "fit_jacobs",
-    "jacobs_tn",
-    "read_data",
-    "cli_fit",
+    "fit_jacobs_model",
 ]
 
 LIMITS = ("fourier", "elliptic", "superelliptic")
@@ -51,10 +49,6 @@ class LimitFit:
     rms: float
     p_scan: list = field(default_factory=list)  # [(p, rms)] when p was searched
 
-    def to_toml(self):
-        """The ``[friction]`` table as TOML text."""
-        return _toml("friction", self.table)
-
 
 @dataclass(frozen=True)
 class WearFit:
@@ -68,22 +62,6 @@ class WearFit:
     def table(self):
         """The ``[wear]`` table: γ = a3 (per unit N v), q."""
         return {"gamma": self.a3, "q": self.q}
-
-    def to_toml(self):
-        return _toml("wear", self.table)
-
-
-def _toml_value(value):
-    if isinstance(value, str):
-        return f'"{value}"'
-    if isinstance(value, list | tuple):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    return repr(float(value))
-
-
-def _toml(name, table):
-    lines = [f"[{name}]"] + [f"{k} = {_toml_value(v)}" for k, v in table.items()]
-    return "\n".join(lines) + "\n"
 
 
 # --- the model -----------------------------------------------------------------------
@@ -334,32 +312,26 @@ def fit_wear(beta, wear_rate, t_n_model):
     return WearFit(a3, q, rms)
 
 
-def jacobs_tn(beta, a1, a2):
-    """t_n = a1 + a2 (1 − cos β)³, eqn (37)₁."""
-    return a1 + a2 * (1.0 - np.cos(np.asarray(beta, dtype=float))) ** 3
-
-
-def fit_jacobs(beta, t_n, rate):
+def fit_jacobs_model(beta, t_n, rate):
     """All four constants (a1, a2, a3, q) of eqn (37) from t_n(β) and wear rates.
 
     (a1, a2) by linear least squares on t_n; (a3, q) by :func:`fit_wear` on the fitted
     t_n; then both equations are refined together (residuals relative to the data).
 
     >>> beta = np.linspace(0, np.pi, 12)
-    >>> t_n = jacobs_tn(beta, 0.111, 0.018)
-    >>> [round(x, 9) for x in fit_jacobs(beta, t_n, 6.72 * t_n**2.78)]
+    >>> t_n, rate = jacobs_model(beta)
+    >>> [round(x, 9) for x in fit_jacobs_model(beta, t_n, rate)]
     [0.111, 0.018, 6.72, 2.78]
     """
     beta, t_n = _check_data(beta, t_n, "t_n")
     beta, rate = _check_data(beta, rate, "wear_rate")
     basis = np.stack([np.ones_like(beta), (1.0 - np.cos(beta)) ** 3], axis=-1)
     a1, a2 = np.linalg.lstsq(basis, t_n, rcond=None)[0]
-    wear = fit_wear(beta, rate, jacobs_tn(beta, a1, a2))
+    wear = fit_wear(beta, rate, jacobs_model(beta, a1, a2)[0])
     scale_t = float(np.sqrt(np.mean(t_n**2)))
 
     def residual(x):
-        model_t = jacobs_tn(beta, x[0], x[1])
-        model_t = np.maximum(model_t, 1e-300)
+        model_t = np.maximum(jacobs_model(beta, x[0], x[1])[0], 1e-300)
         model_r = np.exp(x[2] + x[3] * np.log(model_t))
         return np.concatenate([(model_t - t_n) / scale_t, (model_r - rate) / rate])
 
@@ -367,69 +339,3 @@ def fit_jacobs(beta, t_n, rate):
     sol = least_squares(residual, x0, xtol=1e-15, ftol=1e-15, gtol=1e-15)
     a1, a2, log_a3, q = sol.x
     return float(a1), float(a2), float(math.exp(log_a3)), float(q)
-
-
-# --- command line --------------------------------------------------------------------
-def read_data(path, columns):
-    """Columns of a CSV file with a header row, as float arrays (InputError otherwise)."""
-    path = Path(path)
-    try:
-        with path.open(newline="", encoding="utf-8") as fh:
-            rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
-    except OSError as err:
-        raise InputError("data", str(path), f"cannot be read: {err.strerror}") from None
-    if not rows:
-        raise InputError("data", str(path), "is empty", file=str(path))
-    header = [h.strip() for h in rows[0]]
-    missing = [c for c in columns if c not in header]
-    if missing:
-        raise InputError(
-            "columns", ",".join(header), f"must include {','.join(columns)}", file=str(path)
-        )
-    out = {c: [] for c in columns}
-    for line, row in enumerate(rows[1:], start=2):
-        for c in columns:
-            text = row[header.index(c)].strip() if header.index(c) < len(row) else ""
-            try:
-                value = float(text)
-            except ValueError:
-                raise InputError(f"line {line}: {c}", text, "must be a number", str(path)) from None
-            if not math.isfinite(value):
-                raise InputError(f"line {line}: {c}", text, "must be finite", str(path))
-            out[c].append(value)
-    if len(out[columns[0]]) < 2:
-        raise InputError("data", str(path), "needs at least 2 data rows", file=str(path))
-    return {c: np.array(v) for c, v in out.items()}
-
-
-def cli_fit(args):
-    """``fefric fit limit DATA.csv [--limit L] [--terms K] [--p P]`` / ``fefric fit wear``.
-
-    ``args``: ``kind`` (or ``what``) = "limit" | "wear", ``data``, ``limit``, ``terms``,
-    ``p``, optional ``out`` (also write the TOML there). Prints the fitted table as TOML
-    and returns 0.
-    """
-    kind = getattr(args, "kind", None) or getattr(args, "what", None)
-    data = args.data
-    if kind == "limit":
-        columns = read_data(data, ("beta", "t_n"))
-        limit = getattr(args, "limit", None) or "fourier"
-        terms = getattr(args, "terms", None) or 2
-        fit = fit_limit(
-            columns["beta"], columns["t_n"], limit, int(terms), getattr(args, "p", None)
-        )
-        text = f"# fitted to {data}: rms of t_n = {fit.rms:.3g}\n" + fit.to_toml()
-    elif kind == "wear":
-        columns = read_data(data, ("beta", "t_n", "wear_rate"))
-        fit = fit_wear(columns["beta"], columns["wear_rate"], columns["t_n"])
-        text = (
-            f"# fitted to {data}: wear_rate = gamma * t_n^q (eqn 37, gamma per unit N v), "
-            f"rms = {fit.rms:.3g}\n" + fit.to_toml()
-        )
-    else:
-        raise InputError("fit", kind, "must be 'limit' or 'wear'")
-    print(text, end="")
-    out = getattr(args, "out", None)
-    if out:
-        Path(out).write_text(text, encoding="utf-8")
-    return 0

@@ -5,13 +5,10 @@ range of p (ERRATA §2, §3.5). Errors are :class:`fefric.errors.InputError` nam
 key, the value and what is allowed.
 """
 
-import difflib
-import math
-import tomllib
-
 import numpy as np
 
-from ..errors import InputError, check_range
+from ..errors import InputError
+from ..validate import MISSING, check_keys, check_table, choice, number, read_toml, required, vector
 from . import asperity
 from .law import AsperityLaw, PotentialLaw
 from .limits import AsperityLimit, Coulomb, Elliptic, Fourier, Superelliptic
@@ -32,45 +29,25 @@ _GRID = np.linspace(0.0, 2.0 * np.pi, 4097)[:-1]
 _MARGIN_TOL = -1e-9
 
 
-def _number(table, key, prefix, default=None):
-    if key not in table:
-        if default is None:
-            raise InputError(f"{prefix}.{key}", "missing", "required")
-        return default
-    value = table[key]
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise InputError(f"{prefix}.{key}", value, "must be a number")
-    if not math.isfinite(value):
-        raise InputError(f"{prefix}.{key}", value, "must be a finite number")
-    return float(value)
-
-
-def unknown_key(key, value, allowed, prefix):
-    """InputError for an unknown key, suggesting the closest allowed one."""
-    close = difflib.get_close_matches(key, allowed, n=1)
-    hint = f"; did you mean '{close[0]}'?" if close else f"; allowed: {', '.join(allowed)}"
-    return InputError(f"{prefix}.{key}", value, f"unknown key{hint}")
+def _parameter(table, key, prefix, **bounds):
+    """The required number ``table[key]`` within ``bounds`` (see :func:`number`)."""
+    return number(required(table, key, prefix), f"{prefix}.{key}", **bounds)
 
 
 def _limit(table, name, prefix):
     if name == "coulomb":
-        return Coulomb(
-            check_range(f"{prefix}.mu", _number(table, "mu", prefix), 0.0, low_open=True)
-        )
+        return Coulomb(_parameter(table, "mu", prefix, low=0.0, low_open=True))
     if name in ("elliptic", "superelliptic"):
-        c1 = check_range(f"{prefix}.c1", _number(table, "c1", prefix), 0.0, low_open=True)
-        c2 = check_range(f"{prefix}.c2", _number(table, "c2", prefix), 0.0, low_open=True)
+        c1 = _parameter(table, "c1", prefix, low=0.0, low_open=True)
+        c2 = _parameter(table, "c2", prefix, low=0.0, low_open=True)
         if name == "elliptic":
             return Elliptic(c1, c2)
-        n = check_range(f"{prefix}.n", _number(table, "n", prefix), 1.0)
-        return Superelliptic(c1, c2, n)
+        return Superelliptic(c1, c2, _parameter(table, "n", prefix, low=1.0))
     if name == "fourier":
         a = table.get("a")
-        ok = isinstance(a, list) and len(a) > 0
-        ok = ok and all(isinstance(x, int | float) and not isinstance(x, bool) for x in a)
-        if not ok or not all(math.isfinite(x) for x in a):
+        if not isinstance(a, list) or not a:
             raise InputError(f"{prefix}.a", a, "must be a list of numbers [a0, a1, ...]")
-        lim = Fourier(tuple(float(x) for x in a))
+        lim = Fourier(vector(a, f"{prefix}.a"))
         if lim.f(_GRID).min() <= 0.0:
             raise InputError(f"{prefix}.a", a, "f(α) = Σ a_k cos 2kα must be > 0 for every α")
         return lim
@@ -80,14 +57,9 @@ def _limit(table, name, prefix):
 def _asperity_angles(table, prefix):
     if "phi" in table and ("phi1" in table or "phi2" in table):
         raise InputError(f"{prefix}.phi", table["phi"], "give either phi or phi1 and phi2")
-    if "phi" in table:
-        phi1 = phi2 = _number(table, "phi", prefix)
-        keys = ("phi", "phi")
-    else:
-        phi1, phi2 = _number(table, "phi1", prefix), _number(table, "phi2", prefix)
-        keys = ("phi1", "phi2")
-    for key, phi in zip(keys, (phi1, phi2), strict=True):
-        check_range(f"{prefix}.{key}", phi, 0.0, 0.5 * np.pi, high_open=True)
+    keys = ("phi", "phi") if "phi" in table else ("phi1", "phi2")
+    bounds = {"low": 0.0, "high": 0.5 * np.pi, "high_open": True}
+    phi1, phi2 = (_parameter(table, key, prefix, **bounds) for key in keys)
     return phi1, phi2, keys
 
 
@@ -166,20 +138,12 @@ def law_from_table(table, key="friction"):
     fefric.errors.InputError: friction.c2 = -0.2: must be > 0
     """
     prefix = key
-    if not isinstance(table, dict):
-        raise InputError(prefix, table, "must be a table")
-    name = table.get("limit")
-    if name not in LIMIT_KEYS:
-        raise InputError(f"{prefix}.limit", name, f"must be one of {', '.join(LIMIT_KEYS)}")
-    allowed = COMMON_KEYS + LIMIT_KEYS[name]
-    for k in table:
-        if k not in allowed:
-            raise unknown_key(k, table[k], allowed, prefix)
-    theta = _number(table, "theta", prefix, default=0.0)
+    check_table(table, prefix)
+    name = choice(table.get("limit"), f"{prefix}.limit", tuple(LIMIT_KEYS))
+    check_keys(table, COMMON_KEYS + LIMIT_KEYS[name], prefix)
+    theta = number(table.get("theta", 0.0), f"{prefix}.theta")
     default_pot = "asperity" if name == "asperity" else "associated"
-    pot_name = table.get("potential", default_pot)
-    if pot_name not in POTENTIALS:
-        raise InputError(f"{prefix}.potential", pot_name, f"must be one of {', '.join(POTENTIALS)}")
+    pot_name = choice(table.get("potential", default_pot), f"{prefix}.potential", POTENTIALS)
     if pot_name == "asperity" and name != "asperity":
         raise InputError(f"{prefix}.potential", pot_name, "only for limit = 'asperity'")
     if pot_name == "elliptic" and name not in ("elliptic", "superelliptic"):
@@ -188,12 +152,12 @@ def law_from_table(table, key="friction"):
         )
     p = None
     if pot_name in ("elliptic", "power"):
-        p = check_range(f"{prefix}.p", _number(table, "p", prefix), 0.0, 1.0)
+        p = _parameter(table, "p", prefix, low=0.0, high=1.0)
     elif "p" in table:
         raise InputError(f"{prefix}.p", table["p"], f"not used with potential = '{pot_name}'")
 
     if name == "asperity":
-        mu = check_range(f"{prefix}.mu", _number(table, "mu", prefix), 0.0, low_open=True)
+        mu = _parameter(table, "mu", prefix, low=0.0, low_open=True)
         phi1, phi2, keys = _asperity_angles(table, prefix)
         for k, phi in zip(keys, (phi1, phi2), strict=True):
             mu_cr = asperity.critical_mu(phi)
@@ -258,17 +222,11 @@ def load_law(path):
     """
     from .wear import wear_from_table
 
-    with open(path, "rb") as fh:
-        try:
-            data = tomllib.load(fh)
-        except tomllib.TOMLDecodeError as err:
-            raise InputError("toml", str(path), f"syntax error: {err}", file=str(path)) from None
-    for k in data:
-        if k not in ("friction", "wear"):
-            raise unknown_key(k, "[table]", ("friction", "wear"), "law").in_file(str(path))
-    if "friction" not in data:
-        raise InputError("friction", "missing", "a [friction] table is required", file=str(path))
+    data = read_toml(path)
     try:
+        check_keys(data, ("friction", "wear"), "")
+        if "friction" not in data:
+            raise InputError("friction", MISSING, "a [friction] table is required")
         law = law_from_table(data["friction"])
         wear = wear_from_table(data["wear"]) if "wear" in data else None
     except InputError as err:

@@ -1,14 +1,12 @@
 """Dissipation-driven anisotropic wear, section 4, eqns (33)–(37)."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ..errors import InputError, check_range
+from ..validate import check_keys, check_table, number, required
 
-__all__ = ["WearLaw", "wear_from_table", "jacobs_fit"]
-
-WEAR_KEYS = ("gamma", "q", "counterface_fraction")
+__all__ = ["WearLaw", "wear_from_table", "jacobs_model"]
 
 
 @dataclass(frozen=True)
@@ -26,11 +24,6 @@ class WearLaw:
     gamma: float
     q: float = 1.0
     counterface_fraction: float = 0.0
-
-    @property
-    def gamma_block(self):
-        """γ⁺, the block's share of γ."""
-        return self.gamma * (1.0 - self.counterface_fraction)
 
     @property
     def gamma_counterface(self):
@@ -52,22 +45,21 @@ def wear_from_table(table, key="wear"):
     >>> wear_from_table({"gamma": 1e-4}).q
     1.0
     """
-    from .table import unknown_key
-
-    if not isinstance(table, dict):
-        raise InputError(key, table, "must be a table")
-    for k in table:
-        if k not in WEAR_KEYS:
-            raise unknown_key(k, table[k], WEAR_KEYS, key)
-    if "gamma" not in table:
-        raise InputError(f"{key}.gamma", "missing", "required (a number >= 0)")
-    gamma = check_range(f"{key}.gamma", table["gamma"], 0.0)
-    q = check_range(f"{key}.q", table.get("q", 1.0), 0.0, low_open=True)
-    share = check_range(f"{key}.counterface_fraction", table.get("counterface_fraction", 0.0), 0, 1)
-    return WearLaw(gamma, q, share)
+    check_table(table, key)
+    check_keys(table, tuple(f.name for f in fields(WearLaw)), key)
+    gamma = required(table, "gamma", key, "required (a number >= 0)")
+    values = {"gamma": number(gamma, f"{key}.gamma", low=0.0)}
+    if "q" in table:
+        values["q"] = number(table["q"], f"{key}.q", low=0.0, low_open=True)
+    if "counterface_fraction" in table:
+        share = table["counterface_fraction"]
+        values["counterface_fraction"] = number(share, f"{key}.counterface_fraction", 0.0, 1.0)
+    return WearLaw(**values)
 
 
-def jacobs_fit(beta, a1=0.111, a2=0.018, a3=6.72, q=2.78):
-    """Jacobs et al.'s fit, eqn (37) (ERRATA §3.9): t_n = a1 + a2(1 − cos β)³, rate = a3 t_n^q."""
+def jacobs_model(beta, a1=0.111, a2=0.018, a3=6.72, q=2.78):
+    """(t_n, wear rate) of Jacobs et al.'s model, eqn (37) (ERRATA §3.9):
+    t_n = a1 + a2 (1 − cos β)³, rate = a3 t_n^q; the defaults are their fitted constants.
+    :func:`fefric.laws.fitting.fit_jacobs_model` fits the four constants to data."""
     t_n = a1 + a2 * (1.0 - np.cos(np.asarray(beta, dtype=float))) ** 3
     return t_n, a3 * t_n**q

@@ -3,7 +3,7 @@
 import numpy as np
 
 from ..contact.return_map import SLIP
-from ..fem import nodal_stress, von_mises
+from ..fem import von_mises
 
 __all__ = ["point_fields", "resultants", "counterface_mesh"]
 
@@ -22,13 +22,15 @@ def point_fields(model, step_result):
     A frictionless scene has no slip, dissipation or stick/slip state; wear fields
     appear only with wear.
     """
-    dim, block = model.dim, model.block
+    dim = model.dim
     u = step_result.displacement.reshape(-1, dim)
-    stress = nodal_stress(block, step_result.displacement, model.E, model.nu)
+    stress = model.stress_recovery(step_result.displacement)
     resp, state = step_result.response, step_result.state
-    contact = model.contact
+    node_to_plane = model.node_to_plane
     pressure = resp.pressure
-    traction = pressure[:, None] * contact.plane.normal - contact.global_vectors(resp.traction)
+    traction = pressure[:, None] * node_to_plane.plane.normal - node_to_plane.global_vectors(
+        resp.traction
+    )
     fields = {
         "displacement": u,
         "stress": stress,
@@ -38,7 +40,7 @@ def point_fields(model, step_result):
         "contact_status": _on_contact(model, resp.status.astype(np.int32)),
     }
     if not model.frictionless:
-        fields["slip"] = _on_contact(model, contact.global_vectors(state.slip), dim)
+        fields["slip"] = _on_contact(model, node_to_plane.global_vectors(state.slip), dim)
         fields["dissipation"] = _on_contact(model, state.dissipation)
     if state.wear is not None:
         fields["wear_depth"] = _on_contact(model, state.wear)
@@ -52,7 +54,7 @@ def counterface_mesh(model, state, time, spacing):
     (3D) or lines (2D) between neighbouring grid points that all exist.
     """
     keys, depth = state.counterface_keys, state.counterface_depth
-    plane = model.contact.plane
+    plane = model.node_to_plane.plane
     points = plane.origin(time) + (keys * spacing) @ plane.tangents
     index = {tuple(k): i for i, k in enumerate(keys.tolist())}
     if keys.shape[1] == 1:
@@ -71,15 +73,15 @@ def counterface_mesh(model, state, time, spacing):
 
 def resultants(model, step_result):
     """History columns of a step: the plane's resultant force on the block and counts."""
-    plane = model.contact.plane
+    plane = model.node_to_plane.plane
     total = step_result.forces.sum(axis=0)
     tangential = plane.tangents @ total
     force = np.zeros(3)
     force[: model.dim] = total
     resp = step_result.response
     # rounding of the gap, amplified by the penalty: pressures below it are noise
-    size = np.max(np.abs(model.contact.coordinates)) + model.block.h_contact
-    noise = 10.0 * np.finfo(float).eps * model.contact.penalty_normal * size
+    size = np.max(np.abs(model.node_to_plane.coordinates)) + model.block.h_contact
+    noise = 10.0 * np.finfo(float).eps * model.node_to_plane.penalty_normal * size
     carrying = resp.pressure > max(noise, 1e-10 * np.max(resp.pressure, initial=0.0))
     return {
         "Fx": force[0],

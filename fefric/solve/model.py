@@ -7,21 +7,26 @@ use and kept.
 """
 
 from dataclasses import dataclass, field
-from pathlib import Path
+from functools import cached_property
 
 import numpy as np
 
 from ..contact.nodes import NodeToPlane
 from ..contact.plane import RigidPlane
-from ..errors import InputError
-from ..fem import ConstrainedSystem, box_mesh, file_mesh, lumped_nodal_areas, stiffness_matrix
+from ..fem import (
+    ConstrainedSystem,
+    StressRecovery,
+    box_mesh,
+    lumped_nodal_areas,
+    stiffness_matrix,
+)
 from .newton import make_solver
 
-__all__ = ["Model", "SegmentSystem", "build_model"]
+__all__ = ["Model", "ModeSystem", "build_model"]
 
 
 @dataclass
-class SegmentSystem:
+class ModeSystem:
     """The constrained system and Newton solver of one set of load modes."""
 
     modes: tuple
@@ -38,9 +43,16 @@ class Model:
     E: float
     nu: float
     stiffness: object  # full K (sparse)
-    contact: NodeToPlane
-    solver_kind: str
+    node_to_plane: NodeToPlane
+    solver_kind: str  # the Newton path: "condensed", "full", "iterative" or "auto"
+    backend: str = "auto"  # the sparse direct solver: "auto", "pardiso" or "superlu"
     _systems: dict = field(default_factory=dict)
+
+    @property
+    def contact(self):
+        """:attr:`node_to_plane` under its former name, which solve/stepping.py still
+        uses (to go when it moves to ``node_to_plane``)."""
+        return self.node_to_plane
 
     @property
     def dim(self):
@@ -48,7 +60,13 @@ class Model:
 
     @property
     def frictionless(self):
-        return self.contact.law is None
+        return self.node_to_plane.law is None
+
+    @cached_property
+    def stress_recovery(self):
+        """The nodal stress of a displacement (:class:`~fefric.fem.StressRecovery`),
+        built at the first written step."""
+        return StressRecovery(self.block, self.E, self.nu)
 
     @property
     def contact_dofs(self):
@@ -56,7 +74,7 @@ class Model:
         return self.dim * self.block.contact_nodes[:, None] + np.arange(self.dim)
 
     def system_for(self, modes):
-        """The :class:`SegmentSystem` of a set of load modes (built on first use)."""
+        """The :class:`ModeSystem` of a set of load modes (built on first use)."""
         modes = tuple(modes)
         if modes not in self._systems:
             system = ConstrainedSystem(self.stiffness, self.dim, self.block.loaded_nodes, modes)
@@ -68,17 +86,18 @@ class Model:
                 system.reduced_stiffness,
                 index,
                 symmetric=self.frictionless,
+                backend=self.backend,
                 near_null=near_null,
             )
-            self._systems[modes] = SegmentSystem(modes, system, index, newton)
+            self._systems[modes] = ModeSystem(modes, system, index, newton)
         return self._systems[modes]
 
     def solver_arrays(self):
         """The Newton solvers' warm state (see ``warm_state``), for a checkpoint: keys
         ``solver__<modes joined by ->__<name>``."""
         arrays = {}
-        for modes, seg in self._systems.items():
-            for name, value in seg.newton.warm_state().items():
+        for modes, mode_system in self._systems.items():
+            for name, value in mode_system.newton.warm_state().items():
                 arrays[f"solver__{'-'.join(modes)}__{name}"] = value
         return arrays
 
@@ -110,26 +129,23 @@ class Model:
         return (T.T @ full) / np.maximum(counts, 1.0)[:, None]
 
 
-def _mesh(scene):
-    spec = scene.mesh
-    if spec.file is not None:
-        base = Path(scene.file).parent if scene.file else Path(".")
-        path = Path(spec.file) if Path(spec.file).is_absolute() else base / spec.file
-        return file_mesh(path, spec.contact, spec.loaded)
-    return box_mesh(spec.box, spec.cells, spec.element, scene.plane.normal)
-
-
 def build_model(scene, solver_kind=None):
-    """Mesh and assemble the scene; the constrained systems follow on first use."""
-    block = _mesh(scene)
+    """Mesh (a mesh file was read by the scene check) and assemble the scene; the
+    constrained systems follow on first use. ``solver_kind`` overrides the scene's
+    ``solver.linear``."""
+    spec = scene.mesh
+    block = (
+        spec.block
+        if spec.block is not None
+        else box_mesh(spec.box, spec.cells, spec.element, scene.plane.normal)
+    )
     nodes = block.contact_nodes
-    if np.intersect1d(nodes, block.loaded_nodes).size:
-        raise InputError("mesh", "contact/loaded", "the contact and loaded boundaries share nodes")
     E, nu = scene.material.E, scene.material.nu
-    plane = RigidPlane.from_arrays(scene.plane.point, scene.plane.normal, scene.plane.velocity)
-    _check_facing(block, plane)
+    plane = RigidPlane(
+        np.array(scene.plane.point), np.array(scene.plane.normal), np.array(scene.plane.velocity)
+    )
     scale = E / block.h_contact
-    contact = NodeToPlane(
+    node_to_plane = NodeToPlane(
         plane=plane,
         coordinates=block.points[nodes],
         areas=lumped_nodal_areas(block, block.contact_facets, nodes),
@@ -138,17 +154,5 @@ def build_model(scene, solver_kind=None):
         penalty_tangential=scene.contact.penalty_tangential * scale,
     )
     kind = solver_kind or scene.solver.linear
-    return Model(block, E, nu, stiffness_matrix(block, E, nu), contact, kind)
-
-
-def _check_facing(block, plane):
-    """The contact boundary must face the plane: its outward normal against n."""
-    centre = block.points.mean(axis=0)
-    contact_centre = block.points[block.contact_nodes].mean(axis=0)
-    if (contact_centre - centre) @ plane.normal >= 0.0:
-        raise InputError(
-            "plane.normal",
-            plane.normal.tolist(),
-            "the contact boundary faces away from the plane (the normal must point into the "
-            "block, from the contact boundary towards the block's interior)",
-        )
+    K = stiffness_matrix(block, E, nu)
+    return Model(block, E, nu, K, node_to_plane, kind, backend=scene.solver.backend)

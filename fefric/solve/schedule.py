@@ -25,10 +25,15 @@ class Step:
     wear_factor: float = 1.0
 
 
-def _segment_values(seg, begin, frac):
-    end = np.array([np.nan if v is None else float(v) for v in seg.values])
+def _end_values(segment):
+    """A segment's end values, NaN for its free components."""
+    return np.array([np.nan if v is None else float(v) for v in segment.values])
+
+
+def _segment_values(segment, begin, frac):
+    end = _end_values(segment)
     values = begin + frac * (end - begin)
-    arc = getattr(seg, "arc", None)
+    arc = segment.arc
     if arc is not None:  # components 0 and 1 turn about the centre from their start
         centre = np.asarray(arc[0], dtype=float)
         radius_vector = begin[:2] - centre
@@ -49,38 +54,38 @@ def schedule(loads, dim, cycles=None):
 
     Each segment moves from the previous segment's end values (zero at the start) to its
     own values in ``steps`` equal steps over ``duration`` (linearly, or along an arc).
-    With ``cycles`` (count, first, accelerate) the segments from ``first`` (1-based) to
-    the last are repeated ``count`` times; each step's wear then stands for
-    ``accelerate`` cycles.
+    With ``cycles`` (a ``Scene.cycles``: ``count``, ``first``, ``accelerate``) the
+    segments from ``first`` (1-based) to the last are repeated ``count`` times; each
+    step's wear then stands for ``accelerate`` cycles.
 
-    >>> from types import SimpleNamespace as S
-    >>> seg = S(steps=2, duration=1.0, values=(0.0, -0.1), modes=("displacement",) * 2)
-    >>> [(s.number, s.time, s.values.tolist()) for s in schedule([seg], 2)]
+    >>> from fefric.io.scene_loads import LoadSegment
+    >>> press = LoadSegment(steps=2, modes=("displacement",) * 2, values=(0.0, -0.1))
+    >>> [(s.number, s.time, s.values.tolist()) for s in schedule([press], 2)]
     [(1, 0.5, [0.0, -0.05]), (2, 1.0, [0.0, -0.1])]
     """
-    count, first, accelerate = (1, 1, 1.0) if cycles is None else cycles
+    first = 1 if cycles is None else cycles.first
     order = [(i, 0) for i in range(first - 1)]
-    for c in range(count):
+    for c in range(1 if cycles is None else cycles.count):
         order += [(i, c + 1) for i in range(first - 1, len(loads))]
     steps, start, time = [], np.zeros(dim), 0.0
     for i, cycle in order:
-        seg = loads[i]
-        end = np.array([np.nan if v is None else float(v) for v in seg.values])
+        segment = loads[i]
+        end = _end_values(segment)
         begin = np.where(np.isnan(end), np.nan, start)
-        factor = accelerate if cycle > 0 else 1.0
-        for k in range(1, seg.steps + 1):
-            frac = k / seg.steps
+        factor = cycles.accelerate if cycles is not None and cycle > 0 else 1.0
+        for k in range(1, segment.steps + 1):
+            frac = k / segment.steps
             steps.append(
                 Step(
                     len(steps) + 1,
-                    time + frac * seg.duration,
-                    _segment_values(seg, begin, frac),
-                    tuple(seg.modes),
+                    time + frac * segment.duration,
+                    _segment_values(segment, begin, frac),
+                    tuple(segment.modes),
                     i,
                     cycle,
                     factor,
                 )
             )
-        time += seg.duration
+        time += segment.duration
         start = np.where(np.isnan(end), 0.0, steps[-1].values)
     return steps

@@ -1,0 +1,115 @@
+"""The ``[mesh]`` table of a scene: a generated box or a mesh file, read once.
+
+The element names come from the element table of :mod:`fefric.fem.mesh`; a mesh file is
+read here, with :func:`fefric.fem.file_mesh`, into the :class:`~fefric.fem.BlockMesh`
+that the model uses (so a file that cannot be used is rejected before a run starts).
+"""
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import ClassVar
+
+from fefric.errors import InputError
+from fefric.fem.mesh import (
+    ELEMENT_ALIASES,
+    QUADRATIC_ELEMENTS,
+    BlockMesh,
+    element_names,
+    file_mesh,
+)
+from fefric.validate import MISSING, check_keys, choice, integer, positive, string, vector
+
+__all__ = ["MeshSpec", "mesh_spec", "mesh_to_dict"]
+
+_KEYS = ("box", "cells", "element", "file", "contact", "loaded")
+
+
+@dataclass(frozen=True)
+class MeshSpec:
+    """The body's mesh: a generated box ``[0, Lx] x [0, Ly] (x [0, Lz])`` or a file.
+
+    For a box the contact boundary is the face at the lowest coordinate of the last
+    axis and the loaded boundary the face opposite; for a file they are the named
+    boundaries ``contact`` and ``loaded``. ``file`` is an absolute path, and ``block``
+    the mesh read from it (None for a box: the model generates it).
+    """
+
+    default_box: ClassVar[tuple] = (1.0, 1.0, 0.5)
+    default_cells: ClassVar[tuple] = (16, 16, 8)
+
+    dim: int
+    element: str
+    box: tuple[float, ...] | None = None
+    cells: tuple[int, ...] | None = None
+    file: str | None = None
+    contact: str | None = None
+    loaded: str | None = None
+    block: BlockMesh | None = field(default=None, compare=False, repr=False)
+
+
+def mesh_spec(t, base_dir):
+    """The :class:`MeshSpec` of a ``[mesh]`` table; a relative file is taken from
+    ``base_dir``."""
+    check_keys(t, _KEYS, "mesh")
+    if "file" in t:
+        if "box" in t:
+            raise InputError("mesh.file", t["file"], "give exactly one of mesh.box and mesh.file")
+        for key in ("cells", "element"):
+            if key in t:
+                raise InputError(f"mesh.{key}", t[key], "only with mesh.box (a file sets it)")
+        return _mesh_file(t, base_dir)
+    for key in ("contact", "loaded"):
+        if key in t:
+            raise InputError(f"mesh.{key}", t[key], "only with mesh.file (a box names its faces)")
+    if "box" in t:
+        box = vector(t["box"], "mesh.box", lengths=(2, 3), item=positive, what="positive numbers")
+        if "cells" not in t:
+            raise InputError(
+                "mesh.cells", MISSING, f"required with mesh.box: {len(box)} positive integers"
+            )
+    else:
+        box = MeshSpec.default_box
+    dim = len(box)
+    cells = t.get("cells", list(MeshSpec.default_cells))
+    if not isinstance(cells, list) or len(cells) != dim:
+        raise InputError(
+            "mesh.cells", cells, f"must be a list of {dim} positive integers (as mesh.box)"
+        )
+    cells = vector(cells, "mesh.cells", length=dim, item=lambda v, k: integer(v, k, low=1))
+    element = _element(t.get("element", element_names(dim)[0]), dim)
+    return MeshSpec(dim=dim, element=element, box=box, cells=cells)
+
+
+def _element(value, dim):
+    context = f" for a {dim}D box"
+    if value in QUADRATIC_ELEMENTS:
+        context += " (quadratic elements are not supported)"
+    return choice(value, "mesh.element", element_names(dim), ELEMENT_ALIASES, context)
+
+
+def _mesh_file(t, base_dir):
+    name = string(t["file"], "mesh.file")
+    names = {}
+    for key in ("contact", "loaded"):
+        if key not in t:
+            raise InputError(
+                f"mesh.{key}",
+                MISSING,
+                "required with mesh.file: the name of a boundary in the file",
+            )
+        names[key] = string(t[key], f"mesh.{key}")
+    path = (Path(base_dir) / name).resolve()
+    try:
+        block = file_mesh(path, names["contact"], names["loaded"])
+    except InputError as err:
+        if err.key != "mesh.file":
+            raise
+        raise InputError("mesh.file", name, f"{err.allowed} ({path})") from None
+    return MeshSpec(dim=block.dim, element=block.element, file=str(path), block=block, **names)
+
+
+def mesh_to_dict(spec):
+    """The ``[mesh]`` table of a :class:`MeshSpec`."""
+    if spec.file is None:
+        return {"box": list(spec.box), "cells": list(spec.cells), "element": spec.element}
+    return {"file": spec.file, "contact": spec.contact, "loaded": spec.loaded}

@@ -1,0 +1,213 @@
+"""A run owns its folder: every scene the schema accepts runs, everything else is
+rejected with exit 2 before any file is touched; a new run clears only fefric's files
+and saves its scene; a resume checks the folder and the scene."""
+
+import copy
+
+import meshio
+import numpy as np
+import pytest
+
+import fefric.run
+from fefric.cli import main
+from fefric.errors import ConvergenceError
+from fefric.fem import ELEMENTS, element_names
+from fefric.fem.mesh import ELEMENT_ALIASES, QUADRATIC_ELEMENTS
+from fefric.io.output import last_history_step, last_step
+from fefric.io.scene import load_scene, scene_from_dict, scene_to_dict
+from fefric.io.toml_writer import dumps
+from fefric.solve.linear import pardiso_available
+from fefric.solve.model import build_model
+from fefric.validate import read_toml
+
+EARLIER = ("step_00099.vtu", "results.pvd", "history.csv", "checkpoint_00099.npz")
+
+
+def _scene(element="quad1", steps=3):
+    dim = 3 if element in element_names(3) else 2
+    box, cells = ([1.0, 1.0, 0.5], [2, 2, 1]) if dim == 3 else ([1.0, 0.5], [4, 2])
+    return {
+        "mesh": {"box": box, "cells": cells, "element": element},
+        "friction": {"limit": "coulomb", "mu": 0.3},
+        "load": [{"steps": steps, "displacement": [0.0] * (dim - 1) + [-0.001]}],
+    }
+
+
+def _write(folder, d, name="scene.toml"):
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / name
+    path.write_text(dumps(d), encoding="utf-8")
+    return path
+
+
+def _earlier_run(out):
+    """A folder with an earlier run's files and a file of the user's."""
+    out.mkdir(parents=True)
+    for name in EARLIER:
+        (out / name).write_text("old")
+    (out / "notes.txt").write_text("mine")
+
+
+def _untouched(out):
+    return all((out / name).read_text() == "old" for name in EARLIER) and (
+        (out / "notes.txt").read_text() == "mine"
+    )
+
+
+@pytest.mark.parametrize("element", list(ELEMENTS))
+def test_every_accepted_element_runs(tmp_path, element):
+    scene = _write(tmp_path, _scene(element))
+    out = tmp_path / "out"
+    assert main(["run", str(scene), "--out", str(out), "--quiet"]) == 0
+    history = np.genfromtxt(out / "history.csv", delimiter=",", names=True)
+    assert history["step"].tolist() == [1.0, 2.0, 3.0]
+    assert np.all(history["Fn"] > 0.0)  # pressed: the plane pushes back
+    assert (
+        meshio.read(out / "step_00003.vtu").cells[0].type
+        == meshio.read(out / "step_00001.vtu").cells[0].type
+    )
+
+
+@pytest.mark.parametrize("element", [*QUADRATIC_ELEMENTS, *ELEMENT_ALIASES, "hex3"])
+def test_other_element_names_rejected_before_any_file(tmp_path, capsys, element):
+    dim = QUADRATIC_ELEMENTS.get(element, 3 if "hex" in element or "tet" in element else 2)
+    d = _scene(element_names(dim)[0])
+    d["mesh"]["element"] = element
+    scene = _write(tmp_path, d)
+    out = tmp_path / "out"
+    _earlier_run(out)
+    assert main(["run", str(scene), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"mesh.element = '{element}': must be one of" in err
+    assert str(scene) in err and "Traceback" not in err
+    if element in QUADRATIC_ELEMENTS:
+        assert "quadratic elements are not supported" in err
+    assert _untouched(out) and not (out / "scene.toml").exists()
+    assert main(["run", str(scene), "--out", str(tmp_path / "new"), "--quiet"]) == 2
+    assert not (tmp_path / "new").exists()
+
+
+def _tri6_mesh(path):
+    """Two quadratic triangles (tri6) with named boundaries, written by meshio."""
+    points = np.array(
+        [[0, 0], [1, 0], [1, 1], [0, 1], [0.5, 0], [1, 0.5], [0.5, 0.5], [0, 0.5], [0.5, 1]],
+        dtype=float,
+    )
+    points = np.column_stack([points, np.zeros(len(points))])
+    cells = [
+        ("triangle6", np.array([[0, 1, 2, 4, 5, 6], [0, 2, 3, 6, 8, 7]])),
+        ("line3", np.array([[0, 1, 4], [3, 2, 8]])),
+    ]
+    mesh = meshio.Mesh(
+        points,
+        cells,
+        cell_data={
+            "gmsh:physical": [np.array([3, 3]), np.array([1, 2])],
+            "gmsh:geometrical": [np.array([1, 1]), np.array([1, 2])],
+        },
+        field_data={
+            "body": np.array([3, 2]),
+            "contact": np.array([1, 1]),
+            "loaded": np.array([2, 1]),
+        },
+    )
+    meshio.write(path, mesh, file_format="gmsh22", binary=False)
+
+
+def test_quadratic_mesh_file_rejected_before_any_file(tmp_path, capsys):
+    _tri6_mesh(tmp_path / "tri6.msh")
+    d = _scene()
+    d["mesh"] = {"file": "tri6.msh", "contact": "contact", "loaded": "loaded"}
+    scene = _write(tmp_path, d)
+    out = tmp_path / "out"
+    _earlier_run(out)
+    assert main(["run", str(scene), "--out", str(out), "--quiet"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err.count("\n") == 1
+    assert "mesh.file = 'tri6.msh'" in captured.err and "quadratic" in captured.err
+    assert _untouched(out)
+
+
+def test_new_run_clears_earlier_results_only_and_saves_its_scene(tmp_path):
+    scene_file = _write(tmp_path, _scene())
+    out = tmp_path / "out"
+    _earlier_run(out)
+    assert main(["run", str(scene_file), "--out", str(out), "--quiet"]) == 0
+    assert not (out / "step_00099.vtu").exists() and not (out / "checkpoint_00099.npz").exists()
+    assert (out / "notes.txt").read_text() == "mine"
+    assert last_step(out) == 3 and "old" not in (out / "history.csv").read_text()
+    assert load_scene(out / "scene.toml") == load_scene(scene_file)
+
+
+def test_resume_checks_folder_and_scene(tmp_path, capsys):
+    scene_file = _write(tmp_path, _scene())
+    out = tmp_path / "out"
+    assert main(["run", str(scene_file), "--resume", str(out), "--quiet"]) == 2
+    assert "--resume = " in capsys.readouterr().err  # no checkpoint yet
+    assert main(["run", str(scene_file), "--out", str(out), "--quiet"]) == 0
+    before = (out / "history.csv").read_text()
+    assert main(["run", str(scene_file), "--resume", str(out), "--quiet"]) == 0
+    assert (out / "history.csv").read_text() == before  # nothing after the last step
+    other = copy.deepcopy(_scene())
+    other["material"] = {"E": 2.0}
+    other_file = _write(tmp_path, other, "other.toml")
+    assert main(["run", str(other_file), "--resume", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "was run with another scene" in err and err.count("\n") == 1
+    assert (out / "history.csv").read_text() == before
+    args = ["run", str(scene_file), "--resume", str(out), "--out", str(tmp_path / "x")]
+    assert main(args) == 2
+    assert "must be the --resume folder" in capsys.readouterr().err
+
+
+def test_convergence_failure_names_the_kept_steps(tmp_path, capsys, monkeypatch):
+    """A step that cannot converge: run_scene's error carries the last converged step and
+    the folder (data, not text); the command line says so in one line, exit 3."""
+    step = fefric.run.StepSolver.step
+
+    def failing_third_step(self, u, time_old, values_old, load_step, *args, **kwargs):
+        if load_step.number == 3:
+            raise ConvergenceError("step 3: Newton did not converge after 6 step cuts")
+        return step(self, u, time_old, values_old, load_step, *args, **kwargs)
+
+    monkeypatch.setattr(fefric.run.StepSolver, "step", failing_third_step)
+    d = _scene(steps=4)
+    d["output"] = {"every": 2}
+    scene_file = _write(tmp_path, d)
+    out = tmp_path / "out"
+    with pytest.raises(ConvergenceError) as info:
+        fefric.run.run_scene(load_scene(scene_file), out)
+    assert info.value.last_step == 2 and info.value.out_dir == out
+    assert main(["run", str(scene_file), "--out", str(out), "--quiet"]) == 3
+    err = capsys.readouterr().err
+    assert err == (
+        "fefric: error: step 3: Newton did not converge after 6 step cuts; "
+        f"results up to step 2 kept in {out}\n"
+    )
+    assert last_history_step(out) == 2 and last_step(out) == 2
+
+
+@pytest.mark.parametrize("backend", ["auto", "superlu", "pardiso"])
+def test_solver_backend_is_a_scene_key(backend):
+    if backend == "pardiso" and not pardiso_available():
+        pytest.skip("pypardiso is not installed")
+    d = _scene()
+    d["solver"] = {"backend": backend, "linear": "condensed"}
+    scene = scene_from_dict(d)
+    assert scene.solver.backend == backend
+    assert scene_from_dict(scene_to_dict(scene)) == scene
+    assert scene_to_dict(scene)["solver"]["backend"] == backend
+    newton = build_model(scene).system_for(scene.loads[0].modes).newton
+    expected = {"auto": "pardiso" if pardiso_available() else "superlu"}.get(backend, backend)
+    assert newton.factor.backend == expected
+
+
+def test_solver_backend_validated(tmp_path, capsys):
+    d = _scene()
+    d["solver"] = {"backend": "mumps"}
+    scene_file = _write(tmp_path, d)
+    assert main(["run", str(scene_file), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "solver.backend = 'mumps': must be one of 'auto', 'superlu', 'pardiso'" in err
+    assert not (tmp_path / "out").exists()
+    assert read_toml(scene_file)["solver"] == {"backend": "mumps"}
