@@ -43,9 +43,9 @@ def condensed_matrix(d):
     from fefric.solve.model import build_model
 
     model = build_model(scene(d), "full")
-    seg = model.system_for(tuple(d["load"][0].get("modes", ("displacement",) * 3)))
-    K = seg.system.reduced_stiffness
-    idx = seg.contact_index.ravel()
+    mode_system = model.system_for(tuple(d["load"][0].get("modes", ("displacement",) * 3)))
+    K = mode_system.system.reduced_stiffness
+    idx = mode_system.contact_index.ravel()
     k = float(np.mean(K.diagonal()[idx]))
     A = (K + sp.csr_matrix((np.full(idx.size, k), (idx, idx)), shape=K.shape)).tocsr()
     return A, idx, model

@@ -39,12 +39,15 @@ def _march(length, size_at):
     return s * (length / s[-1])  # stretch to end exactly at length
 
 
-def half_cylinder_points(R=1.0, h_min=0.01):
-    """Boundary and interior points of the graded half disc; the arc and top ids."""
+def half_cylinder_points(R=1.0, h_min=0.01, scale=1.0):
+    """Boundary and interior points of the graded half disc; the arc and top ids.
+
+    ``scale`` multiplies every element size (near and far), for a uniform refinement.
+    """
     center = np.array([0.0, R])
 
     def spacing(d):  # sizes scale with R
-        return R * target_size(d / R, h_min=h_min)
+        return scale * R * target_size(d / R, h_min=h_min)
 
     # arc: phi from -pi/2 (left corner) over 0 (contact point) to pi/2, marched from 0
     half = _march(np.pi / 2 * R, lambda s: spacing(2 * R * np.sin(s / (2 * R)))) / R
@@ -75,12 +78,13 @@ def half_cylinder_points(R=1.0, h_min=0.01):
     return points, len(arc), len(top)
 
 
-def half_cylinder_2d(path=HERE / "half_cylinder_2d.msh", R=1.0, h_min=0.01):
+def half_cylinder_2d(path=HERE / "half_cylinder_2d.msh", R=1.0, h_min=0.01, scale=1.0):
     """Write the graded half-disc triangle mesh with ``contact`` and ``loaded``.
 
-    The element size is ``h_min * R`` within 0.25 R of the contact point.
+    The element size is ``scale * h_min * R`` within 0.25 R of the contact point;
+    ``scale`` refines (< 1) or coarsens (> 1) the whole mesh uniformly.
     """
-    points, n_arc, n_top = half_cylinder_points(R, h_min)
+    points, n_arc, n_top = half_cylinder_points(R, h_min, scale)
     tri = scipy.spatial.Delaunay(points).simplices
     # counter-clockwise orientation
     a, b, c = (points[tri[:, i]] for i in range(3))

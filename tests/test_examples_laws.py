@@ -4,7 +4,9 @@ import numpy as np
 import pytest
 from example_loader import EXAMPLES, load_example
 
-from fefric.laws import load_law
+from fefric.laws import load_law, point_rule
+from fefric.laws.asperity import principal_coefficients
+from fefric.validate import read_toml
 
 
 def test_fundamental_diagrams():
@@ -31,9 +33,42 @@ def test_fit_jacobs_recovers_eqn_37():
     assert results["wear_only"]["q"] == pytest.approx(2.78, rel=1e-6)
 
 
+def _axis_values(friction):
+    """t_n at slip directions on the orthotropy axes (law axes), where α = β: the
+    parameters themselves (eqns 42, 58, 70) or the asperity model's eqn (13)."""
+    limit = friction["limit"]
+    if limit in ("elliptic", "superelliptic"):
+        return {0.0: friction["c1"], np.pi / 2: friction["c2"]}
+    if limit == "fourier":  # f = Σ a_k cos 2kα at α = 0 and π/4
+        a = np.asarray(friction["a"])
+        k = np.arange(a.size)
+        return {0.0: a.sum(), np.pi / 4: float(a @ np.cos(k * np.pi / 2))}
+    if "phi" in friction:
+        return dict(
+            zip(
+                (0.0, np.pi / 2),
+                principal_coefficients(friction["mu"], friction["phi"]),
+                strict=True,
+            )
+        )
+    return {}
+
+
 @pytest.mark.parametrize("path", sorted((EXAMPLES / "laws").glob("*.toml")), ids=lambda p: p.stem)
-def test_law_filesload_example(path):
+def test_law_files_load_the_laws_they_describe(path):
+    """Each law file gives the law of its table: t_n on the orthotropy axes (rotated by
+    its θ), positive dissipation in every direction, and its wear table."""
+    tables = read_toml(path)
     law, wear = load_law(path)
-    assert law.traction(np.array([0.0])).shape == (1, 2)
-    if path.stem == "elliptic":
-        assert wear is not None and wear.q == 2.0
+    theta = tables["friction"].get("theta", 0.0)
+    assert law.theta == theta
+    for beta, t_n in _axis_values(tables["friction"]).items():
+        rule = point_rule(law, np.array([theta + beta, theta + beta + np.pi]))
+        np.testing.assert_allclose(rule.t_n, t_n, rtol=1e-12)
+        np.testing.assert_allclose(rule.t_t, 0.0, atol=1e-12)
+    beta = np.linspace(0.0, 2.0 * np.pi, 73)
+    assert np.all(point_rule(law, beta).t_n > 0.0)  # D = T·v > 0
+    if "wear" in tables:
+        assert (wear.gamma, wear.q) == (tables["wear"]["gamma"], tables["wear"]["q"])
+    else:
+        assert wear is None

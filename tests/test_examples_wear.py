@@ -4,8 +4,6 @@ import numpy as np
 import pytest
 from example_loader import load_example
 
-from fefric.errors import ConvergenceError
-
 
 def test_punch_wears_the_volume_of_eqn_36_per_cycle():
     """Per cycle 2 s γ F d̃(0)^q, less the stick phases at the reversals (a few %)."""
@@ -33,10 +31,7 @@ def test_circle_wear_rate_follows_j_of_beta():
 def test_cylinder_wears_flat():
     """From Hertz towards uniform: the peak pressure falls and the contact widens."""
     module = load_example("wear_cylinder_2d")
-    try:
-        r = module.main("small")
-    except ConvergenceError as err:
-        pytest.xfail(f"solver: Newton fails at the first reversal after a wear step ({err})")
+    r = module.main("small")
     hertz = module.hertz(r["x"])[0]
     assert np.max(np.abs(r["pressure"][0] - hertz)) < 0.15 * r["hertz_p0"]
     assert np.all(np.diff(r["max_pressure"]) < 0.0)

@@ -6,6 +6,8 @@ p = p0 √(1 − x²/a²), so p² is linear in x² and the half-width is where t
 reaches p = 0. The load is chosen for a/R = 0.1 (a half-space is a good model).
 """
 
+import importlib.util
+
 import numpy as np
 import pytest
 from test_fe_support import MESHES, iterations_line, point_data, read_history, run
@@ -43,28 +45,45 @@ def hertz_measures(x, p):
     return p.max(), np.sqrt(-intercept / slope)
 
 
-def solve_hertz(tmp_path, mesh_name, **kw):
-    tmp_path.mkdir(parents=True, exist_ok=True)
-    mesh = str(MESHES / mesh_name)
-    out = tmp_path / "out"
-    _, summary, h = run(hertz_scene(mesh, **kw), out)
-    iterations_line(f"hertz {mesh_name} {kw}", summary)
-    x, p, y, u = pressure_profile(out, len(h))
-    return h, x, p, y, u
+def _make_meshes():
+    spec = importlib.util.spec_from_file_location("make_meshes", MESHES / "make_meshes.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+#: element sizes at the contact of the three meshes of the convergence study (each mesh
+#: the shipped half_cylinder_2d.msh with every element size scaled alike)
+SIZES = (0.02, 0.01, 0.005)
 
 
 def test_hertz_peak_pressure_and_half_width_converge(tmp_path):
-    errors = {}
-    for name in ("half_cylinder_2d.msh", "half_cylinder_2d_fine.msh"):
-        h, x, p, y, u = solve_hertz(tmp_path / name, name)
-        assert h[-1]["Fy"] == pytest.approx(P, rel=1e-10)  # the dead load is carried
-        assert abs(h[-1]["Fx"]) < 1e-10 * P  # frictionless, symmetric
+    """Errors of p0 and a against Hertz on three uniformly refined meshes: the rate
+    fitted by np.polyfit (log error against log h) is at least 1, the order of the
+    tractions of linear elements, whose contact edge is located to O(h).
+
+    The augmented Lagrangian removes the penalty's own error, so what converges is the
+    discretisation's.
+    """
+    make_meshes = _make_meshes()
+    errors = []
+    for h in SIZES:
+        mesh = make_meshes.half_cylinder_2d(tmp_path / f"h{h}.msh", scale=h / 0.01)
+        out = tmp_path / f"out{h}"
+        _, summary, history = run(hertz_scene(str(mesh), "augmented", 100.0), out)
+        iterations_line(f"hertz h = {h}", summary)
+        assert history[-1]["Fy"] == pytest.approx(P, rel=1e-10)  # the dead load is carried
+        assert abs(history[-1]["Fx"]) < 1e-10 * P  # frictionless, symmetric
+        x, p, _, _ = pressure_profile(out, len(history))
         p0, a = hertz_measures(x, p)
-        errors[name] = (abs(p0 / P0_HERTZ - 1.0), abs(a / A_HERTZ - 1.0))
-        print(f"{name}: p0 error {errors[name][0]:.2e}, a error {errors[name][1]:.2e}")
-    coarse, fine = errors["half_cylinder_2d.msh"], errors["half_cylinder_2d_fine.msh"]
-    assert coarse[0] < 0.02 and coarse[1] < 0.02
-    assert fine[0] < coarse[0] and fine[1] < coarse[1]
+        errors.append((abs(p0 / P0_HERTZ - 1.0), abs(a / A_HERTZ - 1.0)))
+        print(f"h = {h}: p0 error {errors[-1][0]:.2e}, a error {errors[-1][1]:.2e}")
+    errors = np.array(errors)
+    rates = [np.polyfit(np.log(SIZES), np.log(errors[:, k]), 1)[0] for k in (0, 1)]
+    print(f"fitted rates: p0 {rates[0]:.2f}, a {rates[1]:.2f}")
+    assert np.all(np.diff(errors, axis=0) < 0.0)  # every refinement is closer
+    assert min(rates) > 1.0, rates
+    assert np.all(errors[1] < 0.01)  # the shipped mesh's size: within 1 %
 
 
 def test_hertz_penetration_is_negligible(tmp_path):

@@ -266,8 +266,8 @@ def test_defaults_filled():
     assert s.solver.max_cuts == 6 and s.solver.linear == "auto"
     assert s.output.every == 1
     assert s.friction is None and s.law is None and s.wear_law is None
-    seg = s.loads[0]
-    assert seg.duration == 1.0 and seg.arc is None and s.cycles is None
+    segment = s.loads[0]
+    assert segment.duration == 1.0 and segment.arc is None and s.cycles is None
 
 
 def test_2d_defaults_and_modes():
@@ -311,7 +311,7 @@ def test_default_scene():
     assert s.mesh.element == "hex1" and s.material.E == 1.0 and s.material.nu == 0.3
     assert s.plane.normal == (0.0, 0.0, 1.0) and s.contact.method == "penalty"
     assert s.friction["c1"] == 0.4 and s.friction["p"] == 0.5
-    assert [seg.steps for seg in s.loads] == [5, 20]
+    assert [segment.steps for segment in s.loads] == [5, 20]
     assert s.loads[1].values == (0.05, 0.02, -0.01)
     assert s.total_steps == 25
 

@@ -11,7 +11,7 @@ is a pair (keys (m, k) int, depth (m,)).
 
 import numpy as np
 
-__all__ = ["empty_grid", "deposit", "sample", "grid_points"]
+__all__ = ["empty_grid", "deposit", "sample"]
 
 
 def empty_grid(k):
@@ -57,9 +57,3 @@ def sample(grid, positions, spacing):
     lookup = {tuple(key): d for key, d in zip(keys.tolist(), depth.tolist(), strict=True)}
     values = np.array([lookup.get(tuple(c), 0.0) for c in corners.reshape(-1, k).tolist()])
     return np.sum(weights * values.reshape(weights.shape), axis=1)
-
-
-def grid_points(grid, spacing):
-    """Plane coordinates (m, k) of the grid points and their depths."""
-    keys, depth = grid
-    return keys * spacing, depth

@@ -28,13 +28,13 @@ class ContactState:
     slip: np.ndarray  # (nc, k) accumulated irreversible slip
     dissipation: np.ndarray  # (nc,) accumulated dissipated energy per area
     status: np.ndarray  # (nc,) OPEN / STICK / SLIP of the last step
+    displacement: np.ndarray  # (nc, dim) displacements at the last converged step
     multiplier: np.ndarray | None = None  # (nc,) augmented-Lagrangian pressures
     gap_offset: np.ndarray | None = None  # (nc,) wear of both bodies entering the gap
     offset_increment: np.ndarray | None = None  # (nc,) the gap offset's last increment
     wear: np.ndarray | None = None  # (nc,) the block's wear depth
     counterface_keys: np.ndarray | None = None  # (m, k) grid points of the plane's wear
     counterface_depth: np.ndarray | None = None  # (m,) the plane's wear depth there
-    displacement: np.ndarray | None = None  # (nc, dim) displacements at the last step
     time: float = 0.0  # time of the last converged step
 
     @classmethod
@@ -86,9 +86,6 @@ class NodeToPlane:
         R_T (u − u_n) − R_T v (t − t_n), from differences of small numbers (a stiff
         tangential penalty would amplify the rounding of positions R_T (X + u − P))."""
         rt = self.plane.tangents
-        if state.displacement is None:
-            x = self.coordinates + displacement
-            return self.plane.tangential_position(x, time) - state.tangential_position
         du = np.asarray(displacement) - state.displacement
         return du @ rt.T - (time - state.time) * (rt @ self.plane.velocity)
 
@@ -112,8 +109,8 @@ class NodeToPlane:
         nn = np.outer(n, n)
         stiffness = -resp.dp_dgap[:, None, None] * nn
         if self.law is not None:
-            # Rᵀ (dT/dΔs) R + Rᵀ (dT/dg) ⊗ n, by matmul (a three-operand einsum is 10×
-            # slower and was a fifth of a contact evaluation)
+            # Rᵀ (dT/dΔs) R + Rᵀ (dT/dg) ⊗ n, by batched matmul (BLAS) rather than a
+            # three-operand einsum
             stiffness = stiffness + rt.T @ resp.dT_dslip @ rt
             stiffness = stiffness + (resp.dT_dgap @ rt)[:, :, None] * n
         return forces, a[:, None, None] * stiffness, resp
@@ -130,7 +127,7 @@ class NodeToPlane:
             slip=state.slip + resp.slip_increment,
             dissipation=state.dissipation + np.where(resp.status == SLIP, dissipation, 0.0),
             status=resp.status,
-            displacement=None if state.displacement is None else np.array(displacement),
+            displacement=np.array(displacement),
             time=time,
         )
 

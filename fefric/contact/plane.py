@@ -9,7 +9,7 @@ __all__ = ["RigidPlane", "tangent_basis"]
 
 
 def tangent_basis(normal):
-    """Rows (t1[, t2]) of the plane's tangent basis (DESIGN.md, issue 3).
+    """Rows (t1[, t2]) of the plane's tangent basis (DESIGN.md, conventions).
 
     t1 is the global x-axis projected onto the plane (the y-axis if x is normal to it),
     t2 = n × t1 in 3D.

@@ -95,7 +95,7 @@ def stiffness_matrix(block_mesh, E, nu, basis=None):
     X = np.einsum("aieq,bjeq->eabij", G * dx, G, optimize=True)
     ke = lam * X
     ke += mu * X.transpose(0, 1, 2, 4, 3)
-    trace = sum(X[..., k, k] for k in range(dim)) * mu  # faster than np.trace here
+    trace = sum(X[..., k, k] for k in range(dim)) * mu  # the diagonal sum, without a copy
     for i in range(dim):
         ke[..., i, i] += trace
     return _assemble_blocks(block_mesh.mesh.t, block_mesh.mesh.p.shape[1], ke)
@@ -106,7 +106,7 @@ def _assemble_blocks(t, nnodes, ke):
 
     The node pairs (a, b) of all elements are reduced to the block pattern once
     (``np.unique``), the blocks summed per pair and the block matrix (BSR) converted to
-    CSR: about 9x fewer keys than summing the scalar entries in COO form.
+    CSR: dim² times fewer keys than summing the scalar entries in COO form.
     """
     nel, nloc, _, dim, _ = ke.shape
     t = t.astype(np.int64)  # node-pair keys reach nnodes²: past 46,341 nodes in int32

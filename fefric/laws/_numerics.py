@@ -2,7 +2,7 @@
 
 import numpy as np
 
-__all__ = ["wrap_pi", "snap_to_axes", "cos_sin", "monotone_root", "unit", "perp"]
+__all__ = ["wrap_pi", "snap_to_axes", "cos_sin", "monotone_root"]
 
 _AXIS_ULPS = 4.0
 
@@ -57,18 +57,6 @@ def monotone_root(fun, lo, hi, x0=None, max_iter=200):
         if not active.any():
             break
     return x
-
-
-def unit(angle):
-    """Unit vectors (cos a, sin a) stacked on the last axis."""
-    angle = np.asarray(angle, dtype=float)
-    return np.stack([np.cos(angle), np.sin(angle)], axis=-1)
-
-
-def perp(angle):
-    """Unit vectors (-sin a, cos a) stacked on the last axis."""
-    angle = np.asarray(angle, dtype=float)
-    return np.stack([-np.sin(angle), np.cos(angle)], axis=-1)
 
 
 def cos_sin(angle):
