@@ -52,13 +52,23 @@ def _relative(a, b):
     return float(np.max(np.abs(a - b), initial=0.0)) / scale
 
 
+def _pairs(ref, new, pattern):
+    """(ref file, new file) of every file matching ``pattern`` under ``ref``; a file
+    missing under ``new`` is reported and skipped."""
+    for ref_file in sorted(ref.rglob(pattern)):
+        new_file = new / ref_file.relative_to(ref)
+        if new_file.exists():
+            yield ref_file, new_file
+        else:
+            print(f"MISSING {new_file}")
+            yield ref_file, None
+
+
 def compare(ref, new, tol):
     """The largest relative difference per file; True if all are within ``tol``."""
     ok = True
-    for ref_file in sorted(ref.rglob("history.csv")):
-        new_file = new / ref_file.relative_to(ref)
-        if not new_file.exists():
-            print(f"MISSING {new_file}")
+    for ref_file, new_file in _pairs(ref, new, "history.csv"):
+        if new_file is None:
             ok = False
             continue
         a, b = _history(ref_file), _history(new_file)
@@ -69,10 +79,8 @@ def compare(ref, new, tol):
         worst = max((_relative(a[c], b[c]), c) for c in a.dtype.names if c not in IGNORED_COLUMNS)
         ok &= worst[0] <= tol
         print(f"{worst[0]:9.2e} {worst[1]:18s} {ref_file.relative_to(ref)}")
-    for ref_file in sorted(ref.rglob("*.vtu")):
-        new_file = new / ref_file.relative_to(ref)
-        if not new_file.exists():
-            print(f"MISSING {new_file}")
+    for ref_file, new_file in _pairs(ref, new, "*.vtu"):
+        if new_file is None:
             ok = False
             continue
         a, b = meshio.read(ref_file), meshio.read(new_file)

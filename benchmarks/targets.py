@@ -66,10 +66,8 @@ def main(argv=None):
     backend = args.backend
     if backend == "auto":
         backend = "pardiso" if linear.pardiso_available() else "superlu"
-    if backend == "superlu":  # make_solver uses "auto": force the backend for the run
-        linear.pardiso_available = lambda: False
     print(machine())
-    d = block_scene(cells, 1, 10)
+    d = block_scene(cells, 1, 10, solver={"backend": backend})
     # the wear-step scene: the same with wear on and more steps of steady sliding at the
     # same rate; the wear step is the median of the last ``extra`` steps, once with VTU
     # output every step and once with output.every = 10 (a long run's usual setting)
@@ -77,6 +75,7 @@ def main(argv=None):
     d_long = block_scene(cells, 1, 10 + extra)
     d_long["load"][1]["displacement"] = [0.05 * (10 + extra) / 10, 0.02 * (10 + extra) / 10, -0.01]
     d_long["wear"] = {"gamma": 1e-3, "q": 1.0}
+    d_long["solver"] = {"backend": backend}
     t_factor, ndof, ncdof = factor_seconds(d, backend)
     with SolverSpy() as spy, tempfile.TemporaryDirectory() as out:
         t_run, summary = timed(run_scene, scene(d), out, write=True)

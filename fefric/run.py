@@ -11,12 +11,12 @@ validated scene as ``scene.toml``, and turns SIGTERM into an interrupt.
 import signal
 import sys
 import time as _time
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController
 
 from .contact.nodes import ContactState
 from .errors import ConvergenceError, InputError
@@ -101,8 +101,7 @@ def run_scene(
         On Ctrl-C or SIGTERM; the steps before are kept.
     """
     wall_start = _time.perf_counter()
-    limits = None if blas_threads is None else {"openblas": int(blas_threads)}
-    with threadpool_limits(limits=limits), _sigterm_as_interrupt():
+    with _openblas_threads(blas_threads), _sigterm_as_interrupt():
         run = _Run(scene, Path(out_dir), progress, solver, write)
         if resume:
             run.restore()
@@ -115,6 +114,14 @@ def run_scene(
             run.summary.wall_seconds = _time.perf_counter() - wall_start
     run.report_no_contact()
     return run.summary
+
+
+def _openblas_threads(n):
+    """Within the block, OpenBLAS (every copy loaded: numpy's, scipy's) runs ``n``
+    threads; MKL (PARDISO) keeps its own. None: no change."""
+    if n is None:
+        return nullcontext()
+    return ThreadpoolController().select(internal_api="openblas").limit(limits=int(n))
 
 
 @contextmanager

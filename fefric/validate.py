@@ -170,7 +170,8 @@ def choice(value, key, options, aliases=None, context=""):
     >>> choice("hex8", "mesh.element", ("hex1", "tet1"), aliases={"hex8": "hex1"})
     Traceback (most recent call last):
     ...
-    fefric.errors.InputError: mesh.element = 'hex8': must be one of 'hex1', 'tet1'; did you mean 'hex1'?
+    fefric.errors.InputError: mesh.element = 'hex8': must be one of 'hex1', 'tet1'; did you \
+mean 'hex1'?
     """
     if isinstance(value, str) and value in options:
         return value

@@ -14,6 +14,7 @@ non-associated law (elliptic limit and potential, axes rotated).
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from law_tables import LAW_TABLES
 
 from fefric.contact.nodes import ContactState, NodeToPlane
 from fefric.contact.plane import RigidPlane
@@ -23,15 +24,8 @@ from fefric.laws import law_from_table
 
 E, NU = 1.0, 0.3
 LAWS = {
-    "coulomb": {"limit": "coulomb", "mu": 0.3},
-    "elliptic-nonassociated": {
-        "limit": "elliptic",
-        "c1": 0.4,
-        "c2": 0.2,
-        "theta": 0.5,
-        "potential": "elliptic",
-        "p": 0.5,
-    },
+    "coulomb": LAW_TABLES["coulomb"],
+    "elliptic-nonassociated": {**LAW_TABLES["elliptic-p0.5"], "theta": 0.5},
 }
 #: (normal approach, tangential displacement) of the contact nodes, relative to h, and
 #: the status the case is about

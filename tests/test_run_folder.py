@@ -7,6 +7,7 @@ import copy
 import meshio
 import numpy as np
 import pytest
+from threadpoolctl import ThreadpoolController, threadpool_info
 
 import fefric.run
 from fefric.cli import main
@@ -211,3 +212,25 @@ def test_solver_backend_validated(tmp_path, capsys):
     assert "solver.backend = 'mumps': must be one of 'auto', 'superlu', 'pardiso'" in err
     assert not (tmp_path / "out").exists()
     assert read_toml(scene_file)["solver"] == {"backend": "mumps"}
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_blas_threads_hold_during_the_run_only(tmp_path, monkeypatch, threads):
+    """run_scene's blas_threads (the CLI's --blas-threads) is the OpenBLAS thread count
+    while the steps are solved, and the caller's afterwards."""
+    seen = []
+    step = fefric.run.StepSolver.step
+
+    def recording(self, *args, **kwargs):
+        seen.extend(i["num_threads"] for i in threadpool_info() if i["internal_api"] == "openblas")
+        return step(self, *args, **kwargs)
+
+    monkeypatch.setattr(fefric.run.StepSolver, "step", recording)
+    controller = ThreadpoolController().select(internal_api="openblas")
+    if not controller.lib_controllers:
+        pytest.skip("numpy and scipy do not use OpenBLAS here")
+    with controller.limit(limits=3):
+        fefric.run.run_scene(scene_from_dict(_scene()), tmp_path, blas_threads=threads)
+        after = {i["num_threads"] for i in threadpool_info() if i["internal_api"] == "openblas"}
+    assert seen and set(seen) == {threads}
+    assert after == {3}

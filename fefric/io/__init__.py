@@ -11,6 +11,7 @@ from fefric.io.progress import Progress
 from fefric.io.scene import (
     DEFAULT_SCENE,
     ContactSettings,
+    Cycles,
     LoadSegment,
     Material,
     MeshSpec,
@@ -31,6 +32,7 @@ __all__ = [
     "Plane",
     "ContactSettings",
     "LoadSegment",
+    "Cycles",
     "SolverSettings",
     "OutputSettings",
     "DEFAULT_SCENE",

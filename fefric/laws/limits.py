@@ -16,6 +16,24 @@ import numpy as np
 __all__ = ["Coulomb", "Elliptic", "Superelliptic", "Fourier", "AsperityLimit"]
 
 
+class _OnePass:
+    """f′ and f″ as parts of ``f_df_d2f``, for limits whose three share one computation."""
+
+    def df(self, alpha):
+        return self.f_df_d2f(alpha)[1]
+
+    def d2f(self, alpha):
+        return self.f_df_d2f(alpha)[2]
+
+
+def _cos_sin(alpha, cos, sin):
+    """cos α and sin α, unless the caller has them already."""
+    if cos is None:
+        a = np.asarray(alpha, dtype=float)
+        return np.cos(a), np.sin(a)
+    return cos, sin
+
+
 @dataclass(frozen=True)
 class Coulomb:
     """Isotropic Coulomb friction, f(α) = μ."""
@@ -37,7 +55,7 @@ class Coulomb:
 
 
 @dataclass(frozen=True)
-class Elliptic:
+class Elliptic(_OnePass):
     """Elliptic limit surface, eqn (42)₁: [(T_x/c1)² + (T_y/c2)²]^½ = N.
 
     In polar form f(α) = [cos²α/c1² + sin²α/c2²]^(-½).
@@ -62,25 +80,16 @@ class Elliptic:
         x, y = np.cos(a) / self.c1, np.sin(a) / self.c2
         return 1.0 / np.sqrt(x * x + y * y)
 
-    def df(self, alpha):
-        return self.f_df_d2f(alpha)[1]
-
-    def d2f(self, alpha):
-        return self.f_df_d2f(alpha)[2]
-
     def f_df_d2f(self, alpha, cos=None, sin=None):
         # f = q^(-1/2): f′ = −½ f q′/q, f″ = (f/q)(¾ q′²/q − ½ q″)
-        if cos is None:
-            a = np.asarray(alpha, dtype=float)
-            cos, sin = np.cos(a), np.sin(a)
-        q, dq, d2q = self._q(cos, sin)
+        q, dq, d2q = self._q(*_cos_sin(alpha, cos, sin))
         f = 1.0 / np.sqrt(q)
         f_q = f / q
         return f, -0.5 * f_q * dq, f_q * (0.75 * dq * dq / q - 0.5 * d2q)
 
 
 @dataclass(frozen=True)
-class Superelliptic:
+class Superelliptic(_OnePass):
     """Superelliptic limit surface, eqns (58), (69): f = [|cos α/c1|ⁿ + |sin α/c2|ⁿ]^(-1/n).
 
     1 ≤ n < ∞; n = 2 is the ellipse (42)₁. Written with A = |cos α|, B = |sin α| so that
@@ -115,18 +124,9 @@ class Superelliptic:
         s = self.c1**-self.n * np.abs(cos) ** self.n + self.c2**-self.n * np.abs(sin) ** self.n
         return s ** (-1.0 / self.n)
 
-    def df(self, alpha):
-        return self.f_df_d2f(alpha)[1]
-
-    def d2f(self, alpha):
-        return self.f_df_d2f(alpha)[2]
-
     def f_df_d2f(self, alpha, cos=None, sin=None):
         # f = s^(−k), k = 1/n: f′ = −k (f/s) s′, f″ = k(k+1) (f/s²) s′² − k (f/s) s″
-        if cos is None:
-            a = np.asarray(alpha, dtype=float)
-            cos, sin = np.cos(a), np.sin(a)
-        s, ds, d2s = self._s(cos, sin)
+        s, ds, d2s = self._s(*_cos_sin(alpha, cos, sin))
         k = 1.0 / self.n
         f = s**-k
         f_s = f / s
@@ -182,7 +182,7 @@ class Fourier:
 
 
 @dataclass(frozen=True)
-class AsperityLimit:
+class AsperityLimit(_OnePass):
     """Limit function of the symmetric asperity model (φ1 = φ2 = φ), eqn (19).
 
     f(α) = μ/cos φ · √(cos²φ cos²α + sin²α) / (sin²α + [1 − (1+μ²) sin²φ] cos²α).
@@ -209,14 +209,6 @@ class AsperityLimit:
 
     def f(self, alpha):
         return self._parts(alpha)[0]
-
-    def df(self, alpha):
-        f, ld, _ = self._parts(alpha)
-        return f * ld
-
-    def d2f(self, alpha):
-        f, ld, dld = self._parts(alpha)
-        return f * (ld**2 + dld)
 
     def f_df_d2f(self, alpha, cos=None, sin=None):
         f, ld, dld = self._parts(alpha)

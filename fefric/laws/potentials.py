@@ -15,24 +15,33 @@ from .limits import Elliptic
 __all__ = ["Associated", "EllipticPotential", "PowerPotential"]
 
 
+class _CurvePotential:
+    """A potential that is a limit function's curve (``_curve``): g, g′, g″ are its f, f′,
+    f″."""
+
+    def g(self, alpha):
+        return self._curve.f(alpha)
+
+    def dg(self, alpha):
+        return self._curve.df(alpha)
+
+    def d2g(self, alpha):
+        return self._curve.d2f(alpha)
+
+    def g_dg_d2g(self, alpha, cos=None, sin=None):
+        return self._curve.f_df_d2f(alpha, cos, sin)
+
+
 @dataclass(frozen=True)
-class Associated:
+class Associated(_CurvePotential):
     """Associated rule, g = f (normality)."""
 
     limit: object
     name = "associated"
 
-    def g(self, alpha):
-        return self.limit.f(alpha)
-
-    def dg(self, alpha):
-        return self.limit.df(alpha)
-
-    def d2g(self, alpha):
-        return self.limit.d2f(alpha)
-
-    def g_dg_d2g(self, alpha, cos=None, sin=None):
-        return self.limit.f_df_d2f(alpha, cos, sin)
+    @property
+    def _curve(self):
+        return self.limit
 
     def g_dg_d2g_of_limit(self, f, df, d2f):
         """g, g′, g″ from f, f′, f″ of ``limit`` at the same angles."""
@@ -40,7 +49,7 @@ class Associated:
 
 
 @dataclass(frozen=True)
-class EllipticPotential:
+class EllipticPotential(_CurvePotential):
     """Elliptic potential, eqn (42)₂: [(T_x/d1)² + (T_y/d2)²]^½ = N, d2/d1 = m^p.
 
     Scaled with d1 = c1, so g(0) = f(0); p = 1 with an elliptic f gives g = f, p = 0 a
@@ -52,20 +61,8 @@ class EllipticPotential:
     name = "elliptic"
 
     @cached_property
-    def _ellipse(self):
+    def _curve(self):
         return Elliptic(self.d1, self.d2)
-
-    def g(self, alpha):
-        return self._ellipse.f(alpha)
-
-    def dg(self, alpha):
-        return self._ellipse.df(alpha)
-
-    def d2g(self, alpha):
-        return self._ellipse.d2f(alpha)
-
-    def g_dg_d2g(self, alpha, cos=None, sin=None):
-        return self._ellipse.f_df_d2f(alpha, cos, sin)
 
 
 @dataclass(frozen=True)
