@@ -141,7 +141,7 @@ def law_from_table(table, key="friction"):
     check_table(table, prefix)
     name = choice(table.get("limit"), f"{prefix}.limit", tuple(LIMIT_KEYS))
     check_keys(table, COMMON_KEYS + LIMIT_KEYS[name], prefix)
-    theta = number(table.get("theta", 0.0), f"{prefix}.theta")
+    theta = number(table.get("theta", PotentialLaw.theta), f"{prefix}.theta")
     default_pot = "asperity" if name == "asperity" else "associated"
     pot_name = choice(table.get("potential", default_pot), f"{prefix}.potential", POTENTIALS)
     if pot_name == "asperity" and name != "asperity":
