@@ -104,7 +104,7 @@ class StepSolver:
         self.max_augmentations = contact_settings.max_augmentations
         self.wear_law = wear_law
         self.on_message = on_message or (lambda text: None)
-        c = model.contact
+        c = model.node_to_plane
         self.wear_k = wear_stiffness(c.penalty_normal, model.E, model.block.h_contact)
         self.counterface_spacing = model.block.h_contact
 
@@ -123,8 +123,8 @@ class StepSolver:
         ``state``; with the augmented Lagrangian, repeated with updated multipliers until
         the penetration is below the tolerance. ``interior``: see :meth:`step`."""
         model = self.model
-        seg = model.system_for(modes)
-        system = seg.system
+        mode_system = model.system_for(modes)
+        system = mode_system.system
         disp, force = self._split(modes, values)
         load = system.reduced_load(disp, force)
         prescribed = system.prescribed_displacement(disp)[model.contact_dofs]
@@ -132,15 +132,17 @@ class StepSolver:
         tol, cap = self.settings.tolerance, self.settings.max_iterations
         iterations = 0
         for _ in range(self.max_augmentations if self.augmented else 1):
-            contact = ContactAtStep(model.contact, prescribed, time, state)
-            result = newton(seg.path, contact, load, z0, tol, cap, interior)
+            contact = ContactAtStep(model.node_to_plane, prescribed, time, state)
+            result = newton(mode_system.path, contact, load, z0, tol, cap, interior)
             iterations += result.iterations
             if not result.converged:
                 return Attempt(False, iterations, "newton", result)
             z0 = result.z
             if not self.augmented:
                 break
-            gap = model.contact.gap(result.z[seg.contact_index] + prescribed, time, state)
+            gap = model.node_to_plane.gap(
+                result.z[mode_system.contact_index] + prescribed, time, state
+            )
             penetration = np.max(-gap, where=result.response.pressure > 0, initial=0.0)
             state = replace(state, multiplier=result.response.pressure.copy())
             if penetration <= self.penetration_tol:
@@ -152,7 +154,7 @@ class StepSolver:
             )
         u = system.expand(result.z, disp)
         resp = result.response
-        committed = model.contact.commit(u[model.contact_dofs], time, state, resp)
+        committed = model.node_to_plane.commit(u[model.contact_dofs], time, state, resp)
         if self.augmented:
             committed = replace(committed, multiplier=resp.pressure.copy())
         attempt = Attempt(True, iterations, newton=result, displacement=u, state=committed)
@@ -168,7 +170,7 @@ class StepSolver:
         deposited on the plane's grid at the nodes' plane coordinates and read back
         there, so the block meets the track it has worn (lagged by one step).
         """
-        contact = self.model.contact
+        contact = self.model.node_to_plane
         state = attempt.state
         block, counter = wear_increment(
             contact.law, self.wear_law, resp.pressure, resp.slip_increment, factor
@@ -205,7 +207,7 @@ class StepSolver:
         if state.offset_increment is None or not state.offset_increment.any():
             return u
         u = np.array(u, dtype=float, copy=True)
-        shift = -state.offset_increment[:, None] * self.model.contact.plane.normal
+        shift = -state.offset_increment[:, None] * self.model.node_to_plane.plane.normal
         u[self.model.contact_dofs] += sign * shift
         return u
 
