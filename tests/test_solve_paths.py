@@ -3,9 +3,11 @@
 They share one loop (``fefric.solve.newton.newton``) and differ only in how a correction
 is solved: the condensed path on the contact DOFs with a kept dense factorization, the
 sparse path with a kept sparse one, the full path factoring the sparse Jacobian at every
-iteration. So they take the same iterates to their linear solvers' tolerance: the same
-iteration counts, residual histories that agree far above the tolerance, and histories
-and fields equal to 1e-10. Both factorization backends. No timings here.
+iteration. So they take the same iterates to their linear solvers' tolerance: the
+sparse and full paths the same residual histories, the condensed path the same from the
+first correction on (it starts with the interior in equilibrium, the others reach it
+with the first correction, which is linear in the interior DOFs); histories and fields
+equal to 1e-10. Both factorization backends. No timings here.
 """
 
 import copy
@@ -114,12 +116,14 @@ def test_the_three_paths_agree(make_scene, backend, tmp_path, monkeypatch):
                 assert _close(a[name], b[name]), (kind, step, name)
         # the same iterates: residual histories of equal lengths, equal where they are
         # above the linear solvers' tolerance (the corrections are solved to 1e-12, or to
-        # 1e-4 of Newton's tolerance near convergence)
+        # 1e-4 of Newton's tolerance near convergence); the condensed path's start has the
+        # interior in equilibrium, the full path's after its first correction
+        first = 1 if kind == "condensed" else 0
         for h_fast, h_ref in zip(
             runs[kind].residual_histories, runs["full"].residual_histories, strict=True
         ):
             assert len(h_fast) == len(h_ref)
-            h_fast, h_ref = np.asarray(h_fast), np.asarray(h_ref)
+            h_fast, h_ref = np.asarray(h_fast)[first:], np.asarray(h_ref)[first:]
             above = h_ref > 1e-6
             np.testing.assert_allclose(h_fast[above], h_ref[above], rtol=1e-6)
 

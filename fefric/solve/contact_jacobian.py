@@ -122,10 +122,18 @@ class SparseBase:
             factor = self.refactorization.factor(jac)
         except RuntimeError as err:  # PARDISO: singular or not positive definite
             raise sla.LinAlgError(str(err)) from None
-        nonzeros = getattr(factor, "factor_nonzeros", None) or self.refactorization.factor_nonzeros
-        # a factorization against a solve: about nnz(L) / n (dense: n / 3)
-        self.cost_ratio = max(16.0, (nonzeros or self.n) / self.n)
+        self.cost_ratio = _cost_ratio(factor, self.n, self.symmetric)
         return factor
+
+
+def _cost_ratio(factor, n, symmetric):
+    """A factorization in solves: its flops against a solve's, 4 nnz(L) (Cholesky) or
+    2 nnz(L + U), as PARDISO reports them; nnz / n without the flops (SuperLU)."""
+    nonzeros = float(factor.factor_nonzeros)
+    flops = getattr(factor, "factor_flops", 0.0)
+    if flops > 0.0:
+        return max(16.0, flops / ((4.0 if symmetric else 2.0) * nonzeros))
+    return max(16.0, nonzeros / n)
 
 
 def _positions(matrix, rows, cols):

@@ -137,6 +137,7 @@ class PardisoSession:
         self.iparm[10] = 1 if mtype == 11 else 0  # scaling
         self.iparm[12] = 1 if mtype == 11 else 0  # weighted matching
         self.iparm[17] = -1  # report the nonzeros of the factors
+        self.iparm[18] = -1  # and the flops of the factorization
         self.iparm[34] = 1  # zero-based indexing
         self.perm = np.zeros(self.n, dtype=np.int32)
 
@@ -188,6 +189,11 @@ class PardisoSession:
     @property
     def factor_nonzeros(self):
         return int(self.iparm[17])
+
+    @property
+    def factor_flops(self):
+        """Floating-point operations of the factorization (after the analysis)."""
+        return 1e6 * float(self.iparm[18])
 
     def __del__(self):
         try:

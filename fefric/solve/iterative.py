@@ -75,8 +75,6 @@ def polar_rotation(blocks):
 class IterativePath(SparsePath):
     """The sparse path with Krylov solves.
 
-    * the interior equilibration K̄_oo Δz_o = r_o: CG to ``rtol``, preconditioned by the
-      smoothed-aggregation hierarchy of K̄_oo, built once per scene;
     * J Δz = R: flexible GMRES(``restart``) on the rotated system G J (module docstring),
       right-preconditioned by one V-cycle of the hierarchy of M = K̄ + P S Pᵀ (rebuilt as
       the module docstring says); tolerance η_k ‖R_k‖ (``forcing="eisenstat-walker"``)
@@ -117,17 +115,10 @@ class IterativePath(SparsePath):
         self.reuse_iterations = reuse_iterations
         self.restart = restart
         self.near_null = None if near_null is None else np.asarray(near_null, dtype=float)
-        interior = np.ones(self.stiffness.shape[0], dtype=bool)
-        interior[self.contact_index.ravel()] = False
-        self.interior = np.flatnonzero(interior)
-        self.timings = {"amg_setup": 0.0, "krylov": 0.0, "interior": 0.0, "jacobian": 0.0}
+        self.timings = {"amg_setup": 0.0, "krylov": 0.0, "jacobian": 0.0}
         self.krylov_iterations = 0
         self.krylov_solves = 0
         self.rebuilds = 0
-        k_oo = self.stiffness[self.interior][:, self.interior].tocsr()
-        b_oo = None if self.near_null is None else self.near_null[self.interior]
-        self._k_oo = k_oo
-        self._interior_amg = self._hierarchy(k_oo, b_oo)
         self._cdofs = self.contact_index.ravel()
         nc, dim = self.contact_index.shape
         self._rows = np.broadcast_to(self.contact_index[:, :, None], (nc, dim, dim)).ravel()
@@ -154,28 +145,6 @@ class IterativePath(SparsePath):
         self.timings["krylov"] += _time.perf_counter() - t
         self.krylov_iterations += iterations
         self.krylov_solves += 1
-
-    def _interior_solve(self, rhs):
-        import scipy.sparse.linalg as spla
-
-        if np.linalg.norm(rhs) == 0.0:
-            return np.zeros_like(rhs)
-        t = _time.perf_counter()
-        count = [0]
-
-        def callback(_):
-            count[0] += 1
-
-        precond = self._interior_amg.aspreconditioner(cycle="V")
-        x, info = spla.cg(
-            self._k_oo, rhs, rtol=self.rtol, atol=0.0, M=precond, maxiter=2000, callback=callback
-        )
-        self._count(t, count[0])
-        if info != 0 and np.linalg.norm(self._k_oo @ x - rhs) > 1e3 * self.rtol * np.linalg.norm(
-            rhs
-        ):
-            raise RuntimeError(f"interior CG did not converge (info={info})")
-        return x
 
     def _preconditioner_blocks(self, stiffness):
         """Rotations U_i (nc, d, d) and the SPD M_ii = K̄_ii + S_i of the current J."""

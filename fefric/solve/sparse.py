@@ -2,15 +2,15 @@
 
 The iterate is z (all reduced DOFs); the correction solves J Δz = R̂ with the sparse
 J = K̄ + P K_c Pᵀ (nonsymmetric with friction, symmetric positive definite without).
-Each solve first equilibrates the interior DOFs for the contact DOFs where they are (one
-solve with the interior stiffness K̄_oo, factorised once): interior equilibrium is linear,
-so every Newton update keeps it, and the iterates are those of the condensed path,
-computed without its dense Schur complement.
+The interior equations are linear, so the first correction puts the interior DOFs in
+equilibrium for the contact DOFs, and from then on the contact DOFs are the condensed
+path's iterates (the condensed path eliminates the interior exactly from the start, so
+it may accept a start that the residual of an unequilibrated interior does not). No
+factorization but J's is kept: at 10⁶ DOFs a second one would not fit in memory.
 
 * ``sparse`` (:class:`SparsePath`, ``reuse=True``): the factorization of an earlier J
   preconditions GMRES (``fefric.solve.contact_jacobian``) and PARDISO analyses J's
-  pattern once. Its cost grows like that of a sparse factorization, not like the
-  condensed path's O(n_c³) dense LU; it is the path for large contact faces.
+  pattern once; its memory is that of one sparse factorization.
 * ``full`` (``reuse=False``): J factored at every iteration, the reference.
 """
 
@@ -21,7 +21,6 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 
 from .contact_jacobian import ContactJacobian, SparseBase
-from .factorization import factorize
 
 __all__ = ["SparsePath"]
 
@@ -34,33 +33,17 @@ class SparsePath:
         self.stiffness = sp.csr_matrix(stiffness)
         self.contact_index = np.asarray(contact_index)
         self.name = "sparse" if reuse else "full"
-        self.backend = backend
-        interior = np.ones(self.stiffness.shape[0], dtype=bool)
-        interior[self.contact_index.ravel()] = False
-        self.interior = np.flatnonzero(interior)
-        self.interior_factor = self._interior_factor()
         base = SparseBase(self.stiffness, self.contact_index, symmetric, backend)
         self.jacobian = ContactJacobian(base, reuse=reuse)
         self.setup_seconds = _time.perf_counter() - start
-        self.timings = {"interior": 0.0, "jacobian": 0.0}
+        self.timings = {"jacobian": 0.0}
         self._load = None
-
-    def _interior_factor(self):
-        k_oo = self.stiffness[self.interior][:, self.interior]
-        return factorize(k_oo, symmetric=True, backend=self.backend)
-
-    def _interior_solve(self, rhs):
-        return self.interior_factor.solve(rhs)
 
     # --- the path interface of fefric.solve.newton.newton ---------------------------
     def begin(self, load, z0):
-        """``z0`` with its interior DOFs in equilibrium for its contact DOFs."""
+        """The start ``z0`` itself (see the module docstring)."""
         self._load = np.asarray(load, dtype=float)
-        z = np.array(z0, dtype=float, copy=True)
-        t = _time.perf_counter()
-        z[self.interior] -= self._interior_solve((self.stiffness @ z - self._load)[self.interior])
-        self.timings["interior"] += _time.perf_counter() - t
-        return z
+        return np.array(z0, dtype=float, copy=True)
 
     def contact_displacement(self, x):
         return x[self.contact_index]
