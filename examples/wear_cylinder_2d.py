@@ -3,15 +3,25 @@
 The half disc of meshes/half_cylinder_2d.msh (R = 1, E = 1, ν = 0.3) is pressed onto the
 plane by a total force F and slid back and forth with an Archard law (q = 1). At first
 the pressure is Hertz's, p(x) = p0 √(1 − x²/a²) with a² = 4 F R (1 − ν²)/(π E) and
-p0 = 2F/(π a); the wear is largest where p is, so it flattens the cylinder, the contact
-widens and the pressure tends to uniform. Cycle jumping (``accelerate``) makes each
-computed cycle stand for several.
+p0 = 2F/(π a). The wear is largest where p is, so it flattens the cylinder: the contact
+widens, the centre pressure falls, and the pressure tends to uniform — slowly, because
+the flat widens as the square root of the worn depth. Cycle jumping (``accelerate``)
+makes each computed cycle stand for several.
 
-Run ``python examples/wear_cylinder_2d.py`` for results/wear_cylinder_2d.png (p(x) at
-several cycles).
+What a single snapshot shows besides: while the cylinder slides, friction at its bottom
+and the held top tilt the pressure towards the leading edge (the front in the sliding
+direction). There the contact reaches past the worn flat onto the unworn curve, whose
+kink with the flat is resolved by one node, and the pressure of that edge node is a
+spike that jumps each time the contact front advances by a node. The peak pressure of
+a snapshot is that spike, which is why it does not fall monotonically. The profiles
+here are therefore the mean of the snapshots at the ends of the forward and the
+backward stroke (the tilt changes sign with the sliding direction), and the pressure
+measured is the centre pressure p(0), which falls every cycle.
+
+Run ``python examples/wear_cylinder_2d.py [small|full]``; the run and the picture of
+p(x) and of the wear profile at several cycles go to results/wear_cylinder_2d/.
 """
 
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +30,9 @@ from fefric.io.output import read_series
 from fefric.io.scene import scene_from_dict
 from fefric.run import run_scene
 
-MESH = Path(__file__).resolve().parents[1] / "meshes" / "half_cylinder_2d.msh"
+ROOT = Path(__file__).resolve().parents[1]
+MESH = ROOT / "meshes" / "half_cylinder_2d.msh"
+OUT = ROOT / "results" / "wear_cylinder_2d"
 FORCE, NU, STROKE = 0.01, 0.3, 0.05
 SIZES = {
     "small": {"steps": 4, "cycles": 6, "accelerate": 2.0, "gamma": 0.5},
@@ -54,50 +66,81 @@ def scene(size="small", mesh_file=MESH):
 
 
 def main(size="small", out_dir=None):
-    """p(x) at the end of the press and of every cycle; Hertz's a, p0."""
-    shm = Path("/dev/shm")
-    with tempfile.TemporaryDirectory(dir=shm if shm.is_dir() else None) as tmp:
-        sc = scene_from_dict(scene(size, MESH))
-        folder = Path(out_dir or Path(tmp) / "run")
-        run_scene(sc, folder, write=True)
-        meshes = [m for _, m in read_series(folder)]
-    x = meshes[0].points[:, 0]
-    # nodes of the arc (radius 1 about (0, 1)) near the bottom: the contact surface
+    """p(x) and the wear profile at the end of the press and after every cycle."""
+    out_dir = Path(out_dir or OUT)
+    sc = scene_from_dict(scene(size, MESH))
+    run_scene(sc, out_dir)
+    meshes = [m for _, m in read_series(out_dir)]
     points = meshes[0].points
+    # nodes of the arc (radius 1 about (0, 1)) near the bottom: the contact surface
     on_arc = np.abs(np.hypot(points[:, 0], points[:, 1] - 1.0) - 1.0) < 1e-9
     near = np.flatnonzero(on_arc & (points[:, 1] < 0.05))
-    order = near[np.argsort(x[near])]
-    per_cycle = 2 * SIZES[size]["steps"]
-    picks = [2] + list(range(2 + per_cycle, len(meshes), per_cycle))
-    pressure = np.array([meshes[i].point_data["contact_pressure"][order] for i in picks])
-    wear = np.array([meshes[i].point_data["wear_depth"][order] for i in picks])
-    _, a, p0 = hertz(x[order])
-    width = [float(np.ptp(x[order][p > 0])) for p in pressure]
+    order = near[np.argsort(points[near, 0])]
+    x = points[order, 0]
+    s = SIZES[size]
+    press, per_cycle = 2, 2 * s["steps"]  # index of the last press step; steps per cycle
+    pressure = [meshes[press].point_data["contact_pressure"][order]]
+    wear = [meshes[press].point_data["wear_depth"][order]]
+    for k in range(s["cycles"]):
+        forward = meshes[press + s["steps"] + k * per_cycle]
+        backward = meshes[press + (k + 1) * per_cycle]
+        both = [m.point_data["contact_pressure"][order] for m in (forward, backward)]
+        pressure.append(0.5 * (both[0] + both[1]))
+        wear.append(backward.point_data["wear_depth"][order])
+    pressure, wear = np.array(pressure), np.array(wear)
+    _, a, p0 = hertz(x)
+    width = np.array([np.ptp(x[p > 0]) for p in pressure])
+    centre = np.argmin(np.abs(x))
     return {
-        "x": x[order],
-        "pressure": pressure,  # (n_picks, n_points)
+        "x": x,
+        "pressure": pressure,  # (1 + cycles, n_points): the press, then each cycle
         "wear": wear,
-        "cycles": np.arange(len(picks)) * SIZES[size]["accelerate"],
+        "cycles": np.arange(s["cycles"] + 1) * s["accelerate"],
         "hertz_a": a,
         "hertz_p0": p0,
-        "max_pressure": pressure.max(axis=1),
-        "contact_width": np.array(width),
+        "centre_pressure": pressure[:, centre],
+        "contact_width": width,
+        "out_dir": out_dir,
     }
 
 
-if __name__ == "__main__":
+def plot(r):
     from matplotlib.figure import Figure
 
-    r = main("full")
+    fig = Figure(figsize=(10, 4), layout="constrained")
+    ax1, ax2 = fig.subplots(1, 2)
+    ax1.plot(r["x"], hertz(r["x"])[0], "k--", label="Hertz")
+    picks = np.unique(np.linspace(0, len(r["cycles"]) - 1, 5).astype(int))
+    for i in picks:
+        label = f"cycle {r['cycles'][i]:.0f}"
+        ax1.plot(r["x"], r["pressure"][i], label=label)
+        ax2.plot(r["x"], 1e3 * r["wear"][i], label=label)
+    ax1.set(xlim=(-0.4, 0.4), xlabel="x (R = 1)", ylabel="contact pressure p (E = 1)")
+    ax1.set_title("p(x), mean of the two stroke directions", fontsize=10)
+    ax2.set(xlim=(-0.4, 0.4), xlabel="x (R = 1)", ylabel="wear depth (10⁻³ R)")
+    ax2.set_title("worn profile", fontsize=10)
+    ax1.legend(fontsize=8)
+    ax2.legend(fontsize=8)
+    path = Path(r["out_dir"]) / "pressure_and_wear.png"
+    fig.savefig(path, dpi=110)
+    return path
+
+
+if __name__ == "__main__":
+    from _common import report, shown, size_from_argv
+
+    r = main(size_from_argv("wear_cylinder_2d"))
     print(f"Hertz a = {r['hertz_a']:.4f}, p0 = {r['hertz_p0']:.4f}")
-    for c, pm, w in zip(r["cycles"], r["max_pressure"], r["contact_width"], strict=True):
-        print(f"cycle {c:5.0f}: max p {pm:.4f}  contact width {w:.4f}")
-    fig = Figure(figsize=(6, 4), layout="constrained")
-    ax = fig.subplots()
-    ax.plot(r["x"], hertz(r["x"])[0], "k--", label="Hertz")
-    for i in np.linspace(0, len(r["cycles"]) - 1, 5).astype(int):
-        ax.plot(r["x"], r["pressure"][i], label=f"cycle {r['cycles'][i]:.0f}")
-    ax.set(xlim=(-0.4, 0.4), xlabel="x", ylabel="p", title="cylinder wears flat")
-    ax.legend()
-    Path("results").mkdir(exist_ok=True)
-    fig.savefig("results/wear_cylinder_2d.png", dpi=120)
+    print("cycle  p(0)    contact width (between the outer nodes in contact)")
+    for c, pc, w in zip(r["cycles"], r["centre_pressure"], r["contact_width"], strict=True):
+        print(f"{c:5.0f}  {pc:.4f}  {w:.4f}")
+    picture = plot(r)
+    out = shown(r["out_dir"])
+    report(
+        [
+            f"{shown(picture)}: p(x) from Hertz towards uniform; the worn profile",
+            f"ParaView: {out}/results.pvd, colour by contact_pressure and step through a "
+            "cycle: the pressure tilts towards the leading edge in each stroke",
+            "the contact width grows in steps of one element (0.01) as nodes come into contact",
+        ]
+    )

@@ -7,71 +7,64 @@ repeated block of ``[cycles]``. In steady sliding every node slips by the top's
 displacement and Σ A p = F, so a cycle wears the volume 2 s γ F d̃(β)^q with
 d̃(0) = d̃(π) (eqns 33–36); the stick phases at the reversals make it slightly less.
 
-Run ``python examples/wear_punch_3d.py`` for the table and results/wear_punch_3d.png.
+The scene is examples/scenes/wear_punch_3d.toml (the ``small`` size); ``full`` refines
+the mesh and the strokes and runs ten cycles.
+
+Run ``python examples/wear_punch_3d.py [small|full]``; the run, the table and the
+picture go to results/wear_punch_3d/.
 """
 
-import csv
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from fefric.io.output import read_checkpoint
-from fefric.io.scene import scene_from_dict
+from fefric.io.scene import read_toml, scene_from_dict
 from fefric.laws import point_rule
 from fefric.run import run_scene
 
-SIZES = {
-    "small": {"cells": [6, 6, 2], "steps": 6, "cycles": 3},
-    "full": {"cells": [16, 16, 6], "steps": 20, "cycles": 10},
-}
-FORCE, STROKE, GAMMA, Q, THETA = 0.005, 0.1, 0.02, 1.5, 0.5
+ROOT = Path(__file__).resolve().parents[1]
+SCENE = ROOT / "examples" / "scenes" / "wear_punch_3d.toml"
+OUT = ROOT / "results" / "wear_punch_3d"
+#: the full size: a finer mesh, finer strokes and more cycles than the scene file's
+FULL = {"cells": [16, 16, 6], "steps": 20, "cycles": 10}
 
 
 def scene(size="small"):
-    """The punch scene (a dict as in a scene file)."""
-    s = SIZES[size]
-    press = {"displacement": [0.0, 0.0, "free"], "force": ["free", "free", -FORCE]}
-    forward = {"displacement": [STROKE, 0.0, "free"], "force": ["free", "free", -FORCE]}
-    return {
-        "mesh": {"box": [1.0, 1.0, 0.5], "cells": s["cells"]},
-        "material": {"E": 1.0, "nu": 0.3},
-        "contact": {"penalty_normal": 10.0, "penalty_tangential": 100.0},
-        "friction": {
-            "limit": "elliptic",
-            "c1": 0.4,
-            "c2": 0.2,
-            "theta": THETA,
-            "potential": "elliptic",
-            "p": 0.5,
-        },
-        "wear": {"gamma": GAMMA, "q": Q},
-        "load": [
-            {"steps": 2, **press},
-            {"steps": s["steps"], **forward},
-            {"steps": s["steps"], **press},
-        ],
-        "cycles": {"count": s["cycles"], "first": 2},
-    }
+    """The punch scene (a dict as in a scene file): the shipped file, refined for full."""
+    data = read_toml(SCENE)
+    if size == "full":
+        data["mesh"]["cells"] = FULL["cells"]
+        for segment in data["load"][1:]:
+            segment["steps"] = FULL["steps"]
+        data["cycles"]["count"] = FULL["cycles"]
+    elif size != "small":
+        raise ValueError(f"size = {size!r}: must be 'small' or 'full'")
+    return data
+
+
+def _constants(data):
+    """Load F, stroke s, γ and q of the scene."""
+    force = -data["load"][0]["force"][2]
+    stroke = data["load"][1]["displacement"][0]
+    return force, stroke, data["wear"]["gamma"], data["wear"]["q"]
 
 
 def main(size="small", out_dir=None):
     """Run the punch; the worn volume per cycle against 2 s γ F d̃(0)^q, and the profile."""
+    out_dir = Path(out_dir or OUT)
     data = scene(size)
-    sc = scene_from_dict(data)
-    shm = Path("/dev/shm")  # run_scene fsyncs every step: tmpfs when there is one
-    with tempfile.TemporaryDirectory(dir=shm if shm.is_dir() else None) as tmp:
-        folder = Path(out_dir or tmp)
-        run_scene(sc, folder, write=False)
-        with open(folder / "history.csv", newline="") as f:
-            rows = list(csv.DictReader(f))
-        arrays, _ = read_checkpoint(folder)
-    volume = np.array([float(r["wear_volume"]) for r in rows])
-    steps = 2 * SIZES[size]["steps"]
+    sc = scene_from_dict(data, file=str(SCENE), base_dir=SCENE.parent)
+    run_scene(sc, out_dir)
+    history = np.genfromtxt(out_dir / "history.csv", delimiter=",", names=True)
+    arrays, _ = read_checkpoint(out_dir)
+    volume = history["wear_volume"]
+    steps = 2 * data["load"][1]["steps"]
     per_cycle = np.diff(volume[1::steps])
+    force, stroke, gamma, q = _constants(data)
     d_tilde = float(point_rule(sc.law, [0.0]).d[0])
-    expected = 2 * STROKE * GAMMA * FORCE * d_tilde**Q
-    drift = float(np.mean([float(r["Fy"]) for r in rows[2:]]))
+    expected = 2 * stroke * gamma * force * d_tilde**q
+    drift = float(np.mean(history["Fy"][2:]))
     return {
         "per_cycle": per_cycle,
         "expected_per_cycle": expected,
@@ -79,21 +72,40 @@ def main(size="small", out_dir=None):
         "wear": arrays["wear"],
         "position": arrays["tangential_position"],
         "mean_Fy": drift,
+        "out_dir": out_dir,
     }
 
 
-if __name__ == "__main__":
+def plot(r):
     from matplotlib.figure import Figure
 
-    r = main("full")
-    print(f"d̃(0) = {r['d_tilde']:.6f}; 2 s γ F d̃^q = {r['expected_per_cycle']:.6e}")
-    for c, v in enumerate(r["per_cycle"], 1):
-        print(f"cycle {c:2d}: worn volume {v:.6e}  ratio {v / r['expected_per_cycle']:.4f}")
-    fig = Figure(figsize=(5, 4), layout="constrained")
+    fig = Figure(figsize=(5.5, 4.5), layout="constrained")
     ax = fig.subplots()
     x, y = r["position"].T
     art = ax.tricontourf(x, y, r["wear"], 20)
-    fig.colorbar(art, label="wear depth")
-    ax.set(xlabel="x", ylabel="y", title="punch face: wear depth after the cycles")
-    Path("results").mkdir(exist_ok=True)
-    fig.savefig("results/wear_punch_3d.png", dpi=120)
+    fig.colorbar(art, label="wear depth (length)")
+    ax.set(xlabel="x (length)", ylabel="y (length)", aspect="equal")
+    ax.set_title("punch face after the cycles: wear depth", fontsize=10)
+    path = Path(r["out_dir"]) / "wear_depth.png"
+    fig.savefig(path, dpi=110)
+    return path
+
+
+if __name__ == "__main__":
+    from _common import report, shown, size_from_argv
+
+    r = main(size_from_argv("wear_punch_3d"))
+    print(f"d̃(0) = {r['d_tilde']:.6f}; 2 s γ F d̃^q = {r['expected_per_cycle']:.6e} per cycle")
+    for c, v in enumerate(r["per_cycle"], 1):
+        print(f"cycle {c:2d}: worn volume {v:.6e}  ratio {v / r['expected_per_cycle']:.4f}")
+    print("(ratio < 1: the nodes stick for a while after each reversal and wear nothing then)")
+    picture = plot(r)
+    out = shown(r["out_dir"])
+    report(
+        [
+            f"{shown(picture)}: the wear depth over the punch face (plane coordinates)",
+            f"ParaView: {out}/results.pvd, colour by wear_depth, view from below (-z); "
+            "contact_status shows the stick (1) phases after each reversal",
+            f"{out}/history.csv: wear_volume grows by the ratio above × 2 s γ F d̃^q a cycle",
+        ]
+    )
