@@ -10,7 +10,6 @@ Run ``python examples/block_sliding_2d.py [small|full]``; outputs in
 results/block_sliding_2d/.
 """
 
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -70,8 +69,9 @@ if __name__ == "__main__":
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from _common import report, shown, size_from_argv
 
-    r = main(sys.argv[1] if len(sys.argv) > 1 else "small")
+    r = main(size_from_argv("block_sliding_2d"))
     print(f"forward:  -Ft1/Fn = {r['forward']:.6f}, mu+ = {r['mu_forward']:.6f}")
     print(f"backward: -Ft1/Fn = {r['backward']:.6f}, -mu- = {-r['mu_backward']:.6f}")
     its = r["newton_iterations"]
@@ -84,4 +84,15 @@ if __name__ == "__main__":
     ax.set_ylabel("friction force / normal force")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(r["out_dir"] / "force_history.png", dpi=120)
+    picture = r["out_dir"] / "force_history.png"
+    fig.savefig(picture, dpi=120)
+    out = shown(r["out_dir"])
+    report(
+        [
+            f"{shown(picture)}: -Ft1/Fn settles at μ⁺ sliding forward and at -μ⁻ sliding back",
+            f"ParaView: {out}/results.pvd, colour by contact_pressure or contact_status "
+            "(2 = slip); the run's first steps press, the next slide forward, the last back",
+            f"fefric plot {out} --field contact_pressure --out {out}/pictures/: p(x), q(x) "
+            "curves along the contact face",
+        ]
+    )

@@ -12,7 +12,6 @@ results/block_sliding_3d/.
 """
 
 import copy
-import sys
 from pathlib import Path
 
 import meshio
@@ -103,11 +102,16 @@ def plot(r):
     ax2.set_aspect("equal")
     ax2.set_title("tangential traction T at the contact (red: slip)")
     fig.tight_layout()
-    fig.savefig(r["out_dir"] / "force_vs_slip.png", dpi=120)
+    path = r["out_dir"] / "force_vs_slip.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
 
 
 if __name__ == "__main__":
-    results = main(sys.argv[1] if len(sys.argv) > 1 else "small")
+    from _common import report, shown, size_from_argv
+
+    results = main(size_from_argv("block_sliding_3d"))
     print(f"slip direction β = {results['beta']:.4f} rad")
     print(
         f"force direction α: FE {results['force_angle'][-1]:.6f}, rule {results['rule_alpha']:.6f}"
@@ -118,4 +122,15 @@ if __name__ == "__main__":
     print(f"Newton iterations per step: mean {its.mean():.2f}, max {its.max()}")
     history = ", ".join(f"{r:.1e}" for r in results["residual_history"])
     print(f"residual history of the last step (quadratic convergence): {history}")
-    plot(results)
+    picture = plot(results)
+    out = shown(results["out_dir"])
+    report(
+        [
+            f"{shown(picture)}: left, the force direction α settles at the rule's α(β) while "
+            "the slip follows the drive β; right, the traction T over the contact face",
+            f"ParaView: {out}/results.pvd, colour by contact_traction (magnitude, or X/Y) and "
+            "contact_status (2 = slip), view from below (-z)",
+            f"{out}/history.csv: Ft1, Ft2 (the plane's force on the block, plane basis) and "
+            "Fn; T = -(Ft1, Ft2) is the force that drives the sliding (T·v > 0)",
+        ]
+    )

@@ -9,7 +9,6 @@ the elliptic non-associated law.
 Run ``python examples/drift_3d.py [small|full]``; outputs in results/drift_3d/.
 """
 
-import sys
 from pathlib import Path
 
 import meshio
@@ -83,8 +82,9 @@ if __name__ == "__main__":
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from _common import report, shown, size_from_argv
 
-    r = main(sys.argv[1] if len(sys.argv) > 1 else "small")
+    r = main(size_from_argv("drift_3d"))
     print(f"{'theta':>8} {'drift FE':>12} {'rule':>12} {'diff':>10} {'Newton/step':>12}")
     for row in r["rows"]:
         diff = row["drift_fe"] - row["drift_rule"]
@@ -100,4 +100,15 @@ if __name__ == "__main__":
     ax.set_ylabel("drift angle (rad)")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(r["out_dir"] / "drift.png", dpi=120)
+    picture = r["out_dir"] / "drift.png"
+    fig.savefig(picture, dpi=120)
+    out = shown(r["out_dir"])
+    report(
+        [
+            f"{shown(picture)}: the drift angle of the block against θ, FE (dots) on the rule",
+            f"ParaView: {out}/theta_*/results.pvd (one run per θ), Warp By Vector "
+            "(displacement) seen from above: the block moves off the x axis",
+            "the drift angle is atan2(u_y, u_x) of the mean increment of the bottom's "
+            "displacement in the last step, in rad from the global x axis",
+        ]
+    )

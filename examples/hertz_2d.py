@@ -5,10 +5,10 @@ load P per unit length on its flat top (x held). Hertz: E* = E/(1 − ν²),
 p0 = √(P E*/(π R)), a = √(4 P R/(π E*)), p(x) = p0 √(1 − x²/a²). The half-width is
 read from the profile where the line p² vs x² reaches zero. P gives a/R = 0.1.
 
-Run ``python examples/hertz_2d.py [small|full]``; outputs in results/hertz_2d/.
+Run ``python examples/hertz_2d.py [small|full]`` (``full`` adds a finer mesh); outputs
+in results/hertz_2d/.
 """
 
-import sys
 from pathlib import Path
 
 import meshio
@@ -76,8 +76,9 @@ if __name__ == "__main__":
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from _common import report, shown, size_from_argv
 
-    r = main(sys.argv[1] if len(sys.argv) > 1 else "full")
+    r = main(size_from_argv("hertz_2d"))
     print(f"Hertz: P = {r['P']:.6g}, p0 = {r['p0']:.6g}, a = {r['a']:.6g}")
     print(f"{'mesh':>28} {'nodes in contact':>17} {'p0 error':>10} {'a error':>10} {'Newton':>7}")
     for row in r["rows"]:
@@ -94,4 +95,16 @@ if __name__ == "__main__":
     ax.set_ylabel("p / p0")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(r["out_dir"] / "pressure_profile.png", dpi=120)
+    picture = r["out_dir"] / "pressure_profile.png"
+    fig.savefig(picture, dpi=120)
+    out = shown(r["out_dir"])
+    report(
+        [
+            f"{shown(picture)}: p/p0 against x/a, FE (dots) on Hertz's half ellipse",
+            f"ParaView: {out}/{Path(r['rows'][-1]['mesh']).stem}/results.pvd, colour by "
+            "contact_pressure, or by "
+            "von_mises for the stress under the contact",
+            "p0 error and a error: relative errors of the peak pressure and of the "
+            "half-width (from a fit of p² against x²) against Hertz",
+        ]
+    )

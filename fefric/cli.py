@@ -229,7 +229,10 @@ def _cmd_diagrams(args):
         law = law_from_table(table, key="friction")
     except InputError as err:
         raise err.in_file(args.law) if err.file is None else err from None
-    write_diagrams(law, Path(args.out), q_values, n_beta=n_beta, beta=beta)
+    from fefric.laws.diagrams import law_title
+
+    title = f"{Path(args.law).name}: {law_title(table)}"
+    write_diagrams(law, Path(args.out), q_values, n_beta=n_beta, beta=beta, title=title)
     return 0
 
 

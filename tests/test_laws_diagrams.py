@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 
 from fefric.laws import law_from_table, point_rule
-from fefric.laws.diagrams import COLUMNS, diagram_comparison, diagram_table, write_diagrams
+from fefric.laws.diagrams import (
+    COLUMNS,
+    diagram_comparison,
+    diagram_figure,
+    diagram_table,
+    law_title,
+    write_diagrams,
+)
 
 LAWS = [
     {"limit": "elliptic", "c1": 0.4, "c2": 0.2, "potential": "elliptic", "p": 0.3, "theta": 0.4},
@@ -81,3 +88,45 @@ def test_comparison_plot(tmp_path):
     tables = diagram_comparison(laws, ["p = 0", "p = 1"], tmp_path / "cmp.png", n_beta=37)
     assert len(tables) == 2 and (tmp_path / "cmp.png").exists()
     np.testing.assert_array_equal(tables[0]["delta"], 0.0)  # p = 0: α = β
+
+
+def _overlaps(a, b):
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+def test_figure_legends_cover_no_tick_label_and_angles_are_in_degrees():
+    laws = [law_from_table(LAWS[0]), law_from_table(LAWS[1])]
+    fig, axes, _ = diagram_figure(laws, ["first", "second"], n_beta=37, title="two laws")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)  # no display
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    legends = [ax.get_legend() for ax in axes.values() if ax.get_legend()] + fig.legends
+    assert len(legends) == 4  # f/g, t_n/t_t, the q values, the laws
+    labels = []
+    for ax in axes.values():
+        for label in ax.get_xticklabels() + ax.get_yticklabels():
+            if label.get_visible() and label.get_text():
+                labels.append(label.get_window_extent(renderer))
+    assert len(labels) > 40
+    for legend in legends:
+        box = legend.get_window_extent(renderer)
+        assert not any(_overlaps(box, label) for label in labels)
+    # degrees everywhere: the polar panels' angle labels and the axes of (c), (d)
+    polar_labels = [t.get_text() for t in axes["a"].get_xticklabels()]
+    assert "90°" in polar_labels and "180°" in polar_labels
+    assert "[°]" in axes["c"].get_xlabel() and "[°]" in axes["d"].get_xlabel()
+    assert "[°]" in axes["d"].get_ylabel()
+    line = axes["d"].get_lines()[-1]  # δ of the Fourier law: within ±90°, over 0..360°
+    assert np.ptp(line.get_xdata()) > 350 and np.abs(line.get_ydata()).max() < 90
+    assert np.abs(line.get_ydata()).max() > 1  # not radians
+    assert axes["c"].get_ylabel()
+    assert fig.get_suptitle() == "two laws"
+
+
+def test_law_title_names_the_law_and_its_parameters():
+    assert law_title(LAWS[0]) == (
+        "elliptic limit (c1 = 0.4, c2 = 0.2), elliptic potential (p = 0.3), θ = 0.4 rad"
+    )
+    assert law_title(LAWS[2]) == "asperity limit (mu = 0.3, phi = 0.5), asperity potential"
