@@ -90,11 +90,26 @@ def build_parser():
         "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks of errors"
     )
 
-    plot = sub.add_parser("plot", help="picture of a field of a written step")
+    plot = sub.add_parser(
+        "plot",
+        help="pictures of a field of a written step",
+        description="3D: the contact face seen from the plane and an oblique view; 2D: the "
+        "block and the curves p, q, wear along the contact face.",
+    )
     plot.add_argument("dir", metavar="DIR", help="results folder")
     plot.add_argument("--field", required=True, help="field name, e.g. wear_depth")
     plot.add_argument("--step", type=int, default=None, help="step (default: the last)")
-    plot.add_argument("--out", metavar="PNG", required=True)
+    plot.add_argument(
+        "--component",
+        default=None,
+        help="of a vector (x, y, z) or a tensor (xx, xy, ...); default: magnitude",
+    )
+    plot.add_argument(
+        "--out",
+        metavar="OUT",
+        default=None,
+        help="a folder (default DIR/pictures) or a file NAME.png",
+    )
     plot.add_argument(
         "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks of errors"
     )
@@ -247,7 +262,9 @@ def _cmd_plot(args):
 
     if not Path(args.dir).is_dir():
         raise InputError("DIR", args.dir, "no such results folder")
-    plot_field(args.dir, args.field, args.out, step=args.step)
+    plotted = plot_field(args.dir, args.field, args.out, step=args.step, component=args.component)
+    for path in plotted.files:
+        print(f"wrote {path}")
     return 0
 
 

@@ -1,0 +1,158 @@
+"""``fefric plot``: the pictures exist, have the size asked for and show something; the
+2D curves are the VTU's arrays; what ``--out`` means."""
+
+import meshio
+import numpy as np
+import pytest
+
+from fefric.cli import main
+from fefric.io.output import step_file
+from fefric.io.plot import contact_curves, curves_figure, plot_field, scalar_title
+from fefric.io.scene import scene_from_dict
+from fefric.run import run_scene
+
+pytest.importorskip("pyvista")
+
+FRICTION = {"limit": "elliptic", "c1": 0.4, "c2": 0.2, "theta": 0.5}
+
+
+@pytest.fixture(scope="module")
+def run_3d(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run3d")
+    scene = scene_from_dict(
+        {
+            "mesh": {"box": [1.0, 1.0, 0.5], "cells": [4, 4, 2]},
+            "friction": FRICTION,
+            "wear": {"gamma": 0.1},
+            "load": [
+                {"steps": 2, "displacement": [0.0, 0.0, -0.01]},
+                {"steps": 2, "displacement": [0.05, 0.02, -0.01]},
+            ],
+        }
+    )
+    run_scene(scene, out)
+    return out
+
+
+@pytest.fixture(scope="module")
+def run_2d(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run2d")
+    scene = scene_from_dict(
+        {
+            "mesh": {"box": [2.0, 0.5], "cells": [10, 3]},
+            "friction": FRICTION,
+            "wear": {"gamma": 0.1},
+            "load": [
+                {"steps": 2, "displacement": [0.0, -0.01]},
+                {"steps": 3, "displacement": [0.05, -0.01]},
+            ],
+        }
+    )
+    run_scene(scene, out)
+    return out
+
+
+def _image(path):
+    import matplotlib.image
+
+    return matplotlib.image.imread(path)[..., :3]
+
+
+def _colours(pixels):
+    return len(np.unique((pixels * 255).astype(np.uint8).reshape(-1, 3), axis=0))
+
+
+def test_3d_picture_has_both_views_and_the_colour_bar_beside_them(run_3d, tmp_path):
+    plotted = plot_field(run_3d, "contact_pressure", tmp_path, window_size=(1150, 460))
+    (path,) = plotted.files
+    assert path == tmp_path / f"contact_pressure_{step_file(4)[:-4]}.png"
+    image = _image(path)
+    assert image.shape[:2] == (460, 1150)
+    assert _colours(image) > 200  # shaded mesh, labels, bar: not one colour
+    # three columns of weights 1 : 1 : 0.3: the face view, the oblique view, the bar
+    width = image.shape[1]
+    face, oblique = image[:, : width // 3], image[:, width // 2 : 4 * width // 5]
+    bar = image[:, int(0.9 * width) :]
+    for part in (face, oblique, bar):
+        assert _colours(part) > 20
+    assert plotted.title == "contact_pressure [units of E]"
+
+
+def test_vectors_are_drawn_by_magnitude_or_a_named_component(run_3d, tmp_path):
+    plotted = plot_field(run_3d, "displacement", tmp_path / "u.png", window_size=(700, 300))
+    assert plotted.title == "displacement (magnitude) [length]"
+    assert plotted.files == [tmp_path / "u.png"] and (tmp_path / "u.png").exists()
+    plotted = plot_field(run_3d, "stress", tmp_path, component="xz", window_size=(700, 300))
+    assert plotted.title == "stress (xz) [units of E]"
+    assert main(["plot", str(run_3d), "--field", "displacement", "--component", "w"]) == 2
+
+
+def test_contact_status_goes_to_the_default_folder(run_3d):
+    plotted = plot_field(run_3d, "contact_status", window_size=(700, 300))
+    assert plotted.files == [run_3d / "pictures" / "contact_status_step_00004.png"]
+    assert plotted.title == "contact_status [0 open, 1 stick, 2 slip]"
+
+
+def test_2d_curves_are_the_vtu_arrays(run_2d, tmp_path):
+    plotted = plot_field(run_2d, "contact_pressure", tmp_path, window_size=(900, 400))
+    picture, curves_png = plotted.files
+    assert curves_png == tmp_path / "contact_step_00005.png"
+    assert _colours(_image(picture)) > 50 and _colours(_image(curves_png)) > 20
+    vtu = meshio.read(run_2d / step_file(5))
+    bottom = np.isclose(vtu.points[:, 1], 0.0)  # the contact face of the box
+    order = np.argsort(vtu.points[bottom, 0])
+    c = plotted.curves
+    np.testing.assert_array_equal(c["s"], vtu.points[bottom, 0][order])
+    np.testing.assert_array_equal(c["p"], vtu.point_data["contact_pressure"][bottom][order])
+    np.testing.assert_array_equal(c["q"], vtu.point_data["contact_traction"][bottom, 0][order])
+    np.testing.assert_array_equal(c["wear"], vtu.point_data["wear_depth"][bottom][order])
+    assert np.all(c["p"] > 0) and np.all(c["wear"] > 0)
+    # sliding in +x: the plane's friction traction on the block points in -x
+    assert np.all(c["q"] < 0)
+    # the figure draws exactly these arrays, one panel each, sharing s
+    figure = curves_figure(c)
+    lines = [ax.get_lines()[0] for ax in figure.axes]
+    for line, key in zip(lines, ("p", "q", "wear"), strict=True):
+        np.testing.assert_array_equal(line.get_xdata(), c["s"])
+        np.testing.assert_array_equal(line.get_ydata(), c[key])
+
+
+def test_curves_follow_the_plane_basis_of_an_inclined_plane():
+    """t1 = x projected on the plane: for n = (0, 1, 0) rotated by 0.3 about z, the
+    coordinate along t1 of a point is its projection, and q the traction along t1."""
+    import pyvista
+
+    n = np.array([-np.sin(0.3), np.cos(0.3), 0.0])
+    t1 = np.array([np.cos(0.3), np.sin(0.3), 0.0])
+    points = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    mesh = pyvista.PolyData(points)
+    mesh.point_data["contact_pressure"] = np.array([1.0, 2.0, 0.0])
+    mesh.point_data["contact_traction"] = np.array([t1 - n, 2 * t1, [0.0, 0.0, 0.0]])
+    curves = contact_curves(mesh, t1)
+    np.testing.assert_allclose(curves["s"], [0.0, np.cos(0.3)])
+    np.testing.assert_allclose(curves["q"], [1.0, 2.0])
+    assert "wear" not in curves
+
+
+def test_out_is_a_folder_unless_it_names_a_png(run_2d, tmp_path, capsys):
+    folder = tmp_path / "pictures.d"
+    args = ["plot", str(run_2d), "--field", "wear_depth", "--step", "4"]
+    assert main([*args, "--out", str(folder)]) == 0
+    assert sorted(p.name for p in folder.iterdir()) == [
+        "contact_step_00004.png",
+        "wear_depth_step_00004.png",
+    ]
+    out = capsys.readouterr().out
+    assert f"wrote {folder / 'wear_depth_step_00004.png'}" in out
+    assert main([*args, "--out", str(tmp_path / "w.png")]) == 0
+    assert (tmp_path / "w.png").exists() and (tmp_path / "w_contact.png").exists()
+    assert not (tmp_path / "w.png.png").exists()
+    a_file = tmp_path / "notes.txt"
+    a_file.write_text("x")
+    assert main([*args, "--out", str(a_file)]) == 2
+    err = capsys.readouterr().err
+    assert f"--out = '{a_file}': is a file; give a folder or a name ending in .png" in err
+
+
+def test_scalar_title_without_a_known_unit():
+    assert scalar_title("my_field", "") == "my_field"
