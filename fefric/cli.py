@@ -21,6 +21,7 @@ import tomllib
 import traceback
 from pathlib import Path
 
+from fefric import __version__
 from fefric.errors import ConvergenceError, InputError
 
 __all__ = ["main", "build_parser"]
@@ -42,6 +43,7 @@ def build_parser():
         "(anisotropic friction and wear of Mróz & Stupkiewicz).",
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    parser.add_argument("--version", action="version", version=f"fefric {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     run = sub.add_parser("run", help="run a scene (no file: the built-in default scene)")

@@ -5,7 +5,7 @@ from .law import AsperityLaw, CurvePoint, PotentialLaw, convexity_margin
 from .limits import AsperityLimit, Coulomb, Elliptic, Fourier, Superelliptic
 from .potentials import Associated, EllipticPotential, PowerPotential
 from .rule import PointRule, inverse_rule, point_rule
-from .table import admissible_p, law_from_table, load_law
+from .table import LawFile, admissible_p, law_from_table, load_law
 from .wear import WearLaw, jacobs_fit, wear_from_table
 
 __all__ = [
@@ -29,6 +29,7 @@ __all__ = [
     "admissible_p",
     "law_from_table",
     "load_law",
+    "LawFile",
     "WearLaw",
     "jacobs_fit",
     "wear_from_table",

@@ -8,6 +8,7 @@ key, the value and what is allowed.
 import difflib
 import math
 import tomllib
+from typing import NamedTuple
 
 import numpy as np
 
@@ -17,7 +18,7 @@ from .law import AsperityLaw, PotentialLaw
 from .limits import AsperityLimit, Coulomb, Elliptic, Fourier, Superelliptic
 from .potentials import Associated, EllipticPotential, PowerPotential
 
-__all__ = ["law_from_table", "load_law", "admissible_p", "LIMIT_KEYS"]
+__all__ = ["law_from_table", "load_law", "LawFile", "admissible_p", "LIMIT_KEYS"]
 
 LIMIT_KEYS = {
     "coulomb": ("mu",),
@@ -251,10 +252,21 @@ def _check_monotone(law, prefix):
         )
 
 
-def load_law(path):
-    """Read a law file (TOML with a ``[friction]`` and optional ``[wear]`` table).
+class LawFile(NamedTuple):
+    """The laws of a law file: ``friction`` (as :func:`law_from_table` builds it from
+    the ``[friction]`` table) and ``wear`` (a :class:`~fefric.laws.wear.WearLaw`, or None
+    without a ``[wear]`` table). A tuple: ``law, wear = load_law(path)``."""
 
-    Returns (friction_law, wear_law_or_None).
+    friction: object
+    wear: object
+
+
+def load_law(path):
+    """Read a law file (TOML with a ``[friction]`` and an optional ``[wear]`` table).
+
+    :func:`law_from_table` builds the friction law of one table; a file may hold a
+    wear law as well, so this returns both, as a :class:`LawFile`
+    ``(friction, wear)``.
     """
     from .wear import wear_from_table
 
@@ -273,4 +285,4 @@ def load_law(path):
         wear = wear_from_table(data["wear"]) if "wear" in data else None
     except InputError as err:
         raise err.in_file(str(path)) from None
-    return law, wear
+    return LawFile(law, wear)
