@@ -22,16 +22,16 @@ run: $(STAMP)
 	$(VENV)/bin/fefric run --out results/default
 
 test: $(STAMP)
-	$(VENV)/bin/ruff check fefric tests examples benchmarks
-	$(VENV)/bin/ruff format --check fefric tests examples benchmarks
+	$(VENV)/bin/ruff check fefric tests examples benchmarks docs
+	$(VENV)/bin/ruff format --check fefric tests examples benchmarks docs
 	OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -n 2 -m "not slow" --durations=15
 
 test-all: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 $(PY) -m pytest -n 2
 
 format: $(STAMP)
-	$(VENV)/bin/ruff format fefric tests examples benchmarks
-	$(VENV)/bin/ruff check --fix fefric tests examples benchmarks
+	$(VENV)/bin/ruff format fefric tests examples benchmarks docs
+	$(VENV)/bin/ruff check --fix fefric tests examples benchmarks docs
 
 clean:
 	rm -rf $(VENV) results .pytest_cache

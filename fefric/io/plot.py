@@ -211,6 +211,8 @@ def _camera_from(plotter, mesh, direction, up, parallel):
 
 
 def _add_block(plotter, mesh, scalars, clim, cmap, lighting=True):
+    # tick labels with the decimals the block's size needs (not 4.9e-17 for a zero)
+    decimals = max(0, 2 - int(np.floor(np.log10(max(mesh.length, 1e-300)))))
     plotter.add_mesh(
         mesh,
         scalars=scalars,
@@ -227,9 +229,30 @@ def _add_block(plotter, mesh, scalars, clim, cmap, lighting=True):
         ztitle="z [length]",
         font_size=9,
         location="outer",
-        fmt="%.3g",
+        fmt=f"%.{decimals}f",
+        n_xlabels=4,
+        n_ylabels=3,
+        n_zlabels=3,
     )
     plotter.add_axes(interactive=False, line_width=3, viewport=(0.0, 0.0, 0.22, 0.22))
+
+
+def _fill_view(plotter, mesh, aspect, padding=1.3):
+    """Zoom a parallel projection so that the mesh fills the view (width : height =
+    ``aspect``), leaving room for the axes' labels."""
+    camera = plotter.camera
+    direction = np.asarray(camera.focal_point) - np.asarray(camera.position)
+    up = np.asarray(camera.up, dtype=float)
+    right = np.cross(direction, up)
+    right /= np.linalg.norm(right)
+    up = np.cross(right, direction)
+    up /= np.linalg.norm(up)
+    xmin, xmax, ymin, ymax, zmin, zmax = mesh.bounds
+    corners = np.array(
+        [[x, y, z] for x in (xmin, xmax) for y in (ymin, ymax) for z in (zmin, zmax)]
+    )
+    half_width, half_height = 0.5 * np.ptp(corners @ right), 0.5 * np.ptp(corners @ up)
+    camera.parallel_scale = padding * max(half_height, half_width / aspect, 1e-12)
 
 
 def _render(mesh, scalars, clim, cmap, title, text, path, dim, normal, t1, window_size):
@@ -240,11 +263,17 @@ def _render(mesh, scalars, clim, cmap, title, text, path, dim, normal, t1, windo
     else:
         shape, weights, views = (1, 3), [1.0, 1.0, 0.3], ["face", "oblique"]
     width = int(window_size[0] * sum(weights) / 2.3)
+    height = int(window_size[1])
+    view_width = width * weights[0] / sum(weights)
+    if dim == 2:  # no taller than a wide block needs (and its labels)
+        xmin, xmax, ymin, ymax, _, _ = mesh.bounds
+        shape_ratio = (ymax - ymin) / max(xmax - xmin, 1e-300)
+        height = int(np.clip(1.9 * view_width * shape_ratio + 200, 0.5 * height, height))
     plotter = pyvista.Plotter(
         off_screen=True,
         shape=shape,
         col_weights=weights,
-        window_size=[width, int(window_size[1])],
+        window_size=[width, height],
         border=False,
     )
     t2 = np.cross(normal, t1)
@@ -254,10 +283,12 @@ def _render(mesh, scalars, clim, cmap, title, text, path, dim, normal, t1, windo
         if view == "plane":
             plotter.view_xy()
             plotter.enable_parallel_projection()
+            _fill_view(plotter, mesh, view_width / height, padding=1.2)
             label = "the block in its plane (x right, y up)"
         elif view == "face":
             # looking along n into the block, t1 to the right: the camera's up is -t2
             _camera_from(plotter, mesh, normal, -t2, parallel=True)
+            _fill_view(plotter, mesh, view_width / height, padding=1.5)
             label = "contact face, seen from the plane"
         else:
             _camera_from(plotter, mesh, normal - 0.9 * t1 - 1.4 * t2, normal, parallel=False)

@@ -1,0 +1,50 @@
+"""The README's pictures (docs/make_pictures.py) and the docs stand alone."""
+
+import importlib.util
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PICTURES = ("plot_3d.png", "plot_2d.png", "plot_2d_contact.png", "diagrams.png")
+
+
+def _make_pictures_module():
+    spec = importlib.util.spec_from_file_location(
+        "make_pictures", ROOT / "docs" / "make_pictures.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_make_pictures_writes_every_picture_with_content(tmp_path):
+    pytest.importorskip("pyvista")
+    import matplotlib.image
+
+    written = _make_pictures_module().make_pictures(tmp_path / "img", tmp_path / "work")
+    assert sorted(p.name for p in written) == sorted(PICTURES)
+    sizes = {}
+    for path in written:
+        image = matplotlib.image.imread(path)[..., :3]
+        sizes[path.name] = image.shape[:2]
+        colours = np.unique((image * 255).astype(np.uint8).reshape(-1, 3), axis=0)
+        assert len(colours) > 20, path.name  # not one colour, not blank
+        assert path.stat().st_size < 300_000, path.name
+    assert sizes["plot_3d.png"] == (480, 1200)  # make_pictures.WINDOW
+    assert sizes["diagrams.png"] == (850, 1300)  # 13 x 8.5 in at 100 dpi
+
+
+def test_readme_shows_the_committed_pictures_and_links_only_inside_the_repository():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    for name in PICTURES:
+        assert f"docs/img/{name}" in readme, name
+        assert (ROOT / "docs" / "img" / name).stat().st_size < 300_000
+    for doc in ("README.md", "DESIGN.md", "docs/CONVENTIONS.md"):
+        text = (ROOT / doc).read_text(encoding="utf-8")
+        assert "../shared" not in text and "/work/" not in text, doc
+        for target in re.findall(r"\]\(([^)#]+)\)", text):  # relative links resolve
+            if not target.startswith("http"):
+                assert ((ROOT / doc).parent / target).exists(), (doc, target)
