@@ -32,7 +32,8 @@ def sample(n_points=25, noise=0.0, seed=1994):
 def main(size="small", out_dir=None, n_points=None, noise=0.01, seed=1994):
     """Recovered constants {"exact": {...}, "noisy": {...}, "wear_only": {...}}.
 
-    ``n_points`` overrides the size's number of samples.
+    ``n_points`` overrides the size's number of samples. With ``out_dir`` the picture
+    and the samples are written there (:func:`plot`).
     """
     n_points = SIZES[size] if n_points is None else n_points
     results = {"n_points": n_points, "noise": noise, "seed": seed}
@@ -43,6 +44,8 @@ def main(size="small", out_dir=None, n_points=None, noise=0.01, seed=1994):
     beta, t_n, rate = sample(n_points, 0.0, seed)
     wear = fit_wear(beta, rate, t_n)
     results["wear_only"] = {"a3": wear.a3, "q": wear.q}
+    if out_dir is not None:
+        results["picture"] = plot(results, out_dir)
     return results
 
 
@@ -82,12 +85,12 @@ def plot(results, out_dir=OUT):
 if __name__ == "__main__":
     from _common import report, shown, size_from_argv
 
-    results = main(size_from_argv("fit_jacobs"))
+    results = main(size_from_argv("fit_jacobs"), OUT)
     print(f"{'':10s}" + "".join(f"{k:>12s}" for k in TRUE))
     print(f"{'true':10s}" + "".join(f"{v:12.6g}" for v in TRUE.values()))
     for name in ("exact", "noisy"):
         print(f"{name:10s}" + "".join(f"{results[name][k]:12.6g}" for k in TRUE))
-    picture = plot(results)
+    picture = results["picture"]
     report(
         [
             f"{shown(picture)}: the samples and the fitted eqn (37)",

@@ -47,7 +47,8 @@ FIGURES = {
 def main(size="small", out_dir=None, n_beta=None, q_values=(0.5, 1, 2)):
     """The diagram tables of every law of Figs 7, 9, 10: {fig: [(label, law, table)]}.
 
-    ``n_beta`` (sliding directions on [0, 2π]) overrides the size's.
+    ``n_beta`` (sliding directions on [0, 2π]) overrides the size's. With ``out_dir``
+    the pictures and tables are written there (:func:`plot`).
     """
     n_beta = SIZES[size] if n_beta is None else n_beta
     results = {}
@@ -57,6 +58,8 @@ def main(size="small", out_dir=None, n_beta=None, q_values=(0.5, 1, 2)):
             law = law_from_table(table)
             rows.append((f"p = {table['p']:g}", law, diagram_table(law, q_values, n_beta)))
         results[name] = rows
+    if out_dir is not None:
+        plot(results, out_dir)
     return results
 
 
@@ -79,11 +82,12 @@ def plot(results, out_dir=OUT):
 if __name__ == "__main__":
     from _common import report, shown, size_from_argv
 
-    pictures = plot(main(size_from_argv("fundamental_diagrams")))
+    main(size_from_argv("fundamental_diagrams"), OUT)
+    pictures = [OUT / f"{name}.png" for name in FIGURES]
     report(
         [
             f"{', '.join(shown(p) for p in pictures)}: panels (a)–(f) of Figs 7, 9, 10 with "
-            "one colour per p; angles in degrees, as in the paper",
+            "one colour per p; angles in degrees",
             "(c): t_n (solid) and t_t (dashed), the force components along and across the "
             "slip per unit normal force; (d): δ = α − β, the angle from slip to force",
             f"{shown(OUT)}/fig*_p*.csv: the diagram columns of each law (angles in radians)",

@@ -37,3 +37,13 @@ def test_law_filesload_example(path):
     assert law.traction(np.array([0.0])).shape == (1, 2)
     if path.stem == "elliptic":
         assert wear is not None and wear.q == 2.0
+
+
+def test_the_laws_examples_write_their_pictures_into_out_dir(tmp_path):
+    load_example("fundamental_diagrams").main(n_beta=19, out_dir=tmp_path / "d")
+    names = {p.name for p in (tmp_path / "d").iterdir()}
+    assert {"fig7.png", "fig9.png", "fig10.png", "fig7_p0.5.csv"} <= names
+    results = load_example("fit_jacobs").main(n_points=9, out_dir=tmp_path / "f")
+    assert results["picture"] == tmp_path / "f" / "fit.png" and results["picture"].exists()
+    samples = np.genfromtxt(tmp_path / "f" / "samples.csv", delimiter=",", names=True)
+    assert samples.dtype.names == ("beta", "t_n", "wear_rate") and len(samples) == 9

@@ -1,0 +1,38 @@
+"""What every example script shares: ``main(size, out_dir)``, the ``small|full``
+argument, and results/NAME/ as its folder."""
+
+import inspect
+import subprocess
+import sys
+
+import pytest
+from example_loader import EXAMPLES, load_example
+
+SCRIPTS = sorted(p.stem for p in EXAMPLES.glob("*.py") if not p.stem.startswith("_"))
+
+
+def test_there_are_the_nine_examples():
+    assert len(SCRIPTS) == 9 and {"wear_circle_3d", "fit_jacobs"} <= set(SCRIPTS)
+
+
+@pytest.mark.parametrize("name", SCRIPTS)
+def test_main_takes_size_and_out_dir_and_writes_into_results_name(name):
+    module = load_example(name)
+    parameters = inspect.signature(module.main).parameters
+    assert list(parameters)[:2] == ["size", "out_dir"]
+    assert parameters["size"].default == "small" and parameters["out_dir"].default is None
+    assert module.OUT == EXAMPLES.parent / "results" / name
+    source = (EXAMPLES / f"{name}.py").read_text(encoding="utf-8")
+    assert f'size_from_argv("{name}")' in source and "report(" in source
+
+
+@pytest.mark.parametrize("name", SCRIPTS)
+def test_a_size_other_than_small_or_full_is_refused_with_the_usage(name):
+    result = subprocess.run(
+        [sys.executable, str(EXAMPLES / f"{name}.py"), "medium"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 1
+    assert result.stderr == (f"usage: python examples/{name}.py [small|full]   (got 'medium')\n")
