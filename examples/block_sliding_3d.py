@@ -85,12 +85,13 @@ def plot(r):
     import matplotlib.pyplot as plt
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.5))
-    ax1.plot(r["time"], r["force_angle"], "o-", label="force direction α (FE)")
-    ax1.plot(r["time"], r["slip_angle"], "s-", label="slip direction (FE, nodes)")
-    ax1.axhline(r["rule_alpha"], color="k", ls="--", label="α(β) of the rule")
-    ax1.axhline(r["beta"], color="gray", ls=":", label="β (drive)")
+    deg = np.degrees
+    ax1.plot(r["time"], deg(r["force_angle"]), "o-", label="force direction α (FE)")
+    ax1.plot(r["time"], deg(r["slip_angle"]), "s-", label="slip direction (FE, nodes)")
+    ax1.axhline(deg(r["rule_alpha"]), color="k", ls="--", label="α(β) of the rule")
+    ax1.axhline(deg(r["beta"]), color="gray", ls=":", label="β (drive)")
     ax1.set_xlabel("time")
-    ax1.set_ylabel("angle (rad)")
+    ax1.set_ylabel("angle from x [°]")
     ax1.legend()
     ax1.set_title("friction force is not parallel to the slip")
     bottom = np.isclose(r["points"][:, 2], 0.0)

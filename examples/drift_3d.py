@@ -94,10 +94,12 @@ if __name__ == "__main__":
         )
     th = [row["theta"] for row in r["rows"]]
     fig, ax = plt.subplots(figsize=(5, 4))
-    ax.plot(th, [row["drift_rule"] for row in r["rows"]], "k-", label="rule: β(α = 0)")
-    ax.plot(th, [row["drift_fe"] for row in r["rows"]], "o", label="FE drift")
-    ax.set_xlabel("θ (rad)")
-    ax.set_ylabel("drift angle (rad)")
+    th = np.degrees(th)
+    rule = np.degrees([row["drift_rule"] for row in r["rows"]])
+    ax.plot(th, rule, "k-", label="rule: β(α = 0)")
+    ax.plot(th, np.degrees([row["drift_fe"] for row in r["rows"]]), "o", label="FE drift")
+    ax.set_xlabel("orientation θ of axis 1 [°]")
+    ax.set_ylabel("drift angle [°]")
     ax.legend()
     fig.tight_layout()
     picture = r["out_dir"] / "drift.png"
@@ -109,6 +111,7 @@ if __name__ == "__main__":
             f"ParaView: {out}/theta_*/results.pvd (one run per θ), Warp By Vector "
             "(displacement) seen from above: the block moves off the x axis",
             "the drift angle is atan2(u_y, u_x) of the mean increment of the bottom's "
-            "displacement in the last step, in rad from the global x axis",
+            "displacement in the last step, from the global x axis (rad in the table, "
+            "degrees in the picture)",
         ]
     )
