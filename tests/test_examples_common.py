@@ -26,13 +26,25 @@ def test_main_takes_size_and_out_dir_and_writes_into_results_name(name):
     assert f'size_from_argv("{name}")' in source and "report(" in source
 
 
-@pytest.mark.parametrize("name", SCRIPTS)
-def test_a_size_other_than_small_or_full_is_refused_with_the_usage(name):
+def test_size_from_argv_takes_small_or_full_and_nothing_else(capsys):
+    _common = load_example("_common")  # the scripts' own helpers
+    assert _common.size_from_argv("x", []) == "small"
+    assert _common.size_from_argv("x", ["full"]) == "full"
+    for argv in (["medium"], ["small", "full"]):
+        with pytest.raises(SystemExit) as exit_:
+            _common.size_from_argv("x", argv)
+        assert (
+            exit_.value.code
+            == f"usage: python examples/x.py [small|full]   (got {' '.join(argv)!r})"
+        )
+
+
+def test_a_script_refuses_another_size_with_the_usage():
     result = subprocess.run(
-        [sys.executable, str(EXAMPLES / f"{name}.py"), "medium"],
+        [sys.executable, str(EXAMPLES / "fit_jacobs.py"), "medium"],
         capture_output=True,
         text=True,
         timeout=120,
     )
     assert result.returncode == 1
-    assert result.stderr == (f"usage: python examples/{name}.py [small|full]   (got 'medium')\n")
+    assert result.stderr == "usage: python examples/fit_jacobs.py [small|full]   (got 'medium')\n"
