@@ -260,11 +260,16 @@ def _cmd_fit(args):
 
 
 def _cmd_plot(args):
-    from fefric.io.plot import plot_field
+    from fefric.io.plot import RenderingUnavailable, plot_field
 
     if not Path(args.dir).is_dir():
         raise InputError("DIR", args.dir, "no such results folder")
-    plotted = plot_field(args.dir, args.field, args.out, step=args.step, component=args.component)
+    try:
+        plotted = plot_field(
+            args.dir, args.field, args.out, step=args.step, component=args.component
+        )
+    except RenderingUnavailable as err:
+        raise _Unavailable(str(err)) from None
     for path in plotted.files:
         print(f"wrote {path}")
     return 0

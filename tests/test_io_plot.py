@@ -156,3 +156,24 @@ def test_out_is_a_folder_unless_it_names_a_png(run_2d, tmp_path, capsys):
 
 def test_scalar_title_without_a_known_unit():
     assert scalar_title("my_field", "") == "my_field"
+
+
+def test_without_offscreen_rendering_plot_ends_with_one_line_naming_the_packages(
+    run_2d, monkeypatch, capsys
+):
+    """Without the OpenGL libraries VTK dies with a segmentation fault: the check draws
+    a test picture in a child process first. Here that child crashes as VTK would."""
+    import fefric.io.plot as plot
+
+    monkeypatch.setattr(plot, "_PROBE", "import os, signal; os.kill(os.getpid(), signal.SIGSEGV)")
+    plot.check_rendering.cache_clear()
+    try:
+        assert main(["plot", str(run_2d), "--field", "contact_pressure"]) == 1
+    finally:
+        plot.check_rendering.cache_clear()
+    err = capsys.readouterr().err
+    assert err == (
+        "fefric: error: VTK cannot draw off screen here (a test picture ended with status "
+        "-11): it needs OpenGL libraries; on Debian/Ubuntu: apt-get install libegl1 "
+        "libgl1-mesa-dri\n"
+    )

@@ -16,6 +16,9 @@ needed, that gets ``FIELD_step_NNNNN.png`` (and in 2D ``contact_step_NNNNN.png``
 Without ``out`` the folder is ``DIR/pictures/``.
 """
 
+import functools
+import subprocess
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -31,6 +34,7 @@ __all__ = [
     "curves_figure",
     "scalar_title",
     "Plotted",
+    "RenderingUnavailable",
 ]
 
 #: the unit of each field written by ``fefric run`` (consistent units: lengths in mesh
@@ -51,6 +55,37 @@ _VECTOR_COMPONENTS = ("x", "y", "z")
 _TENSOR_COMPONENTS = tuple(a + b for a in "xyz" for b in "xyz")
 #: what marks a node of the contact face in a written step
 _CONTACT_FIELDS = ("contact_pressure", "contact_traction", "slip", "wear_depth")
+
+
+class RenderingUnavailable(RuntimeError):
+    """VTK cannot draw off screen on this machine (missing OpenGL libraries)."""
+
+
+#: a picture of 8 x 8 pixels, drawn in a child process: without the OpenGL libraries
+#: VTK crashes (a segmentation fault, no Python error) instead of failing
+_PROBE = (
+    "import pyvista; pyvista.OFF_SCREEN = True; "
+    "p = pyvista.Plotter(off_screen=True, window_size=[8, 8]); "
+    "p.add_mesh(pyvista.Cube()); p.screenshot(); p.close()"
+)
+
+
+@functools.cache
+def check_rendering():
+    """Raise :class:`RenderingUnavailable`, with the packages to install, if VTK cannot
+    draw off screen here (checked once per process, in a child process)."""
+    try:
+        probe = subprocess.run(
+            [sys.executable, "-c", _PROBE], capture_output=True, text=True, timeout=120
+        )
+    except subprocess.TimeoutExpired:
+        probe = None
+    if probe is None or probe.returncode != 0:
+        how = "timed out" if probe is None else f"ended with status {probe.returncode}"
+        raise RenderingUnavailable(
+            f"VTK cannot draw off screen here (a test picture {how}): it needs OpenGL "
+            "libraries; on Debian/Ubuntu: apt-get install libegl1 libgl1-mesa-dri"
+        )
 
 
 @dataclass
@@ -357,10 +392,11 @@ def plot_field(
     """
     import pyvista
 
-    pyvista.OFF_SCREEN = True
-    _quiet_vtk()
     out_dir = Path(out_dir)
     entries = _step_entries(out_dir)
+    check_rendering()
+    pyvista.OFF_SCREEN = True
+    _quiet_vtk()
     if step is None:
         number, time, name = entries[-1]
     else:
