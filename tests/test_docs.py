@@ -20,11 +20,11 @@ def _make_pictures_module():
     return module
 
 
-def test_make_pictures_writes_every_picture_with_content(tmp_path):
+def test_make_pictures_writes_every_picture_with_content(out_dir):
     pytest.importorskip("pyvista")
     import matplotlib.image
 
-    written = _make_pictures_module().make_pictures(tmp_path / "img", tmp_path / "work")
+    written = _make_pictures_module().make_pictures(out_dir / "img", out_dir / "work")
     assert sorted(p.name for p in written) == sorted(PICTURES)
     sizes = {}
     for path in written:
