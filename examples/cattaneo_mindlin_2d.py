@@ -19,15 +19,15 @@ Run ``python examples/cattaneo_mindlin_2d.py [small|full]``; results in
 results/cattaneo_mindlin_2d/.
 """
 
-import sys
 from pathlib import Path
 
 import meshio
 import numpy as np
 
-from fefric.io.output import clear_results, step_file
-from fefric.io.scene import read_toml, scene_from_dict
+from fefric.io.output import step_file
+from fefric.io.scene import scene_from_dict
 from fefric.run import run_scene
+from fefric.validate import read_toml
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "examples" / "scenes" / "cattaneo_mindlin_2d.toml"
@@ -91,8 +91,6 @@ def stick_half_width(x, status):
 def main(size="small", out_dir=None, penalty_tangential=None):
     """Run the scene; Hertz after the press and the stick zone after the shear."""
     out_dir = Path(out_dir or OUT)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    clear_results(out_dir)
     d = scene_dict(size, penalty_tangential)
     expected = theory(d)
     summary = run_scene(scene_from_dict(d), out_dir)
@@ -116,26 +114,18 @@ def main(size="small", out_dir=None, penalty_tangential=None):
     }
 
 
-if __name__ == "__main__":
+def plot(r):
+    """tractions.png: p and |q| along the contact against Hertz and Cattaneo–Mindlin."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    r = main(sys.argv[1] if len(sys.argv) > 1 else "small")
-    print(f"Hertz p0 = {r['p0']:.5g}, FE {r['p0_fe']:.5g}; a = {r['a']:.5g}, FE {r['a_fe']:.5g}")
-    print(
-        f"stick zone c = a √(1 − Q/μP) = {r['c']:.5g}; FE {r['c_fe']:.5g} "
-        f"(node spacing there {r['spacing']:.3g})"
-    )
-    its = r["newton_iterations"]
-    print(f"Newton iterations per step: max {its.max()}, mean {its.mean():.2f}")
     a, c, p0 = r["a"], r["c"], r["p0"]
     xs = np.linspace(-a, a, 401)
     q_theory = MU * p0 * np.sqrt(1 - (xs / a) ** 2)
-    q_theory -= np.where(
-        np.abs(xs) < c, MU * p0 * (c / a) * np.sqrt(np.clip(1 - (xs / c) ** 2, 0, 1)), 0
-    )
+    inside = np.sqrt(np.clip(1 - (xs / c) ** 2, 0, 1))
+    q_theory -= np.where(np.abs(xs) < c, MU * p0 * (c / a) * inside, 0)
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(xs / a, np.sqrt(1 - (xs / a) ** 2), "k-", label="Hertz p / p0")
     ax.plot(xs / a, q_theory / p0, "k--", label="Cattaneo–Mindlin |q| / p0")
@@ -146,5 +136,28 @@ if __name__ == "__main__":
     ax.set_ylabel("traction / p0")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(r["out_dir"] / "tractions.png", dpi=120)
-    print(f"wrote {r['out_dir'] / 'tractions.png'}; the series: {r['out_dir'] / 'results.pvd'}")
+    path = r["out_dir"] / "tractions.png"
+    fig.savefig(path, dpi=120)
+    return path
+
+
+if __name__ == "__main__":
+    from _common import report, shown, size_from_argv
+
+    r = main(size_from_argv("cattaneo_mindlin_2d"))
+    print(f"Hertz p0 = {r['p0']:.5g}, FE {r['p0_fe']:.5g}; a = {r['a']:.5g}, FE {r['a_fe']:.5g}")
+    print(
+        f"stick zone c = a √(1 − Q/μP) = {r['c']:.5g}; FE {r['c_fe']:.5g} "
+        f"(node spacing there {r['spacing']:.3g})"
+    )
+    its = r["newton_iterations"]
+    print(f"Newton iterations per step: max {its.max()}, mean {its.mean():.2f}")
+    picture = plot(r)
+    report(
+        [
+            f"{shown(picture)}: p and |q| along the contact face against Hertz and "
+            "Cattaneo–Mindlin; the grey band is the theory's stick zone",
+            f"{shown(r['out_dir'] / 'results.pvd')} in ParaView: colour by contact_status "
+            "(1 stick, 2 slip) and step through the shear (steps 21–40)",
+        ]
+    )

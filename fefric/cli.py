@@ -12,6 +12,7 @@ import tomllib
 import traceback
 from pathlib import Path
 
+from fefric import __version__
 from fefric.errors import ConvergenceError, InputError
 from fefric.validate import integer, number_list
 
@@ -20,6 +21,7 @@ __all__ = ["main", "build_parser"]
 EXIT_INPUT = 2
 EXIT_CONVERGENCE = 3
 EXIT_INTERRUPT = 130
+EXIT_UNAVAILABLE = 1  # a part of the machine fefric needs is missing (off-screen rendering)
 
 
 def build_parser():
@@ -30,6 +32,7 @@ def build_parser():
         "(anisotropic friction and wear of Mróz & Stupkiewicz).",
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    parser.add_argument("--version", action="version", version=f"fefric {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     run = sub.add_parser("run", help="run a scene (no file: the built-in default scene)")
@@ -84,11 +87,26 @@ def build_parser():
         "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks of errors"
     )
 
-    plot = sub.add_parser("plot", help="picture of a field of a written step")
+    plot = sub.add_parser(
+        "plot",
+        help="pictures of a field of a written step",
+        description="3D: the contact face seen from the plane and an oblique view; 2D: the "
+        "block and the curves p, q, wear along the contact face.",
+    )
     plot.add_argument("dir", metavar="DIR", help="results folder")
     plot.add_argument("--field", required=True, help="field name, e.g. wear_depth")
     plot.add_argument("--step", type=int, default=None, help="step (default: the last)")
-    plot.add_argument("--out", metavar="PNG", required=True)
+    plot.add_argument(
+        "--component",
+        default=None,
+        help="of a vector (x, y, z) or a tensor (xx, xy, ...); default: magnitude",
+    )
+    plot.add_argument(
+        "--out",
+        metavar="OUT",
+        default=None,
+        help="a folder (default DIR/pictures) or a file NAME.png",
+    )
     plot.add_argument(
         "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks of errors"
     )
@@ -180,7 +198,10 @@ def _cmd_diagrams(args):
         law = law_from_table(table, key="friction")
     except InputError as err:
         raise err.in_file(args.law) if err.file is None else err from None
-    write_diagrams(law, Path(args.out), q_values, n_beta=n_beta, beta=beta)
+    from fefric.laws.diagrams import law_title
+
+    title = f"{Path(args.law).name}: {law_title(table)}"
+    write_diagrams(law, Path(args.out), q_values, n_beta=n_beta, beta=beta, title=title)
     return 0
 
 
@@ -209,11 +230,19 @@ def _cmd_fit(args):
 
 
 def _cmd_plot(args):
-    from fefric.io.plot import plot_field
+    from fefric.io.plot import RenderingUnavailable, plot_field
 
     if not Path(args.dir).is_dir():
         raise InputError("DIR", args.dir, "no such results folder")
-    plot_field(args.dir, args.field, args.out, step=args.step)
+    try:
+        plotted = plot_field(
+            args.dir, args.field, args.out, step=args.step, component=args.component
+        )
+    except RenderingUnavailable as err:
+        _error(str(err), args.debug)
+        return EXIT_UNAVAILABLE
+    for path in plotted.files:
+        print(f"wrote {path}")
     return 0
 
 
