@@ -1,16 +1,27 @@
-"""Scaling: time per load step and peak memory against the number of DOFs, 2D and 3D.
+"""Scaling: wall time and peak memory against the number of DOFs, 2D and 3D, with and
+without friction, and the whole run against one PARDISO factorization of its stiffness.
 
-Each size runs in its own process (peak RSS from ``resource.getrusage``): the 2D block
-(quad1, frictionless, 2 steps of pressing) and the 3D block (hex1, the default
-anisotropic law, 1 step pressing + 2 sliding), the default solver path ("auto":
-condensed up to 6,000 contact DOFs). The growth exponent is the slope of log(time)
-against log(DOFs) over the largest sizes. Sizes stop when one run exceeds ``--budget``
-seconds.
+Series (``--series``, each size in its own process; peak RSS from ``resource``):
 
-Run: ``.venv/bin/python benchmarks/scaling.py [--budget 120] [--max-dofs-2d 1.1e6]
-[--max-dofs-3d 3.5e5] [--frictionless-3d]`` (2D reaches 1,003,002 DOFs at 1000 x 500
-quads; ``--frictionless-3d`` presses the 3D block without friction, as in 2D, up to
-313,290 DOFs)
+* ``3d-friction``: the 3D block (hex1, the default anisotropic law), 1 press step and 4
+  slide steps back and forth along (0.05, 0.02): each slide reverses the last, so it
+  goes from stick to full slip in one step (issue 11's target scene);
+* ``3d-frictionless``: the 3D block pressed in 2 steps, no friction;
+* ``2d-friction``: the 2D block (quad1, the elliptic law of block_sliding_2d.toml),
+  1 press + 4 reversing slides;
+* ``2d-frictionless``: the 2D block pressed in 2 steps.
+
+Per size: the path "auto" took (or ``--path``), the whole run's wall time (assembly,
+factorizations, Newton; no VTU output), its peak memory, the Newton iterations, the
+factorizations and Krylov iterations of the kept-factorization GMRES (the iterative
+path: AMG hierarchies built for J and FGMRES iterations), and, measured
+after the run in the same process (so that it does not raise the run's peak), one
+PARDISO Cholesky factorization of K_reg = K̄ + contact springs (the matrix the condensed
+path factors), the unit of ``run_over_factor``. The growth exponents are the slopes of
+log(time) and log(memory) against log(DOFs) over the largest three sizes.
+
+Run: ``.venv/bin/python benchmarks/scaling.py --series 3d-friction [--budget 600]
+[--max-dofs 3.5e5] [--path auto]``; writes results/bench/scaling_<series>.csv.
 """
 
 import argparse
@@ -23,53 +34,110 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-SIZES_2D = [(22, 11), (70, 35), (224, 112), (500, 250), (707, 354), (1000, 500)]
-SIZES_3D = [(8, 8, 4), (16, 16, 8), (24, 24, 12), (32, 32, 16), (40, 40, 20)]
-#: 3D frictionless pressing (``--frictionless-3d``): up to 313,290 DOFs
-SIZES_3D_PRESS = [*SIZES_3D, (48, 48, 24), (56, 56, 28), (58, 58, 29)]
+SIZES = {
+    "3d-friction": [
+        (8, 8, 4),
+        (16, 16, 8),
+        (24, 24, 12),
+        (32, 32, 16),
+        (40, 40, 20),
+        (48, 48, 24),
+        (58, 58, 29),
+    ],
+    "3d-frictionless": [
+        (16, 16, 8),
+        (32, 32, 16),
+        (48, 48, 24),
+        (58, 58, 29),
+        (70, 70, 35),
+        (87, 87, 44),
+    ],
+    "2d-friction": [(40, 10), (126, 32), (400, 100), (632, 158), (1000, 250)],
+    "2d-frictionless": [(22, 11), (70, 35), (224, 112), (500, 250), (707, 354), (1000, 500)],
+}
 
 
-def child(cells, frictionless=False):
-    import copy
-    import tempfile
+def scene_dict(series, cells):
+    from _common import block_scene
 
-    from _common import block_scene, scene
-
-    from fefric.run import run_scene
-
-    if len(cells) == 2:
+    if series.startswith("2d"):
         d = {
-            "mesh": {"box": [2.0, 1.0], "cells": list(cells), "element": "quad1"},
+            "mesh": {"box": [2.0, 0.5], "cells": list(cells), "element": "quad1"},
             "material": {"E": 1.0, "nu": 0.3},
             "plane": {"point": [0.0, 0.0], "normal": [0.0, 1.0]},
             "load": [{"steps": 2, "displacement": [0.0, -0.01]}],
         }
-    elif frictionless:  # as in 2D: frictionless, 2 steps of pressing
-        d = block_scene(cells, 2, 0, friction=False)
+        if series == "2d-friction":
+            d["friction"] = {"limit": "elliptic", "c1": 0.3, "c2": 0.2, "theta": 0.3}
+            d["load"] = [{"steps": 1, "displacement": [0.0, -0.01]}]
+            for k in range(4):
+                d["load"].append({"steps": 1, "displacement": [0.05 * (1 - k % 2), -0.01]})
+        return d
+    if series == "3d-frictionless":
+        d = block_scene(cells, 2, 1, friction=False)
         d["load"] = d["load"][:1]
-    else:
-        d = block_scene(cells, 1, 2)
-        d["load"][1]["displacement"] = [0.01, 0.004, -0.01]
+        return d
+    d = block_scene(cells, 1, 1)
+    d["load"] = [{"steps": 1, "displacement": [0.0, 0.0, -0.01]}]
+    for k in range(4):
+        d["load"].append(
+            {"steps": 1, "displacement": [0.05 * (1 - k % 2), 0.02 * (1 - k % 2), -0.01]}
+        )
+    return d
+
+
+def child(series, cells, path):
+    import copy
+    import tempfile
+
+    from _common import SolverSpy, condensed_matrix, scene
+
+    from fefric.run import run_scene
+    from fefric.solve.factorization import factorize
+
+    d = scene_dict(series, cells)
+    if path != "auto":
+        d["solver"] = {"linear": path}
     t = time.perf_counter()
-    with tempfile.TemporaryDirectory() as out:
+    with tempfile.TemporaryDirectory() as out, SolverSpy() as spy:
         s = run_scene(scene(copy.deepcopy(d)), out, write=False)
         h = np.atleast_1d(np.genfromtxt(f"{out}/history.csv", delimiter=",", names=True))
     wall = time.perf_counter() - t
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    stats = {"factorizations": 0, "krylov": 0}
+    for p in spy.solvers:
+        if hasattr(p, "krylov_iterations"):  # the iterative path: AMG rebuilds, FGMRES
+            stats["factorizations"] += p.rebuilds
+            stats["krylov"] += p.krylov_iterations
+        else:
+            stats["factorizations"] += p.jacobian.stats["factorizations"]
+            stats["krylov"] += p.jacobian.stats["krylov"]
+    paths = sorted({p.name for p in spy.solvers})
+    del spy, s
+    A, idx, _ = condensed_matrix(d)
+    t = time.perf_counter()
+    factorize(A, symmetric=True, backend="pardiso")
+    factor = time.perf_counter() - t
     dim = len(cells)
-    nodes = np.prod(np.array(cells) + 1)
+    its = h["newton_iterations"]
     print(
         json.dumps(
             dict(
-                dim=dim,
+                series=series,
                 cells="x".join(map(str, cells)),
-                dofs=int(dim * nodes),
-                contact_dofs=int(dim * np.prod(np.array(cells[:-1]) + 1)),
-                solver=s.solver,
+                dofs=int(A.shape[0]),
+                contact_dofs=int(idx.size),
+                path="+".join(paths),
                 wall_s=wall,
-                setup_s=s.setup_seconds,
-                step_s=float(np.mean(h["wall_s"])),
-                newton=float(np.mean(h["newton_iterations"])),
-                peak_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+                factor_s=factor,
+                run_over_factor=wall / factor,
+                newton_total=int(its.sum()),
+                newton_max=int(its.max()),
+                newton_mean=float(its.mean()),
+                jacobian_factorizations=stats["factorizations"],
+                krylov=stats["krylov"],
+                peak_mb=peak,
+                dim=dim,
             )
         )
     )
@@ -79,43 +147,41 @@ def main(argv=None):
     from _common import add_growth_exponents, machine, run_sizes, table, write_csv
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--budget", type=float, default=120.0)
-    ap.add_argument("--max-dofs-2d", type=float, default=1.1e6)
-    ap.add_argument("--max-dofs-3d", type=float, default=3.5e5)
-    ap.add_argument(
-        "--frictionless-3d", action="store_true", help="3D: frictionless pressing, as in 2D"
-    )
+    ap.add_argument("--series", required=True, choices=tuple(SIZES))
+    ap.add_argument("--path", default="auto", help="solver.linear for every size")
+    ap.add_argument("--budget", type=float, default=600.0, help="stop after a run this long")
+    ap.add_argument("--max-dofs", type=float, default=1.1e6)
     args = ap.parse_args(argv)
     print(machine())
-    rows = []
-    sizes_3d = SIZES_3D_PRESS if args.frictionless_3d else SIZES_3D
-    extra = ("--frictionless",) if args.frictionless_3d else ()
-    for sizes, cap, more in ((SIZES_2D, args.max_dofs_2d, ()), (sizes_3d, args.max_dofs_3d, extra)):
-        rows += run_sizes(__file__, sizes, cap, 4 * args.budget, args.budget, more)
-    for dim in (2, 3):
-        add_growth_exponents([r for r in rows if r["dim"] == dim], last=3)
+    extra = (args.series, args.path)
+    rows = run_sizes(
+        __file__, SIZES[args.series], args.max_dofs, 4 * args.budget, args.budget, extra
+    )
+    add_growth_exponents(rows, last=3, keys=("wall_s", "peak_mb", "factor_s"))
     cols = [
-        "dim",
         "cells",
         "dofs",
         "contact_dofs",
-        "solver",
-        "setup_s",
-        "step_s",
+        "path",
         "wall_s",
-        "newton",
+        "factor_s",
+        "run_over_factor",
+        "newton_total",
+        "newton_max",
+        "jacobian_factorizations",
+        "krylov",
         "peak_mb",
-        "exponent_step_s",
         "exponent_wall_s",
         "exponent_peak_mb",
+        "exponent_factor_s",
     ]
-    table(rows, cols, "scaling (direct solvers; exponent over the largest 3 sizes)")
-    write_csv("scaling.csv", rows, cols)
+    table(rows, cols, f"scaling, {args.series}, path {args.path} (exponents: largest 3 sizes)")
+    write_csv(f"scaling_{args.series}_{args.path}.csv", rows, cols)
 
 
 if __name__ == "__main__":
     if len(sys.argv) > 2 and sys.argv[1] == "--child":
         sys.path.insert(0, str(HERE))
-        child(tuple(int(c) for c in sys.argv[2].split(",")), "--frictionless" in sys.argv[3:])
+        child(sys.argv[3], tuple(int(c) for c in sys.argv[2].split(",")), sys.argv[4])
     else:
         main()

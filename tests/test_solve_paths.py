@@ -11,12 +11,13 @@ equal to 1e-10. Both factorization backends. No timings here.
 """
 
 import copy
+import importlib.util
 
 import meshio
 import numpy as np
 import pytest
 import scipy.sparse as sp
-from test_solve_factorization import BACKEND_PARAMS
+from test_solve_factorization import BACKEND_PARAMS, needs_pardiso
 
 from fefric.fem import box_mesh
 from fefric.fem.elasticity import _nodal_stress_reference, nodal_stress
@@ -126,6 +127,47 @@ def test_the_three_paths_agree(make_scene, backend, tmp_path, monkeypatch):
             h_fast, h_ref = np.asarray(h_fast)[first:], np.asarray(h_ref)[first:]
             above = h_ref > 1e-6
             np.testing.assert_allclose(h_fast[above], h_ref[above], rtol=1e-6)
+
+
+@needs_pardiso
+def test_memory_estimates_of_the_factors():
+    """PARDISO's estimates: an LU of J holds more than a Cholesky of K̄, which holds more
+    than K̄ itself."""
+    from test_solve_factorization import block_system
+
+    from fefric.solve.factorization import factor_memory
+
+    A, _ = block_system(cells=(8, 8, 4), springs=1.0)
+    lu, cholesky = factor_memory(A, symmetric=False), factor_memory(A, symmetric=True)
+    assert lu > cholesky > 12.0 * A.nnz
+
+
+def test_auto_takes_the_fastest_path_that_fits(monkeypatch):
+    """Small contact faces: condensed. Above the limit, by the memory estimates: the
+    condensed path while the sparse Cholesky factor and its dense n_c × n_c arrays fit,
+    then the sparse path (its LU), then the iterative one (when pyamg is installed)."""
+    import fefric.solve.paths as paths
+    from test_solve_factorization import block_system
+
+    A, contact = block_system(cells=(3, 3, 2))
+    index = contact.reshape(-1, 3)
+    assert paths.auto_path(A, index, False) == "condensed"
+    matrices = 3 * 12.0 * A.nnz
+    dense = 3 * 8.0 * contact.size**2
+    cholesky, lu = 0.1 * dense, 0.2 * dense  # a large contact face: the dense arrays rule
+    monkeypatch.setattr(paths, "factor_memory", lambda A, symmetric: cholesky if symmetric else lu)
+
+    def decide(budget, symmetric=False):  # ``budget``: the bytes a path may plan to use
+        return paths.auto_path(A, index, symmetric, memory=budget / 0.8, limit=1)
+
+    condensed = cholesky + dense + matrices
+    assert decide(1.001 * condensed) == "condensed"
+    assert decide(0.999 * condensed) == "sparse"  # lu + matrices fits
+    expected = "iterative" if importlib.util.find_spec("pyamg") else "sparse"
+    assert decide(0.999 * (lu + matrices)) == expected
+    # frictionless: J is factored by Cholesky
+    assert decide(0.999 * (lu + matrices), symmetric=True) == "sparse"
+    assert decide(0.999 * (cholesky + matrices), symmetric=True) == expected
 
 
 def test_unknown_path_is_named():

@@ -84,7 +84,9 @@ class SparseBase:
     """A = K̄ sparse (n, n), contact DOFs at ``index`` (nc, dim) (the sparse path).
 
     J keeps one pattern (K̄'s and the contact blocks'), so PARDISO analyses it once
-    (:class:`fefric.solve.factorization.Refactorization`)."""
+    (:class:`fefric.solve.factorization.Refactorization`); a symmetric J is stored as
+    PARDISO takes it, its upper triangle, and each factorization writes its values into
+    the one copy of that pattern."""
 
     def __init__(self, stiffness, index, symmetric=False, backend="auto"):
         index = np.asarray(index)
@@ -92,32 +94,42 @@ class SparseBase:
         self.index = index
         self.n = stiffness.shape[0]
         self.symmetric = symmetric
+        self.refactorization = Refactorization(symmetric, backend)
         rows = np.broadcast_to(index[:, :, None], (self.nc, self.dim, self.dim)).ravel()
         cols = np.broadcast_to(index[:, None, :], (self.nc, self.dim, self.dim)).ravel()
         stiffness = sp.coo_matrix(stiffness)
-        # K̄ on the union of its pattern and the contact blocks', and where each block entry
-        # sits in the data array (sums of sparse matrices would drop explicit zeros)
+        keep_k = np.ones(stiffness.nnz, dtype=bool)
+        self._keep = np.ones(rows.size, dtype=bool)  # the block entries that are stored
+        if symmetric and self.refactorization.backend == "pardiso":
+            keep_k = stiffness.col >= stiffness.row
+            self._keep = cols >= rows
+        k_rows, k_cols, k_values = (
+            stiffness.row[keep_k],
+            stiffness.col[keep_k],
+            stiffness.data[keep_k],
+        )
+        rows, cols = rows[self._keep], cols[self._keep]
+        # the union of K̄'s pattern and the blocks', with K̄'s values (sums of sparse
+        # matrices would drop explicit zeros)
         pattern = sp.csr_matrix(
             (
-                np.ones(stiffness.nnz + rows.size),
-                (np.concatenate([stiffness.row, rows]), np.concatenate([stiffness.col, cols])),
+                np.ones(k_values.size + rows.size),
+                (np.concatenate([k_rows, rows]), np.concatenate([k_cols, cols])),
             ),
             shape=stiffness.shape,
         )
         pattern.sum_duplicates()
         pattern.sort_indices()
-        self.matrix = pattern.copy()
-        self.matrix.data[:] = 0.0
-        np.add.at(
-            self.matrix.data, _positions(pattern, stiffness.row, stiffness.col), stiffness.data
-        )
+        self._indptr, self._indices = pattern.indptr, pattern.indices
+        self._values = np.zeros(pattern.nnz)
+        np.add.at(self._values, _positions(pattern, k_rows, k_cols), k_values)
         self._positions = _positions(pattern, rows, cols)
-        self.refactorization = Refactorization(symmetric, backend)
         self.cost_ratio = None  # set after the first factorization
 
     def factor(self, blocks):
-        jac = self.matrix.copy()
-        np.add.at(jac.data, self._positions, np.asarray(blocks).ravel())
+        data = self._values.copy()
+        np.add.at(data, self._positions, np.asarray(blocks).ravel()[self._keep])
+        jac = sp.csr_matrix((data, self._indices, self._indptr), shape=(self.n, self.n))
         try:
             factor = self.refactorization.factor(jac)
         except RuntimeError as err:  # PARDISO: singular or not positive definite

@@ -33,6 +33,8 @@ __all__ = [
     "PardisoFactor",
     "PardisoSession",
     "Refactorization",
+    "factor_memory",
+    "available_memory",
 ]
 
 BACKENDS = ("auto", "pardiso", "superlu")
@@ -168,14 +170,21 @@ class PardisoSession:
             raise RuntimeError(f"PARDISO phase {phase} failed with error {err.value}")
 
     def set_values(self, A):
-        """New values of the same pattern (upper triangle for symmetric types)."""
-        A = sp.csr_matrix(A, dtype=float)
-        if self.mtype in (2, -2):
-            A = sp.triu(A, format="csr")
-        A.sort_indices()
-        if A.nnz != self.A.nnz or not np.array_equal(A.indices, self.A.indices):
+        """New values of the same pattern (upper triangle for symmetric types); a matrix
+        already in this form (sorted CSR, the same index arrays' values) is copied into
+        the session's data without building its pattern again."""
+        if not (sp.isspmatrix_csr(A) and A.nnz == self.A.nnz and A.has_sorted_indices):
+            A = sp.csr_matrix(A, dtype=float)
+            if self.mtype in (2, -2):
+                A = sp.triu(A, format="csr")
+            A.sort_indices()
+        if not (
+            A.nnz == self.A.nnz
+            and np.array_equal(A.indptr, self.A.indptr)
+            and np.array_equal(A.indices, self.A.indices)
+        ):
             raise ValueError("the pattern changed")
-        self.A = A
+        self.A.data[:] = A.data
 
     def solve(self, b):
         """Solve with the current factorization; ``b`` of shape (n,) or (n, k)."""
@@ -313,3 +322,28 @@ class Refactorization:
     def factor_nonzeros(self):
         """Nonzeros of the last factors (PARDISO) or None."""
         return None if self._session is None else self._session.factor_nonzeros
+
+
+def factor_memory(A, symmetric):
+    """Bytes PARDISO needs to factor ``A`` (Cholesky if ``symmetric``, else LU) and solve
+    with it: its own estimate from the analysis phase (ordering and symbolic
+    factorization, a fraction of the cost of the factorization), or None without MKL."""
+    if not pardiso_available():
+        return None
+    session = PardisoSession(A, 2 if symmetric else 11)
+    session.call(11)
+    kilobytes = max(int(session.iparm[14]), int(session.iparm[15]) + int(session.iparm[16]))
+    return 1024.0 * kilobytes
+
+
+def available_memory():
+    """Bytes of memory available to this process: Linux's MemAvailable, else the physical
+    memory."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return 1024.0 * float(line.split()[1])
+    except OSError:
+        pass
+    return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
