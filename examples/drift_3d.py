@@ -9,13 +9,12 @@ the elliptic non-associated law.
 Run ``python examples/drift_3d.py [small|full]``; outputs in results/drift_3d/.
 """
 
-import sys
 from pathlib import Path
 
 import meshio
 import numpy as np
 
-from fefric.io.output import clear_results, step_file
+from fefric.io.output import step_file
 from fefric.io.scene import scene_from_dict
 from fefric.run import run_scene
 
@@ -63,7 +62,6 @@ def main(size="small", out_dir=None):
     rows = []
     for theta in thetas:
         folder = out_dir / f"theta_{theta:.3f}"
-        clear_results(folder)
         scene = scene_from_dict(scene_dict(theta, cells))
         summary = run_scene(scene, folder)
         n = scene.total_steps
@@ -83,8 +81,9 @@ if __name__ == "__main__":
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from _common import report, shown, size_from_argv
 
-    r = main(sys.argv[1] if len(sys.argv) > 1 else "small")
+    r = main(size_from_argv("drift_3d"))
     print(f"{'theta':>8} {'drift FE':>12} {'rule':>12} {'diff':>10} {'Newton/step':>12}")
     for row in r["rows"]:
         diff = row["drift_fe"] - row["drift_rule"]
@@ -94,10 +93,24 @@ if __name__ == "__main__":
         )
     th = [row["theta"] for row in r["rows"]]
     fig, ax = plt.subplots(figsize=(5, 4))
-    ax.plot(th, [row["drift_rule"] for row in r["rows"]], "k-", label="rule: β(α = 0)")
-    ax.plot(th, [row["drift_fe"] for row in r["rows"]], "o", label="FE drift")
-    ax.set_xlabel("θ (rad)")
-    ax.set_ylabel("drift angle (rad)")
+    th = np.degrees(th)
+    rule = np.degrees([row["drift_rule"] for row in r["rows"]])
+    ax.plot(th, rule, "k-", label="rule: β(α = 0)")
+    ax.plot(th, np.degrees([row["drift_fe"] for row in r["rows"]]), "o", label="FE drift")
+    ax.set_xlabel("orientation θ of axis 1 [°]")
+    ax.set_ylabel("drift angle [°]")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(r["out_dir"] / "drift.png", dpi=120)
+    picture = r["out_dir"] / "drift.png"
+    fig.savefig(picture, dpi=120)
+    out = shown(r["out_dir"])
+    report(
+        [
+            f"{shown(picture)}: the drift angle of the block against θ, FE (dots) on the rule",
+            f"ParaView: {out}/theta_*/results.pvd (one run per θ), Warp By Vector "
+            "(displacement) seen from above: the block moves off the x axis",
+            "the drift angle is atan2(u_y, u_x) of the mean increment of the bottom's "
+            "displacement in the last step, from the global x axis (rad in the table, "
+            "degrees in the picture)",
+        ]
+    )

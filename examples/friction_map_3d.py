@@ -36,9 +36,9 @@ import numpy as np
 
 import fefric
 from fefric.io.output import step_file
-from fefric.io.scene import read_toml
 from fefric.laws import law_from_table, point_rule
 from fefric.sweeps import local_client
+from fefric.validate import read_toml
 
 ROOT = Path(__file__).resolve().parents[1]
 SWEEPS = ROOT / "examples" / "sweeps"

@@ -104,8 +104,10 @@ def test_sweep_on_two_processes_equals_runs_one_by_one(tmp_path, capsys):
         row = summary[vid]
         if vid == "v002":  # the same failure, with the same converged steps kept
             assert status == 3
-            reason = ref_err.removeprefix("fefric: error: ").split("; results up to")[0]
-            assert row["message"].split("; results up to")[0] == reason
+            reason = ref_err.strip().removeprefix("fefric: error: ")
+            # the same line but for the folder
+            assert row["message"].rsplit(" kept in ", 1)[0] == reason.rsplit(" kept in ", 1)[0]
+            assert row["message"].endswith(f" kept in {out / vid}")
             assert f"  v002: {row['message']}" in err
             assert not (out / vid / "history.csv").exists() or len(
                 _rows(out / vid / "history.csv")

@@ -261,6 +261,8 @@ def test_bad_options_exit_2(tmp_path, capsys):
     )
     assert main(["sweep", str(path), "--out", str(tmp_path / "o"), "--workers", "0"]) == 2
     assert capsys.readouterr().err == "fefric: error: --workers = 0: must be an integer >= 1\n"
+    assert main(["sweep", str(path), "--out", str(tmp_path / "o"), "--workers", "two"]) == 2
+    assert capsys.readouterr().err == "fefric: error: --workers = 'two': must be an integer >= 1\n"
     args = ["--workers", "2", "--scheduler", "tcp://127.0.0.1:1"]
     assert main(["sweep", str(path), "--out", str(tmp_path / "o"), *args]) == 2
     assert capsys.readouterr().err == (

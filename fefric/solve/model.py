@@ -2,32 +2,38 @@
 
 The load modes of the loaded boundary (displacement / force / free per component) may
 change from one load segment to the next (a displacement released to "free"); each
-distinct set of modes has its own constrained system and Newton solver, built on first
+distinct set of modes has its own constrained system and Newton path, built on first
 use and kept.
 """
 
 from dataclasses import dataclass, field
-from pathlib import Path
+from functools import cached_property
 
 import numpy as np
 
+from ..contact.complementarity import COMPLEMENTARITY_FRACTION
 from ..contact.nodes import NodeToPlane
 from ..contact.plane import RigidPlane
-from ..errors import InputError
-from ..fem import ConstrainedSystem, box_mesh, file_mesh, lumped_nodal_areas, stiffness_matrix
-from .newton import make_solver
+from ..fem import (
+    ConstrainedSystem,
+    StressRecovery,
+    box_mesh,
+    lumped_nodal_areas,
+    stiffness_matrix,
+)
+from .paths import make_path
 
-__all__ = ["Model", "SegmentSystem", "build_model"]
+__all__ = ["Model", "ModeSystem", "build_model"]
 
 
 @dataclass
-class SegmentSystem:
-    """The constrained system and Newton solver of one set of load modes."""
+class ModeSystem:
+    """The constrained system and Newton path of one set of load modes."""
 
     modes: tuple
     system: ConstrainedSystem
     contact_index: np.ndarray  # (nc, dim) reduced indices of the contact-node DOFs
-    newton: object
+    path: object  # a path of fefric.solve.paths
 
 
 @dataclass
@@ -38,8 +44,9 @@ class Model:
     E: float
     nu: float
     stiffness: object  # full K (sparse)
-    contact: NodeToPlane
-    solver_kind: str
+    node_to_plane: NodeToPlane
+    solver_kind: str  # the Newton path (fefric.solve.paths.PATHS)
+    backend: str = "auto"  # the sparse direct solver: "auto", "pardiso" or "superlu"
     _systems: dict = field(default_factory=dict)
 
     @property
@@ -48,7 +55,13 @@ class Model:
 
     @property
     def frictionless(self):
-        return self.contact.law is None
+        return self.node_to_plane.law is None
+
+    @cached_property
+    def stress_recovery(self):
+        """The nodal stress of a displacement (:class:`~fefric.fem.StressRecovery`),
+        built at the first written step."""
+        return StressRecovery(self.block, self.E, self.nu)
 
     @property
     def contact_dofs(self):
@@ -56,41 +69,42 @@ class Model:
         return self.dim * self.block.contact_nodes[:, None] + np.arange(self.dim)
 
     def system_for(self, modes):
-        """The :class:`SegmentSystem` of a set of load modes (built on first use)."""
+        """The :class:`ModeSystem` of a set of load modes (built on first use)."""
         modes = tuple(modes)
         if modes not in self._systems:
             system = ConstrainedSystem(self.stiffness, self.dim, self.block.loaded_nodes, modes)
             dofs = self.contact_dofs
             index = system.reduced_index(dofs.ravel()).reshape(dofs.shape)
             near_null = self._near_null(system) if self.solver_kind == "iterative" else None
-            newton = make_solver(
+            path = make_path(
                 self.solver_kind,
                 system.reduced_stiffness,
                 index,
                 symmetric=self.frictionless,
+                backend=self.backend,
                 near_null=near_null,
             )
-            self._systems[modes] = SegmentSystem(modes, system, index, newton)
+            self._systems[modes] = ModeSystem(modes, system, index, path)
         return self._systems[modes]
 
     def solver_arrays(self):
-        """The Newton solvers' warm state (see ``warm_state``), for a checkpoint: keys
+        """The Newton paths' warm state (see ``warm_state``), for a checkpoint: keys
         ``solver__<modes joined by ->__<name>``."""
         arrays = {}
-        for modes, seg in self._systems.items():
-            for name, value in seg.newton.warm_state().items():
+        for modes, mode_system in self._systems.items():
+            for name, value in mode_system.path.warm_state().items():
                 arrays[f"solver__{'-'.join(modes)}__{name}"] = value
         return arrays
 
     def restore_solvers(self, arrays):
-        """Give each solver the warm state of :meth:`solver_arrays` (building its system)."""
+        """Give each path the warm state of :meth:`solver_arrays` (building its system)."""
         states = {}
         for key, value in arrays.items():
             if key.startswith("solver__"):
                 _, modes, name = key.split("__")
                 states.setdefault(tuple(modes.split("-")), {})[name] = value
         for modes, state in states.items():
-            self.system_for(modes).newton.restore(state)
+            self.system_for(modes).path.restore(state)
 
     def _near_null(self, system):
         """Rigid-body modes in reduced coordinates (AMG coarse spaces): Tᵀ r over Tᵀ 1."""
@@ -110,45 +124,44 @@ class Model:
         return (T.T @ full) / np.maximum(counts, 1.0)[:, None]
 
 
-def _mesh(scene):
+def build_model(scene, solver_kind=None, backend=None):
+    """Mesh (a mesh file was read by the scene check) and assemble the scene; the
+    constrained systems follow on first use. ``solver_kind`` and ``backend`` override the
+    scene's ``solver.linear`` and ``solver.backend``."""
     spec = scene.mesh
-    if spec.file is not None:
-        base = Path(scene.file).parent if scene.file else Path(".")
-        path = Path(spec.file) if Path(spec.file).is_absolute() else base / spec.file
-        return file_mesh(path, spec.contact, spec.loaded)
-    return box_mesh(spec.box, spec.cells, spec.element, scene.plane.normal)
-
-
-def build_model(scene, solver_kind=None):
-    """Mesh and assemble the scene; the constrained systems follow on first use."""
-    block = _mesh(scene)
+    block = (
+        spec.block
+        if spec.block is not None
+        else box_mesh(spec.box, spec.cells, spec.element, scene.plane.normal)
+    )
     nodes = block.contact_nodes
-    if np.intersect1d(nodes, block.loaded_nodes).size:
-        raise InputError("mesh", "contact/loaded", "the contact and loaded boundaries share nodes")
     E, nu = scene.material.E, scene.material.nu
-    plane = RigidPlane.from_arrays(scene.plane.point, scene.plane.normal, scene.plane.velocity)
-    _check_facing(block, plane)
+    plane = RigidPlane(
+        np.array(scene.plane.point), np.array(scene.plane.normal), np.array(scene.plane.velocity)
+    )
     scale = E / block.h_contact
-    contact = NodeToPlane(
+    K = stiffness_matrix(block, E, nu)
+    areas = lumped_nodal_areas(block, block.contact_facets, nodes)
+    penalty_tangential = scene.contact.penalty_tangential * scale
+    node_to_plane = NodeToPlane(
         plane=plane,
         coordinates=block.points[nodes],
-        areas=lumped_nodal_areas(block, block.contact_facets, nodes),
+        areas=areas,
         law=scene.law,
         penalty_normal=scene.contact.penalty_normal * scale,
-        penalty_tangential=scene.contact.penalty_tangential * scale,
+        penalty_tangential=penalty_tangential,
+        trial_weight=_trial_weight(K, block, plane, areas, penalty_tangential),
     )
     kind = solver_kind or scene.solver.linear
-    return Model(block, E, nu, stiffness_matrix(block, E, nu), contact, kind)
+    return Model(block, E, nu, K, node_to_plane, kind, backend=backend or scene.solver.backend)
 
 
-def _check_facing(block, plane):
-    """The contact boundary must face the plane: its outward normal against n."""
-    centre = block.points.mean(axis=0)
-    contact_centre = block.points[block.contact_nodes].mean(axis=0)
-    if (contact_centre - centre) @ plane.normal >= 0.0:
-        raise InputError(
-            "plane.normal",
-            plane.normal.tolist(),
-            "the contact boundary faces away from the plane (the normal must point into the "
-            "block, from the contact boundary towards the block's interior)",
-        )
+def _trial_weight(stiffness, block, plane, areas, penalty_tangential):
+    """ρ_i = c k_i / (ε_T A_i) of ``fefric.contact.complementarity``, at most 1, with k_i
+    the block's tangential stiffness at contact node i (its stiffness matrix's diagonal,
+    in the plane's tangential directions)."""
+    dim = block.dim
+    dofs = dim * block.contact_nodes[:, None] + np.arange(dim)
+    diagonal = stiffness.diagonal()[dofs]  # (nc, dim)
+    k = (diagonal @ (plane.tangents**2).T).mean(axis=1)
+    return np.minimum(1.0, COMPLEMENTARITY_FRACTION * k / (penalty_tangential * areas))

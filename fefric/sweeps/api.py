@@ -10,7 +10,8 @@ import tempfile
 from pathlib import Path
 
 from fefric.errors import InputError
-from fefric.io.scene import Scene, read_toml, scene_to_dict
+from fefric.io.scene import Scene, scene_to_dict
+from fefric.validate import read_toml
 
 from .execute import run_sweep
 from .spec import SweepSpec, _check_zip, parameters_from_table

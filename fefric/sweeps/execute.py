@@ -21,6 +21,7 @@ from pathlib import Path
 
 from fefric.errors import InputError
 from fefric.io.scene import scene_to_dict
+from fefric.validate import integer
 
 from . import folders
 from .cluster import local_client, local_cores, scheduler_client
@@ -91,16 +92,22 @@ def _quiet_dask_logs():
 
 
 def _check_workers(workers, client, scheduler):
+    """``workers`` as an int >= 1 (or None), only for a local cluster."""
     if workers is None:
-        return
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise InputError("--workers", workers, "must be an integer >= 1")
+        return None
+    if isinstance(workers, str):  # the command line's text
+        try:
+            workers = int(workers)
+        except ValueError:
+            pass
+    workers = integer(workers, "--workers", low=1)
     if client is not None or scheduler is not None:
         raise InputError(
             "--workers",
             workers,
             "only for the local cluster: a cluster's workers are those started on it",
         )
+    return workers
 
 
 def run_sweep(
@@ -128,7 +135,7 @@ def run_sweep(
     """
     start = time.perf_counter()
     all_variants = variants(spec)  # raises InputError for the first bad variant
-    _check_workers(workers, client, scheduler)
+    workers = _check_workers(workers, client, scheduler)
     out_dir = Path(out_dir).resolve()
     folders.check_free(out_dir, resume)
     session = _Session(out_dir, spec.keys)

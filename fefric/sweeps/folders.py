@@ -18,8 +18,9 @@ from pathlib import Path
 
 from fefric.errors import InputError
 from fefric.io.output import atomic_write, clear_results
-from fefric.io.scene import read_toml, scene_from_dict, scene_to_dict
+from fefric.io.scene import scene_from_dict, scene_to_dict
 from fefric.io.toml_writer import dumps
+from fefric.validate import read_toml
 
 from .task import SCRATCH_NAME, TOKEN_NAME
 
@@ -37,6 +38,7 @@ __all__ = [
 RECORD_NAME = "sweep.json"
 SUMMARY_NAME = "summary.csv"
 SPEC_NAME = "sweep.toml"
+SCENE_NAME = "scene.toml"
 
 
 def _write_text(path, text):
@@ -95,7 +97,7 @@ def is_finished(out_dir, variant):
     if record is None or record.get("row", {}).get("status") != "ok":
         return False
     try:
-        saved = scene_from_dict(read_toml(folder / "scene.toml"))
+        saved = scene_from_dict(read_toml(folder / SCENE_NAME))
     except InputError:
         return False
     return saved == variant.scene
@@ -106,7 +108,7 @@ def start_variant(out_dir, variant):
     folder = Path(out_dir) / variant.id
     folder.mkdir(parents=True, exist_ok=True)
     (folder / RECORD_NAME).unlink(missing_ok=True)
-    _write_text(folder / "scene.toml", dumps(scene_to_dict(variant.scene)))
+    _write_text(folder / SCENE_NAME, dumps(scene_to_dict(variant.scene)))
     return folder
 
 
@@ -117,19 +119,28 @@ def _commit_order(paths):
 
 def publish(out_dir, result):
     """Move an attempt's run folder into ``DIR/<variant>/`` (replacing an earlier run's
-    files there; ``scene.toml`` stays). Returns the variant's folder."""
+    files there). Returns the variant's folder.
+
+    The attempt's own ``scene.toml`` is left out: the client saved the variant's before
+    submitting it, with the mesh file where the client has it (the worker's names its
+    temporary copy).
+    """
     folder = Path(out_dir) / result.variant
     folder.mkdir(parents=True, exist_ok=True)
     clear_results(folder)
     if result.scratch is not None:
         scratch = Path(result.scratch)
-        files = [p.relative_to(scratch) for p in scratch.rglob("*") if p.is_file()]
+        files = [
+            p.relative_to(scratch)
+            for p in scratch.rglob("*")
+            if p.is_file() and p.relative_to(scratch) != Path(SCENE_NAME)
+        ]
         for rel in _commit_order(files):
             (folder / rel).parent.mkdir(parents=True, exist_ok=True)
             os.replace(scratch / rel, folder / rel)
         shutil.rmtree(scratch, ignore_errors=True)
     elif result.files:
-        for rel in _commit_order(result.files):
+        for rel in _commit_order(f for f in result.files if Path(f) != Path(SCENE_NAME)):
             data = result.files[rel]
             (folder / rel).parent.mkdir(parents=True, exist_ok=True)
 

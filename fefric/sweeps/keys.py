@@ -19,7 +19,7 @@ import math
 import re
 
 from fefric.errors import InputError
-from fefric.io.validate import Shown
+from fefric.validate import Shown
 
 __all__ = ["parse_key", "dotted", "set_key", "is_direction", "set_direction"]
 

@@ -24,6 +24,7 @@ scene, validated by :func:`fefric.io.scene.scene_from_dict` before anything runs
 """
 
 import copy
+import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
@@ -32,8 +33,8 @@ from pathlib import Path
 import numpy as np
 
 from fefric.errors import InputError
-from fefric.io.scene import Scene, read_toml, scene_from_dict, scene_to_dict
-from fefric.io.validate import Shown, check_keys, check_table
+from fefric.io.scene import Scene, scene_from_dict, scene_to_dict
+from fefric.validate import Shown, check_keys, check_table, read_toml
 
 from .keys import dotted, is_direction, parse_key, set_direction, set_key
 
@@ -254,7 +255,7 @@ def base_scene(spec):
 def variants(spec):
     """Every variant of ``spec`` as a validated scene; the first bad one raises an
     InputError naming the sweep file, the variant, the key and the value."""
-    base_scene(spec)
+    base = base_scene(spec)
     combos = combinations(spec)
     out = []
     for index, values in enumerate(combos):
@@ -264,6 +265,8 @@ def variants(spec):
         except InputError as err:
             where = f"{spec.file}: variant {vid}" if spec.file else f"variant {vid}"
             raise InputError(err.key, err.value, err.allowed, file=where) from None
+        if scene.mesh == base.mesh:  # one copy of a mesh read from a file, not one each
+            scene = dataclasses.replace(scene, mesh=base.mesh)
         pairs = tuple((p.key, v) for p, v in zip(spec.parameters, values, strict=True))
         out.append(Variant(index, vid, pairs, scene))
     return out

@@ -106,6 +106,14 @@ def _scene(job, mesh, tmp):
     return scene_from_dict(doc)
 
 
+def _kept(err, folder):
+    """A failed run's message, as ``fefric run`` prints it: what failed and what is kept
+    (in the variant's folder, where the client puts the run)."""
+    if not err.last_step:
+        return f"{err}; no step converged, nothing kept in {folder}"
+    return f"{err}; results up to step {err.last_step} kept in {folder}"
+
+
 def _collect(folder):
     """The files of a run folder, relative path → bytes."""
     folder = Path(folder)
@@ -136,11 +144,10 @@ def run_variant(job, mesh=None):
         try:
             scene = _scene(job, mesh, tmp)
             run_scene(scene, scratch, progress=notes, write=job.write_vtu)
-        except (ConvergenceError, InputError) as err:
-            status, message = (
-                "failed",
-                str(err).replace(str(scratch), str(Path(job.out_dir) / job.variant)),
-            )
+        except ConvergenceError as err:
+            status, message = "failed", _kept(err, Path(job.out_dir) / job.variant)
+        except InputError as err:
+            status, message = "failed", str(err)
         except Exception as err:  # recorded as the variant's failure
             status, message = "failed", f"{type(err).__name__}: {err}"
     result = VariantResult(
