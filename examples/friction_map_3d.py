@@ -28,7 +28,6 @@ results/friction_map_3d/ (the two sweeps' folders and friction_map.png).
 
 import math
 import shutil
-import sys
 from pathlib import Path
 
 import meshio
@@ -254,13 +253,14 @@ def plot(r):
     fmap, drift, law = r["map"], r["drift"], r["map"]["law"]
     beta = np.linspace(0.0, 2 * np.pi, 721)
     rule = point_rule(law, beta)
+    deg = np.degrees  # the pictures in degrees, as every fefric picture
     fig, axes = plt.subplots(2, 2, figsize=(11, 9))
     ax = axes[0, 0]
-    ax.plot(beta, rule.t_n, "k-", label="rule $t_n$")
-    ax.plot(beta, rule.t_t, "k--", label="rule $t_t$")
-    ax.plot(fmap["beta"], fmap["t_n"], "o", label="FE $t_n$")
-    ax.plot(fmap["beta"], fmap["t_t"], "s", label="FE $t_t$")
-    ax.set_xlabel("sliding direction β (rad)")
+    ax.plot(deg(beta), rule.t_n, "k-", label="rule $t_n$")
+    ax.plot(deg(beta), rule.t_t, "k--", label="rule $t_t$")
+    ax.plot(deg(fmap["beta"]), fmap["t_n"], "o", label="FE $t_n$")
+    ax.plot(deg(fmap["beta"]), fmap["t_t"], "s", label="FE $t_t$")
+    ax.set_xlabel("sliding direction β [°]")
     ax.set_ylabel("force / N")
     ax.set_title(
         f"(a) macroscopic ratios; max error {r['errors']['t_n']:.1e} ($t_n$), "
@@ -269,18 +269,19 @@ def plot(r):
     )
     ax.legend(fontsize=8)
     ax = axes[0, 1]
-    ax.plot(beta, rule.delta, "k-", label="rule δ(β), eqn (29)")
-    ax.plot(fmap["beta"], fmap["delta"], "o", label="FE, β prescribed")
+    ax.plot(deg(beta), deg(rule.delta), "k-", label="rule δ(β), eqn (29)")
+    ax.plot(deg(fmap["beta"]), deg(fmap["delta"]), "o", label="FE, β prescribed")
     ax.plot(
-        np.mod(drift["beta_in_map_axes"], 2 * np.pi),
-        drift["delta"],
+        deg(np.mod(drift["beta_in_map_axes"], 2 * np.pi)),
+        deg(drift["delta"]),
         "^",
         label="FE drift, α prescribed",
     )
-    ax.set_xlabel("β (rad)")
-    ax.set_ylabel("δ = α − β (rad)")
+    ax.set_xlabel("β [°]")
+    ax.set_ylabel("δ = α − β [°]")
     ax.set_title(
-        f"(b) force deviation and drift; max drift error {r['errors']['drift']:.1e}", fontsize=9
+        f"(b) force deviation and drift; max drift error {r['errors']['drift']:.1e} rad",
+        fontsize=9,
     )
     ax.legend(fontsize=8)
     ax = axes[1, 0]
@@ -309,7 +310,9 @@ def plot(r):
 
 
 if __name__ == "__main__":
-    results = main(sys.argv[1] if len(sys.argv) > 1 else "small")
+    from _common import report, shown, size_from_argv
+
+    results = main(size_from_argv("friction_map_3d"))
     err, e = results["errors"], results["edge"]
     print(f"{len(results['map']['beta'])} directions β, {len(results['drift']['theta'])} drifts")
     print(
@@ -327,3 +330,15 @@ if __name__ == "__main__":
         f"run-in to {RUN_IN_TOLERANCE:g}: a slide of {e['run_in']:.3f}"
     )
     plot(results)
+    out = shown(results["out_dir"])
+    report(
+        [
+            f"{out}/friction_map.png: (a) t_n, t_t against β, FE dots on the rule's curves; "
+            "(b) δ = α − β, the driven map (dots) and the drift (triangles, α prescribed) on "
+            "the rule; (c) the force per unit N on the limit curve; (d) the run-in",
+            f"{out}/map_sweep/summary.csv and drift_sweep/summary.csv: one row per run "
+            "(forces, ratios, Newton)",
+            f"ParaView: {out}/map_sweep/v000/results.pvd, colour by contact_pressure: higher "
+            "toward the leading edge (the friction moment), the same ratio T/p at every node",
+        ]
+    )

@@ -25,7 +25,6 @@ results/identify_law_3d/.
 import dataclasses
 import math
 import shutil
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -139,25 +138,27 @@ def plot(r):
     beta = np.linspace(0.0, math.pi, 361)
     hidden = point_rule(model([HIDDEN[k] for k in ("c1", "c2", "theta", "p")]), beta)
     found = point_rule(model([r["found"][k] for k in ("c1", "c2", "theta", "p")]), beta)
+    deg = np.degrees  # the pictures in degrees, as every fefric picture
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.5))
-    ax1.plot(beta, hidden.t_n, "k-", lw=3, alpha=0.3, label="hidden law")
-    ax1.plot(beta, found.t_n, "C0-", label="identified $t_n$")
-    ax1.plot(beta, found.t_t, "C1-", label="identified $t_t$")
-    ax1.plot(beta, hidden.t_t, "k-", lw=3, alpha=0.3)
-    ax1.plot(r["beta"], r["t_n"], "o", color="C0", label="FE sweep $t_n$")
-    ax1.plot(r["beta"], r["t_t"], "s", color="C1", label="FE sweep $t_t$")
-    ax1.set_xlabel("sliding direction β (rad)")
+    ax1.plot(deg(beta), hidden.t_n, "k-", lw=3, alpha=0.3, label="hidden law")
+    ax1.plot(deg(beta), found.t_n, "C0-", label="identified $t_n$")
+    ax1.plot(deg(beta), found.t_t, "C1-", label="identified $t_t$")
+    ax1.plot(deg(beta), hidden.t_t, "k-", lw=3, alpha=0.3)
+    ax1.plot(deg(r["beta"]), r["t_n"], "o", color="C0", label="FE sweep $t_n$")
+    ax1.plot(deg(r["beta"]), r["t_t"], "s", color="C1", label="FE sweep $t_t$")
+    ax1.set_xlabel("sliding direction β [°]")
     ax1.set_ylabel("force / N")
     f = r["found"]
     ax1.set_title(
-        f"θ = {f['theta']:.4f} (hidden {HIDDEN['theta']}), p = {f['p']:.4f} (hidden {HIDDEN['p']})",
+        f"θ = {f['theta']:.4f} rad (hidden {HIDDEN['theta']}), p = {f['p']:.4f} "
+        f"(hidden {HIDDEN['p']})",
         fontsize=9,
     )
     ax1.legend(fontsize=8)
     theta, rms = np.array(r["scan"]).T
-    ax2.semilogy(theta, rms, "o-")
-    ax2.axvline(HIDDEN["theta"], color="k", ls=":")
-    ax2.set_xlabel("trial θ (rad)")
+    ax2.semilogy(deg(theta), rms, "o-")
+    ax2.axvline(deg(HIDDEN["theta"]), color="k", ls=":")
+    ax2.set_xlabel("trial θ [°]")
     ax2.set_ylabel("rms of fit_limit on $t_n$")
     ax2.set_title("step 1: the scan over θ", fontsize=9)
     fig.tight_layout()
@@ -165,7 +166,9 @@ def plot(r):
 
 
 if __name__ == "__main__":
-    results = main(sys.argv[1] if len(sys.argv) > 1 else "small")
+    from _common import report, shown, size_from_argv
+
+    results = main(size_from_argv("identify_law_3d"))
     print(f"{len(results['beta'])} sliding directions; rms of the fit {results['rms']:.2e}")
     for key in HIDDEN:
         print(
@@ -173,3 +176,12 @@ if __name__ == "__main__":
             f"error {results['errors'][key]:.1e}"
         )
     plot(results)
+    out = shown(results["out_dir"])
+    report(
+        [
+            f"{out}/identify.png: the sweep's t_n, t_t (dots), the identified law's curves "
+            "over the hidden law's (thick grey), and the scan over θ of step 1",
+            f"{out}/sweep/summary.csv: the forces of each sliding direction (the 'measurements')",
+            "the errors above: identified − hidden, for c1, c2, θ (rad) and p",
+        ]
+    )
