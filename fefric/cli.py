@@ -1,19 +1,31 @@
 """The command line: ``fefric run | diagrams | fit | plot``.
 
 Bad input ends with one line ``fefric: error: <file>: <key> = <value>: <allowed>`` and
-exit status 2 (a traceback only with ``--debug``); a step that fails after all cuts
-with exit status 3, an interrupt (Ctrl-C, SIGTERM) with 130 — in both cases the
-results of the converged steps are kept.
+exit status 2 (a traceback only with ``--debug``), as does a results folder or file that
+cannot be written (a full disk: the folder stays consistent); a step that fails after
+all cuts with exit status 3, an interrupt (Ctrl-C, SIGTERM, from the start of the
+command on) with 130 — in both cases the results of the converged steps are kept.
 """
 
 import argparse
+import signal
 import sys
 import tomllib
 import traceback
+import warnings
 from pathlib import Path
 
 from fefric.errors import ConvergenceError, InputError
-from fefric.validate import integer, number_list
+from fefric.validate import (
+    ANGLE_MAX,
+    MAX_BETA_POINTS,
+    MAX_BLAS_THREADS,
+    MAX_FIT_TERMS,
+    MAX_Q_VALUES,
+    WEAR_Q_MAX,
+    integer,
+    number_list,
+)
 
 __all__ = ["main", "build_parser"]
 
@@ -32,11 +44,23 @@ def build_parser():
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
-    run = sub.add_parser("run", help="run a scene (no file: the built-in default scene)")
+    run = sub.add_parser(
+        "run",
+        help="run a scene (no file: the built-in default scene)",
+        description="Run a scene into a results folder. A folder that holds the results of "
+        "another scene is replaced only with --overwrite; one run at a time per folder.",
+    )
     run.add_argument("scene", nargs="?", metavar="SCENE.toml", help="scene file")
     run.add_argument("--out", metavar="DIR", help="results folder (default results/<scene>)")
     run.add_argument(
-        "--resume", metavar="DIR", help="continue the run in DIR from its last checkpoint"
+        "--resume",
+        metavar="DIR",
+        help="continue the run in DIR from its last checkpoint (its scene is DIR/scene.toml)",
+    )
+    run.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the results of another scene in --out",
     )
     run.add_argument("--quiet", action="store_true", help="no progress output")
     run.add_argument(
@@ -54,13 +78,24 @@ def build_parser():
         "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks of errors"
     )
 
-    diagrams = sub.add_parser("diagrams", help="pictures of a friction law")
+    diagrams = sub.add_parser(
+        "diagrams",
+        help="the fundamental diagrams of a friction law",
+        description="Write DIR/diagrams.csv (columns beta, alpha, f, g, t_n, t_t, delta, d, "
+        "vbar, j_<q>...; angles in radians) and DIR/diagrams.png, panels (a)-(f).",
+    )
     diagrams.add_argument("law", metavar="LAW.toml", help="a [friction] table (or a scene)")
     diagrams.add_argument("--out", metavar="DIR", required=True)
-    diagrams.add_argument("--q", default="0.5,1,2", help="wear exponents q (comma-separated)")
-    diagrams.add_argument("--n-beta", default="361", help="number of sliding directions")
     diagrams.add_argument(
-        "--beta", default=None, help="sliding directions to mark, rad (comma-separated)"
+        "--q",
+        default=None,
+        help="wear exponents q, comma-separated (default: the law file's [wear] q, else 0.5,1,2)",
+    )
+    diagrams.add_argument(
+        "--n-beta", default="361", help=f"number of sliding directions (2..{MAX_BETA_POINTS})"
+    )
+    diagrams.add_argument(
+        "--beta", default=None, help="the sliding directions, rad (comma-separated), instead"
     )
     diagrams.add_argument(
         "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks of errors"
@@ -68,16 +103,39 @@ def build_parser():
 
     fit = sub.add_parser("fit", help="fit a law to measured data")
     fit_sub = fit.add_subparsers(dest="what", metavar="WHAT", required=True)
-    limit = fit_sub.add_parser("limit", help="fit a limit function f(alpha) to data")
+    limit = fit_sub.add_parser(
+        "limit",
+        help="fit a limit function f(alpha) and p to measured t_n(beta)",
+        description="DATA.csv has a header row with the columns beta,t_n: the sliding "
+        "direction (rad, in the law's axes) and t_n = T_n/N along it (eqn 31); lines "
+        "starting with # are comments. Without --limit every family is fitted and the "
+        "equally good ones are listed: t_n(beta) alone often cannot tell them apart.",
+    )
     limit.add_argument("data", metavar="DATA.csv")
-    limit.add_argument("--limit", default="fourier", help="limit function family")
-    limit.add_argument("--terms", type=int, default=2, help="number of terms")
-    limit.add_argument("--p", type=float, default=None, help="potential parameter p")
+    limit.add_argument(
+        "--limit",
+        default=None,
+        help="limit function family: fourier, elliptic or superelliptic (default: all)",
+    )
+    limit.add_argument(
+        "--terms",
+        default="2",
+        help=f"fourier: number of harmonics a0, a1, ... (default 2, at most {MAX_FIT_TERMS})",
+    )
+    limit.add_argument(
+        "--p", default=None, help="potential parameter p in [0, 1] (default: fitted)"
+    )
     limit.add_argument("--out", metavar="FILE", default=None, help="write the law as TOML")
     limit.add_argument(
         "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks of errors"
     )
-    wear = fit_sub.add_parser("wear", help="fit a wear law to data")
+    wear = fit_sub.add_parser(
+        "wear",
+        help="fit the wear law of eqn (37) to measured wear rates",
+        description="DATA.csv has a header row with the columns beta,t_n,wear_rate: the "
+        "sliding direction (rad), t_n = T_n/N and the wear rate (per unit N v); lines "
+        "starting with # are comments. Fits wear_rate = gamma t_n^q (eqn 37).",
+    )
     wear.add_argument("data", metavar="DATA.csv")
     wear.add_argument("--out", metavar="FILE", default=None, help="write the law as TOML")
     wear.add_argument(
@@ -88,7 +146,7 @@ def build_parser():
     plot.add_argument("dir", metavar="DIR", help="results folder")
     plot.add_argument("--field", required=True, help="field name, e.g. wear_depth")
     plot.add_argument("--step", type=int, default=None, help="step (default: the last)")
-    plot.add_argument("--out", metavar="PNG", required=True)
+    plot.add_argument("--out", metavar="PICTURE.png", required=True)
     plot.add_argument(
         "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks of errors"
     )
@@ -105,15 +163,18 @@ def _cmd_run(args):
 
         sys.stdout.write(dumps(DEFAULT_SCENE))
         return 0
-    blas_threads = integer(_as_number(args.blas_threads), "--blas-threads", low=1)
-    scene = load_scene(args.scene) if args.scene else default_scene()
+    blas_threads = integer(
+        _as_number(args.blas_threads), "--blas-threads", low=1, high=MAX_BLAS_THREADS
+    )
     if args.resume:
-        if args.out and Path(args.out).resolve() != Path(args.resume).resolve():
+        out_dir = Path(args.resume)
+        if args.out and Path(args.out).resolve() != out_dir.resolve():
             raise InputError(
                 "--out", args.out, f"must be the --resume folder {args.resume!r} (or left out)"
             )
-        out_dir = Path(args.resume)
+        scene = load_scene(args.scene) if args.scene else _saved_scene(out_dir)
     else:
+        scene = load_scene(args.scene) if args.scene else default_scene()
         name = Path(args.scene).stem if args.scene else "default"
         out_dir = Path(args.out) if args.out else Path("results") / name
     from fefric.io.progress import Progress
@@ -122,13 +183,17 @@ def _cmd_run(args):
     start_step = (last_step(out_dir) or 0) if args.resume else 0
     progress = Progress(scene.total_steps, quiet=args.quiet, start_step=start_step)
     try:
-        with progress:
-            run_scene(
+        with progress, warnings.catch_warnings():
+            # as in the tests: a RuntimeWarning (an overflow the solver did not expect)
+            # is an error of the step, reported in one line
+            warnings.simplefilter("error", RuntimeWarning)
+            summary = run_scene(
                 scene,
                 out_dir,
                 resume=bool(args.resume),
                 progress=progress,
                 blas_threads=blas_threads,
+                overwrite=args.overwrite,
             )
     except ConvergenceError as err:
         _error(f"{err}{_kept(out_dir, err.last_step)}", args.debug)
@@ -138,7 +203,51 @@ def _cmd_run(args):
             traceback.print_exc()
         print(f"fefric: interrupted{_kept(out_dir)}", file=sys.stderr)
         return EXIT_INTERRUPT
+    except OSError as err:  # a full disk, a folder removed under the run
+        _error(f"{_os_error(err)}; the folder is consistent{_kept(out_dir)}", args.debug)
+        return EXIT_INPUT
+    _report_end(summary, out_dir, progress)
     return 0
+
+
+def _saved_scene(out_dir):
+    """The scene of the run in ``out_dir`` (its ``scene.toml``), to resume it."""
+    from fefric.io.scene import load_scene
+    from fefric.run import SCENE_FILE
+
+    if not out_dir.is_dir():
+        raise InputError("--resume", str(out_dir), "no such results folder")
+    saved = out_dir / SCENE_FILE
+    if not saved.is_file():
+        raise InputError(
+            "--resume",
+            str(out_dir),
+            f"has no {SCENE_FILE}, so it holds no fefric run to resume (give its scene file "
+            "as well if it was run by an older fefric)",
+        )
+    return load_scene(saved)
+
+
+def _report_end(summary, out_dir, progress):
+    """The last line of a run: where its results are (or that it was complete)."""
+    total = summary.total_steps
+    if summary.first_step and summary.first_step == total:
+        print(
+            f"fefric: the run in {out_dir} is complete ({total} of {total} steps); "
+            "nothing to resume",
+            file=sys.stderr,
+        )
+        return
+    progress.message(
+        f"fefric: done, steps {summary.first_step + 1}-{total} in {summary.wall_seconds:.3g} s; "
+        f"results in {out_dir} (results.pvd for ParaView, history.csv)"
+    )
+
+
+def _os_error(err):
+    """``<file>: <reason>`` of an OSError."""
+    where = f"{err.filename}: " if err.filename else ""
+    return f"{where}{err.strerror or err}"
 
 
 def _as_number(text):
@@ -167,53 +276,108 @@ def _kept(out_dir, written=None):
 
 
 def _cmd_diagrams(args):
-    from fefric.laws import law_from_table
+    from fefric.io.folder import make_folder
+    from fefric.laws import law_from_table, wear_from_table
     from fefric.laws.diagrams import write_diagrams
-    from fefric.validate import read_toml
+    from fefric.validate import check_table, read_toml
 
     doc = read_toml(args.law)
-    table = doc["friction"] if isinstance(doc.get("friction"), dict) else doc
-    q_values = number_list(args.q, "--q", positive=True)
-    n_beta = integer(_as_number(args.n_beta), "--n-beta", low=2)
-    beta = number_list(args.beta, "--beta") if args.beta is not None else None
+    n_beta = integer(_as_number(args.n_beta), "--n-beta", low=2, high=MAX_BETA_POINTS)
+    beta = _angles(args.beta, "--beta") if args.beta is not None else None
     try:
+        if "friction" in doc:
+            table = check_table(doc["friction"], "friction")
+        else:
+            table = doc  # a bare [friction] table's keys
         law = law_from_table(table, key="friction")
+        wear = wear_from_table(doc["wear"]) if "wear" in doc else None
     except InputError as err:
         raise err.in_file(args.law) if err.file is None else err from None
-    write_diagrams(law, Path(args.out), q_values, n_beta=n_beta, beta=beta)
+    if args.q is not None:
+        q_values = number_list(args.q, "--q", positive=True)
+        for q in q_values:
+            if q > WEAR_Q_MAX:
+                raise InputError("--q", args.q, f"each q must be in (0, {WEAR_Q_MAX:g}]")
+        if len(q_values) > MAX_Q_VALUES:
+            raise InputError("--q", args.q, f"at most {MAX_Q_VALUES} values")
+    else:
+        q_values = (wear.q,) if wear is not None else (0.5, 1.0, 2.0)
+    out = Path(args.out)
+    make_folder(out, "--out")
+    write_diagrams(law, out, q_values, n_beta=n_beta, beta=beta)
+    print(f"fefric: wrote {out / 'diagrams.csv'} and {out / 'diagrams.png'}", file=sys.stderr)
     return 0
+
+
+def _angles(text, key):
+    """Comma-separated angles in radians (at most MAX_BETA_POINTS, |angle| <= ANGLE_MAX)."""
+    values = number_list(text, key)
+    if len(values) > MAX_BETA_POINTS:
+        raise InputError(key, f"{len(values)} values", f"at most {MAX_BETA_POINTS}")
+    for v in values:
+        if abs(v) > ANGLE_MAX:
+            raise InputError(key, v, f"angles must be in [-{ANGLE_MAX:g}, {ANGLE_MAX:g}] rad")
+    return values
 
 
 def _cmd_fit(args):
     """``fefric fit limit DATA.csv`` (Fig. 11) or ``fefric fit wear DATA.csv`` (eqn 37):
     prints the fitted table as TOML (and writes it to ``--out``)."""
+    from fefric.io.folder import output_file
     from fefric.io.measured import read_columns
+    from fefric.io.output import atomic_write
     from fefric.io.toml_writer import dumps
-    from fefric.laws.fitting import fit_limit, fit_wear
+    from fefric.laws.fitting import LIMITS, equally_good, fit_limit, fit_wear
+    from fefric.validate import FRICTION_RANGE, MAGNITUDE, choice, number
 
+    out = output_file(args.out, "--out") if args.out else None
+    angle_bounds = {"beta": (-ANGLE_MAX, ANGLE_MAX), "t_n": (0.0, FRICTION_RANGE[1])}
     if args.what == "limit":
-        columns = read_columns(args.data, ("beta", "t_n"))
-        fit = fit_limit(columns["beta"], columns["t_n"], args.limit, args.terms, args.p)
+        terms = integer(_as_number(args.terms), "--terms", low=1, high=MAX_FIT_TERMS)
+        p = None if args.p is None else number(_as_number(args.p), "--p", low=0.0, high=1.0)
+        families = (choice(args.limit, "--limit", LIMITS),) if args.limit else LIMITS
+        columns = read_columns(args.data, ("beta", "t_n"), bounds=angle_bounds)
+        fits = [fit_limit(columns["beta"], columns["t_n"], f, terms, p) for f in families]
+        fits.sort(key=lambda fit: fit.rms)
+        fit, others = fits[0], equally_good(fits, columns["t_n"])
         comment = f"rms of t_n = {fit.rms:.3g}"
+        if others:
+            comment += (
+                "\n# t_n(beta) alone does not tell these laws apart; they fit equally well:\n"
+                + "\n".join(f"#   {_inline(o.table)}  (rms {o.rms:.3g})" for o in others)
+            )
         table = {"friction": fit.table}
     else:
-        columns = read_columns(args.data, ("beta", "t_n", "wear_rate"))
+        bounds = {**angle_bounds, "wear_rate": (0.0, MAGNITUDE)}
+        columns = read_columns(args.data, ("beta", "t_n", "wear_rate"), bounds=bounds)
         fit = fit_wear(columns["beta"], columns["wear_rate"], columns["t_n"])
         comment = f"wear_rate = gamma * t_n^q (eqn 37, gamma per unit N v), rms = {fit.rms:.3g}"
         table = {"wear": fit.table}
     text = f"# fitted to {args.data}: {comment}\n" + dumps(table)
+    if out is not None:
+        atomic_write(out, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
     print(text, end="")
-    if args.out:
-        Path(args.out).write_text(text, encoding="utf-8")
     return 0
 
 
+def _inline(table):
+    """A law table on one line, ``limit = "fourier", a = [0.3, 0.1], ...``."""
+    from fefric.io.toml_writer import dumps
+
+    body = dumps({"t": table}).splitlines()[1:]
+    return ", ".join(line for line in body if line.strip())
+
+
 def _cmd_plot(args):
+    from fefric.io.folder import output_file
     from fefric.io.plot import plot_field
 
     if not Path(args.dir).is_dir():
         raise InputError("DIR", args.dir, "no such results folder")
-    plot_field(args.dir, args.field, args.out, step=args.step)
+    out = output_file(args.out, "--out")
+    if out.suffix.lower() != ".png":
+        raise InputError("--out", args.out, "must be a .png file name")
+    plot_field(args.dir, args.field, out, step=args.step)
     return 0
 
 
@@ -227,14 +391,19 @@ def _error(text, debug):
 
 
 def main(argv=None):
-    """Run the command line ``argv`` (default ``sys.argv[1:]``); return the exit status."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.command is None:
-        parser.print_help(sys.stderr)
-        return EXIT_INPUT
-    debug = args.debug
+    """Run the command line ``argv`` (default ``sys.argv[1:]``); return the exit status.
+
+    SIGTERM is an interrupt from here on (as Ctrl-C), so that a run stopped at any
+    moment, even while starting, ends with one line and exit status 130."""
+    previous = _sigterm_as_interrupt()
+    debug = False
     try:
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        debug = args.debug
+        if args.command is None:
+            parser.print_help(sys.stderr)
+            return EXIT_INPUT
         return _COMMANDS[args.command](args)
     except InputError as err:
         _error(str(err), debug)
@@ -245,11 +414,33 @@ def main(argv=None):
     except FileNotFoundError as err:
         _error(f"{err.filename}: no such file", debug)
         return EXIT_INPUT
+    except MemoryError:
+        _error("out of memory (a mesh or a table too large for this machine)", debug)
+        return EXIT_INPUT
+    except OSError as err:
+        _error(_os_error(err), debug)
+        return EXIT_INPUT
     except KeyboardInterrupt:
         if debug:
             traceback.print_exc()
         print("fefric: interrupted; nothing written", file=sys.stderr)
         return EXIT_INTERRUPT
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _sigterm_as_interrupt():
+    """Make SIGTERM raise KeyboardInterrupt; the previous handler (None: not possible
+    here, e.g. outside the main thread)."""
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    try:
+        return signal.signal(signal.SIGTERM, interrupt)
+    except ValueError:
+        return None
 
 
 if __name__ == "__main__":

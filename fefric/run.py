@@ -1,16 +1,24 @@
 """Run a scene: load steps, outputs after every converged step, checkpoints, resume.
 
-Each converged step is written (history.csv row; at output steps the VTU + PVD entry and
-a checkpoint) before the next begins, so an interrupted or failed run keeps everything
-computed so far, and ``resume`` continues from the last checkpoint with identical
-results. :func:`run_scene` owns its results folder: it clears a new run's folder (after
-the model is built, so a scene that cannot be meshed touches no file), writes the
-validated scene as ``scene.toml``, and turns SIGTERM into an interrupt.
+Each converged step is written (its history.csv row first, then at output steps the VTU
++ PVD entry and a checkpoint) before the next begins, so an interrupted or failed run
+keeps everything computed so far, the folder lists only steps that are in history.csv,
+and ``resume`` continues from the last checkpoint with identical results. A Ctrl-C or
+SIGTERM that arrives while a step is written takes effect once its files are complete.
+
+:func:`run_scene` owns its results folder (:mod:`fefric.io.folder`): it holds a lock on
+it for the whole run, replaces only a run of the same scene unless told to overwrite,
+clears a new run's folder (after the model is built, so a scene that cannot be meshed
+touches no file), writes the validated scene as ``scene.toml``, and removes the
+temporary files a killed run left. Damaged files of a folder to resume are reported as
+one :class:`~fefric.errors.InputError` naming the file.
 """
 
 import signal
 import sys
 import time as _time
+import xml.etree.ElementTree as ET
+import zipfile
 from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
@@ -21,21 +29,23 @@ from threadpoolctl import ThreadpoolController
 from .contact.nodes import ContactState
 from .errors import ConvergenceError, InputError
 from .fem.mesh import vtk_cells
+from .io.folder import check_owner, folder_lock, make_folder
 from .io.output import (
     HistoryWriter,
     SeriesWriter,
     atomic_write,
     clear_results,
+    last_history_step,
     read_checkpoint,
+    remove_stale_temporaries,
     write_checkpoint,
 )
-from .io.scene import scene_to_dict
+from .io.scene import saved_scene_matches, scene_to_dict
 from .io.toml_writer import dumps
 from .solve.fields import counterface_mesh, point_fields, resultants
 from .solve.model import build_model
 from .solve.schedule import schedule
 from .solve.stepping import StepSolver, Trend
-from .validate import read_toml
 
 __all__ = ["run_scene", "RunSummary", "HISTORY_COLUMNS", "WEAR_COLUMNS", "SCENE_FILE"]
 
@@ -71,10 +81,20 @@ class RunSummary:
     wall_seconds: float = 0.0
     setup_seconds: float = 0.0
     ever_touched: bool = False
+    first_step: int = 0  # the step a resumed run started after (0: a new run)
+    total_steps: int = 0
 
 
 def run_scene(
-    scene, out_dir, resume=False, progress=None, solver=None, write=True, *, blas_threads=1
+    scene,
+    out_dir,
+    resume=False,
+    progress=None,
+    solver=None,
+    write=True,
+    *,
+    blas_threads=1,
+    overwrite=False,
 ):
     """Run ``scene``, writing into ``out_dir``.
 
@@ -84,7 +104,10 @@ def run_scene(
     out_dir : path
     resume : continue from the checkpoint in ``out_dir`` (which must hold a run of the
         same scene)
-    progress : a fefric.io.progress.Progress or None
+    overwrite : a new run may replace the results of another scene in ``out_dir``
+        (without it, InputError; the results of the same scene are always replaced)
+    progress : a fefric.io.progress.Progress or None (its ``message`` is told where the
+        results go)
     solver : "condensed" | "full" | "iterative" | "auto" (default: the scene's
         ``solver.linear``)
     write : write VTU files (the history is written every step, and checkpoints every
@@ -95,25 +118,71 @@ def run_scene(
 
     Raises
     ------
+    InputError
+        The folder cannot be used (a file, not writable, in use by another run, another
+        scene's results without ``overwrite``; to resume: no checkpoint, another scene,
+        a damaged file).
     ConvergenceError
-        With ``last_step`` (the last converged step) and ``out_dir`` set.
+        With ``last_step`` (the last converged step) and ``out_dir`` set; also when the
+        solution overflows the floating-point range.
     KeyboardInterrupt
         On Ctrl-C or SIGTERM; the steps before are kept.
     """
     wall_start = _time.perf_counter()
+    out_dir = Path(out_dir)
+    key = "--resume" if resume else "--out"
     with _openblas_threads(blas_threads), _sigterm_as_interrupt():
-        run = _Run(scene, Path(out_dir), progress, solver, write)
-        if resume:
-            run.restore()
-        else:
-            run.start()
-        run.summary.setup_seconds = _time.perf_counter() - wall_start
+        if resume and not out_dir.is_dir():
+            raise InputError(key, str(out_dir), "no such results folder")
+        created = make_folder(out_dir, key)
         try:
-            run.steps_from(run.first)
-        finally:
-            run.summary.wall_seconds = _time.perf_counter() - wall_start
+            with folder_lock(out_dir, key):
+                if not resume:
+                    check_owner(
+                        out_dir,
+                        lambda saved: saved_scene_matches(saved, scene),
+                        overwrite,
+                        scene.file,
+                        key,
+                    )
+                run = _Run(scene, out_dir, progress, solver, write)
+                run.restore() if resume else run.start()
+                run.announce()
+                run.summary.setup_seconds = _time.perf_counter() - wall_start
+                try:
+                    with np.errstate(over="raise", divide="raise", invalid="raise"):
+                        run.steps_from(run.first)
+                finally:
+                    run.summary.wall_seconds = _time.perf_counter() - wall_start
+        except BaseException:
+            if created and not any(out_dir.iterdir()):
+                out_dir.rmdir()  # a folder made for a run that wrote nothing
+            raise
     run.report_no_contact()
     return run.summary
+
+
+@contextmanager
+def _interrupts_deferred():
+    """Within the block, Ctrl-C and SIGTERM wait: they take effect (KeyboardInterrupt)
+    when it ends, so that a step's files are written whole."""
+    pending = []
+
+    def hold(signum, frame):
+        pending.append(signum)
+
+    try:
+        previous = {s: signal.signal(s, hold) for s in (signal.SIGINT, signal.SIGTERM)}
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+    if pending:
+        raise KeyboardInterrupt
 
 
 def _openblas_threads(n):
@@ -177,7 +246,7 @@ class _Run:
         self.time, self.values = 0.0, np.zeros(self.model.dim)
         self.first, self.wear_volume = 0, 0.0
         self.trend = None  # the last step's increment: the predictor of the next one
-        self.summary = RunSummary(out_dir, 0, self.model.solver_kind)
+        self.summary = RunSummary(out_dir, 0, self.model.solver_kind, total_steps=len(self.steps))
 
     # --- start or restore ------------------------------------------------------------
     def _writers(self):
@@ -190,28 +259,33 @@ class _Run:
 
     def start(self):
         """A new run: the folder cleared of an earlier run's files, the scene saved."""
-        self.out_dir.mkdir(parents=True, exist_ok=True)
         clear_results(self.out_dir)
         text = dumps(scene_to_dict(self.scene))
         atomic_write(self.out_dir / SCENE_FILE, lambda tmp: Path(tmp).write_text(text, "utf-8"))
         self._writers()
         self._report_initial_gap()
 
+    def _damaged(self, name, reason):
+        return InputError(
+            "--resume",
+            str(self.out_dir),
+            f"its {name} is damaged ({reason}); it cannot be resumed (run the scene again "
+            "with --overwrite)",
+        )
+
     def restore(self):
-        """A resume: the state of the last checkpoint; later files are dropped."""
-        checkpoint = read_checkpoint(self.out_dir)
-        if checkpoint is None:
-            raise InputError("--resume", str(self.out_dir), "has no checkpoint.json to resume from")
+        """A resume: the state of the last checkpoint; later files are dropped, and the
+        temporary files of a killed run."""
         saved = self.out_dir / SCENE_FILE
-        if saved.exists() and read_toml(saved) != scene_to_dict(self.scene):
+        if saved.exists() and not saved_scene_matches(saved, self.scene):
             raise InputError(
                 "--resume",
                 str(self.out_dir),
-                f"was run with another scene ({saved}); resume with that scene or choose a "
-                "new --out",
+                f"was run with another scene ({saved}); resume with that scene (or without "
+                "a scene file) or choose a new --out",
             )
-        arrays, meta = checkpoint
-        self.first = self.summary.steps = int(meta["step"])
+        arrays, meta = self._read_checkpoint()
+        self.first = self.summary.steps = self.summary.first_step = int(meta["step"])
         self.u = arrays["block_displacement"]
         self.state = replace(self.state, **{k: arrays[k] for k in _state_arrays(self.state)})
         self.model.restore_solvers(arrays)  # the same preconditioners: the same iterates
@@ -222,12 +296,69 @@ class _Run:
             self.trend = Trend(
                 arrays["trend_increment"], meta["trend_dt"], tuple(meta["trend_segment"])
             )
-        self._writers()
-        self.series.truncate_after(self.first)
-        self.history.truncate_after(self.first)
+        for folder in (self.out_dir, self.out_dir / "counterface"):
+            if folder.is_dir():
+                remove_stale_temporaries(folder)
+        try:
+            self._writers()
+            self.series.truncate_after(self.first)
+        except ET.ParseError as err:
+            raise self._damaged("results.pvd", err) from None
+        try:
+            self.history.truncate_after(self.first)
+        except (ValueError, IndexError) as err:
+            raise self._damaged("history.csv", err) from None
         if (self.out_dir / "counterface" / "results.pvd").exists():
-            track = SeriesWriter(self.out_dir / "counterface", np.zeros((0, 3)), [], "quad")
+            try:
+                track = SeriesWriter(self.out_dir / "counterface", np.zeros((0, 3)), [], "quad")
+            except ET.ParseError as err:
+                raise self._damaged("counterface/results.pvd", err) from None
             track.truncate_after(self.first)
+
+    def _read_checkpoint(self):
+        """The checkpoint's (arrays, meta), checked against this run (InputError if it
+        is missing, unreadable, or not of this scene's steps and arrays)."""
+        try:
+            checkpoint = read_checkpoint(self.out_dir)
+        except (OSError, ValueError, KeyError, TypeError, zipfile.BadZipFile, EOFError) as err:
+            raise self._damaged("checkpoint", f"{type(err).__name__}: {err}") from None
+        if checkpoint is None:
+            raise InputError("--resume", str(self.out_dir), "has no checkpoint.json to resume from")
+        arrays, meta = checkpoint
+        try:
+            step = meta["step"]
+            if not (isinstance(step, int) and 1 <= step <= len(self.steps)):
+                raise ValueError(f"step {step!r} is not a step of this scene, 1..{len(self.steps)}")
+            expected = {"block_displacement": self.u.shape}
+            expected.update({k: np.shape(v) for k, v in _state_arrays(self.state).items()})
+            for name, shape in expected.items():
+                if name not in arrays:
+                    raise ValueError(f"it has no array {name!r}")
+                got = np.shape(arrays[name])
+                # the counterface's wear grid grows with the track; the rest is per node
+                growing = name.startswith("counterface_")
+                if got != shape and not (growing and got[1:] == shape[1:]):
+                    raise ValueError(f"{name} has shape {got}, not {shape}")
+            float(meta["time"]), list(meta["values"])
+        except (ValueError, KeyError, TypeError) as err:
+            raise self._damaged("checkpoint.json", err) from None
+        history_end = last_history_step(self.out_dir)
+        if history_end is None or history_end < step:
+            raise self._damaged(
+                "history.csv", f"its rows end at step {history_end}, before the checkpoint's {step}"
+            )
+        return arrays, meta
+
+    def announce(self):
+        """Say where the results go (to the progress display, when there is one)."""
+        total = len(self.steps)
+        if self.progress is None or self.first == total:  # complete: the caller says so
+            return
+        if self.first:
+            text = f"resuming {self.out_dir} after step {self.first} of {total}"
+        else:
+            text = f"writing {total} steps to {self.out_dir}"
+        self.progress.message(f"fefric: {text}")
 
     def _report_initial_gap(self):
         """Say so when the block starts penetrating the plane or away from it."""
@@ -255,14 +386,16 @@ class _Run:
             # steps between need the displacement on the contact DOFs only
             output = step.number % every == 0 or step.number == len(self.steps)
             result = self.step(step, output)
-            if self.write_fields and output:
-                self.write(step, result)
             row = self.history_row(step, result, _time.perf_counter() - t_step)
-            # durable (fsynced) with each checkpoint: the steps after the last one are
-            # recomputed on resume anyway
-            self.history.append(row, sync=output)
-            if output:
-                self.checkpoint(step)
+            with _interrupts_deferred():
+                # the row first: a kill between the files leaves no VTU without its row.
+                # Durable (fsynced) with each checkpoint: the steps after the last one
+                # are recomputed on resume anyway
+                self.history.append(row, sync=output)
+                if self.write_fields and output:
+                    self.write(step, result)
+                if output:
+                    self.checkpoint(step)
             self.summary.steps = step.number
             self.summary.ever_touched |= row["n_contact"] > 0
             self.summary.newton_iterations.append(result.iterations)
@@ -281,6 +414,13 @@ class _Run:
         except ConvergenceError as err:
             err.last_step, err.out_dir = self.summary.steps, self.out_dir
             raise
+        except (FloatingPointError, RuntimeWarning) as err:
+            raise ConvergenceError(
+                f"step {step.number}: the solution left the floating-point range ({err}); "
+                "check the magnitudes of the loads, the modulus and the penalties",
+                self.summary.steps,
+                self.out_dir,
+            ) from None
         self.u, self.state, self.trend = result.displacement, result.state, result.trend
         self.time, self.values = step.time, step.values
         self.wear_volume += result.wear_volume_increment

@@ -30,7 +30,76 @@ __all__ = [
     "string",
     "vector",
     "number_list",
+    "scale",
+    "coordinate",
+    "angle",
+    "MAGNITUDE",
+    "FRICTION_RANGE",
+    "SUPERELLIPSE_N",
+    "SUPERELLIPSE_POWER",
+    "WEAR_Q_MAX",
+    "PENALTY_RANGE",
+    "ANGLE_MAX",
+    "MAX_STEPS",
+    "MAX_CUTS",
+    "MAX_ITERATIONS",
+    "MAX_AUGMENTATIONS",
+    "MAX_ACCELERATE",
+    "MAX_TURNS",
+    "MAX_BETA_POINTS",
+    "MAX_Q_VALUES",
+    "MAX_FIT_TERMS",
+    "MAX_DATA_ROWS",
+    "MAX_BLAS_THREADS",
+    "CONTACT_ANISOTROPY_MIN",
+    "CONTACT_SUPERELLIPSE_N_MIN",
 ]
+
+# --- the bounds of the inputs (README, "Limits") ---------------------------------------
+#: Dimensional numbers (lengths, coordinates, displacements, E, forces, velocities,
+#: durations, γ) are at most this in magnitude, and a positive scale (a length of the box,
+#: E, a duration) at least its inverse. Within these bounds the products the solver forms
+#: (penalty × E/h × area, forces × displacements, squared residual norms) stay far from
+#: the overflow of doubles (1.8e308); the solution scales exactly with E and the lengths.
+MAGNITUDE = 1e30
+#: Friction coefficients (μ, c1, c2, a Fourier law's values f(α)); dimensionless. Tiny
+#: ones are allowed: a law scaled by 1e-9 is friction "off" (tests/test_wear_closed_form).
+FRICTION_RANGE = (1e-12, 1e3)
+#: The superellipse's exponent n (eqn 58); also c^-n <= SUPERELLIPSE_POWER for c1, c2.
+SUPERELLIPSE_N = (1.0, 50.0)
+SUPERELLIPSE_POWER = 1e150
+#: The wear exponent q (eqn 35): d̃^q stays finite.
+WEAR_Q_MAX = 20.0
+#: Contact penalties, in units of E/h.
+PENALTY_RANGE = (1e-6, 1e12)
+#: Angles (θ, β) in radians: larger ones lose the digits of δ = α − β (the ulp of 1e3 is
+#: 1e-13).
+ANGLE_MAX = 1e3
+#: Load steps of a run (its schedule is built before the first step: about 10 µs and
+#: 340 bytes per step).
+MAX_STEPS = 100_000
+#: Step halvings: 2^-30 of a step is below the resolution of its time.
+MAX_CUTS = 30
+#: Newton iterations per attempt, augmented-Lagrangian updates per step.
+MAX_ITERATIONS = 500
+MAX_AUGMENTATIONS = 500
+#: Cycle jumping's factor (each computed cycle's wear counts this many times at most).
+MAX_ACCELERATE = 1e6
+#: Turns of one ``arc`` segment.
+MAX_TURNS = 1e6
+#: ``fefric diagrams``: sliding directions, wear exponents.
+MAX_BETA_POINTS = 100_000
+MAX_Q_VALUES = 8
+#: ``fefric fit limit``: Fourier harmonics, data rows.
+MAX_FIT_TERMS = 10
+MAX_DATA_ROWS = 10_000
+#: ``--blas-threads``.
+MAX_BLAS_THREADS = 1024
+#: Scenes only, what the contact return map converges on (tests/test_cli_errors.py runs
+#: the edges): the anisotropy min f / max f (elliptic: c2/c1), and the superellipse's n
+#: (its corners, n → 1, stall the return map's Newton).
+CONTACT_ANISOTROPY_MIN = 0.01
+CONTACT_SUPERELLIPSE_N_MIN = 1.05
 
 
 class Shown:
@@ -142,21 +211,53 @@ def positive(value, key):
     return number(value, key, low=0.0, low_open=True)
 
 
-def integer(value, key, low=None):
-    """Return ``value`` as an int (>= ``low`` if given); 2.0 is accepted, 1.5 is not.
+def scale(value, key):
+    """Return ``value`` as a positive dimensional number within :data:`MAGNITUDE`.
+
+    >>> scale(1e307, "material.E")
+    Traceback (most recent call last):
+    ...
+    fefric.errors.InputError: material.E = 1e+307: must be in [1e-30, 1e+30]
+    """
+    return number(value, key, low=1.0 / MAGNITUDE, high=MAGNITUDE)
+
+
+def coordinate(value, key):
+    """Return ``value`` as a dimensional number of magnitude at most :data:`MAGNITUDE`."""
+    return number(value, key, low=-MAGNITUDE, high=MAGNITUDE)
+
+
+def angle(value, key):
+    """Return ``value`` as an angle in radians, of magnitude at most :data:`ANGLE_MAX`."""
+    return number(value, key, low=-ANGLE_MAX, high=ANGLE_MAX)
+
+
+def integer(value, key, low=None, high=None):
+    """Return ``value`` as an int (in [``low``, ``high``] where given); 2.0 is accepted,
+    1.5 is not.
 
     >>> integer(1.5, "load[0].steps", low=1)
     Traceback (most recent call last):
     ...
     fefric.errors.InputError: load[0].steps = 1.5: must be an integer >= 1
+    >>> integer(1e9, "solver.max_iterations", low=1, high=500)
+    Traceback (most recent call last):
+    ...
+    fefric.errors.InputError: solver.max_iterations = 1000000000.0: must be an integer in \
+[1, 500]
     """
-    allowed = "must be an integer" + (f" >= {low}" if low is not None else "")
+    if low is not None and high is not None:
+        allowed = f"must be an integer in [{low}, {high}]"
+    elif high is not None:
+        allowed = f"must be an integer <= {high}"
+    else:
+        allowed = "must be an integer" + (f" >= {low}" if low is not None else "")
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise InputError(key, _shown(value), allowed)
     if isinstance(value, float) and not (math.isfinite(value) and value.is_integer()):
         raise InputError(key, value, allowed)
     n = int(value)
-    if low is not None and n < low:
+    if (low is not None and n < low) or (high is not None and n > high):
         raise InputError(key, value, allowed)
     return n
 

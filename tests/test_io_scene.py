@@ -72,8 +72,8 @@ def _both(*modifiers):
 
 # (id, modifier, substrings the one-line message must contain: key, value, allowed)
 BAD = [
-    ("E_zero", _set("material.E", 0.0), ["material.E = 0.0", "must be > 0"]),
-    ("E_negative", _set("material.E", -2.0), ["material.E = -2.0", "must be > 0"]),
+    ("E_zero", _set("material.E", 0.0), ["material.E = 0.0", "must be in [1e-30, 1e+30]"]),
+    ("E_negative", _set("material.E", -2.0), ["material.E = -2.0", "must be in [1e-30, 1e+30]"]),
     ("nu_half", _set("material.nu", 0.5), ["material.nu = 0.5", "(-1, 0.5)"]),
     ("nu_minus_one", _set("material.nu", -1.0), ["material.nu = -1.0", "(-1, 0.5)"]),
     ("E_string", _set("material.E", "1.0"), ["material.E = '1.0'", "must be a number"]),
@@ -98,18 +98,22 @@ BAD = [
     (
         "penalty_normal_zero",
         _set("contact.penalty_normal", 0.0),
-        ["contact.penalty_normal = 0.0", "must be > 0"],
+        ["contact.penalty_normal = 0.0", "must be in [1e-06, 1e+12]"],
     ),
     (
         "penalty_tangential_negative",
         _set("contact.penalty_tangential", -5.0),
-        ["contact.penalty_tangential = -5.0", "must be > 0"],
+        ["contact.penalty_tangential = -5.0", "must be in [1e-06, 1e+12]"],
     ),
-    ("tolerance_zero", _set("contact.tolerance", 0.0), ["contact.tolerance = 0.0", "must be > 0"]),
+    (
+        "tolerance_zero",
+        _set("contact.tolerance", 0.0),
+        ["contact.tolerance = 0.0", "must be in [1e-12, 1]"],
+    ),
     (
         "max_augmentations_zero",
         _set("contact.max_augmentations", 0),
-        ["contact.max_augmentations = 0", "integer >= 1"],
+        ["contact.max_augmentations = 0", "integer in [1, 500]"],
     ),
     (
         "method_lagrange",
@@ -119,10 +123,18 @@ BAD = [
     ("steps_zero", _set("load.0.steps", 0), ["load[0].steps = 0", "integer >= 1"]),
     ("steps_fraction", _set("load.1.steps", 1.5), ["load[1].steps = 1.5", "integer >= 1"]),
     ("steps_missing", _delete("load.1.steps"), ["load[1].steps = missing", "required"]),
-    ("duration_zero", _set("load.0.duration", 0.0), ["load[0].duration = 0.0", "must be > 0"]),
-    ("cycles_zero", _set("cycles.count", 0), ["cycles.count = 0", "integer >= 1"]),
+    (
+        "duration_zero",
+        _set("load.0.duration", 0.0),
+        ["load[0].duration = 0.0", "must be in [1e-30, 1e+30]"],
+    ),
+    ("cycles_zero", _set("cycles.count", 0), ["cycles.count = 0", "integer in [1, 100000]"]),
     ("cycles_first", _set("cycles.first", 7), ["cycles.first = 7", "1..2"]),
-    ("accelerate", _set("cycles.accelerate", 0.5), ["cycles.accelerate = 0.5", ">= 1"]),
+    (
+        "accelerate",
+        _set("cycles.accelerate", 0.5),
+        ["cycles.accelerate = 0.5", "must be in [1, 1e+06]"],
+    ),
     (
         "displacement_length",
         _set("load.1.displacement", [0.05, -0.01]),
@@ -173,7 +185,11 @@ BAD = [
         _set("mesh.element", "hex8"),
         ["mesh.element = 'hex8'", "must be one of", "did you mean 'hex1'?"],
     ),
-    ("box_negative", _set("mesh.box", [1.0, -1.0, 0.5]), ["mesh.box[1] = -1.0", "must be > 0"]),
+    (
+        "box_negative",
+        _set("mesh.box", [1.0, -1.0, 0.5]),
+        ["mesh.box[1] = -1.0", "must be in [1e-30, 1e+30]"],
+    ),
     (
         "box_length",
         _set("mesh.box", [1.0]),
@@ -199,8 +215,16 @@ BAD = [
         ["output.compression = 'gzip'", "'zlib'", "'none'"],
     ),
     ("linear_unknown", _set("solver.linear", "lu"), ["solver.linear = 'lu'", "'auto'"]),
-    ("solver_tolerance_one", _set("solver.tolerance", 1.0), ["solver.tolerance = 1.0", "(0, 1)"]),
-    ("max_cuts_negative", _set("solver.max_cuts", -1), ["solver.max_cuts = -1", ">= 0"]),
+    (
+        "solver_tolerance_one",
+        _set("solver.tolerance", 1.0),
+        ["solver.tolerance = 1.0", "must be in [1e-15, 1)"],
+    ),
+    (
+        "max_cuts_negative",
+        _set("solver.max_cuts", -1),
+        ["solver.max_cuts = -1", "integer in [0, 30]"],
+    ),
     ("table_as_value", _set("material", 3.0), ["material = 3.0", "must be a table"]),
 ]
 
@@ -454,7 +478,10 @@ def test_cli_subprocess_bad_scene_no_traceback(tmp_path):
     )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
-    assert proc.stderr.strip() == f"fefric: error: {path}: material.E = -1.0: must be > 0"
+    assert (
+        proc.stderr.strip()
+        == f"fefric: error: {path}: material.E = -1.0: must be in [1e-30, 1e+30]"
+    )
 
 
 def test_cli_subprocess_syntax_error_and_debug(tmp_path):

@@ -10,9 +10,9 @@ ASP = {"limit": "asperity", "mu": 0.3}
 
 # (table, key, value text, fragment of the allowed range)
 FRICTION_CASES = [
-    ({**ELL, "c1": 0.0}, "friction.c1", "0.0", "must be > 0"),
-    ({**ELL, "c2": -0.2}, "friction.c2", "-0.2", "must be > 0"),
-    ({**ELL, "limit": "superelliptic", "n": 0.9}, "friction.n", "0.9", "must be >= 1"),
+    ({**ELL, "c1": 0.0}, "friction.c1", "0.0", "must be in [1e-12, 1000]"),
+    ({**ELL, "c2": -0.2}, "friction.c2", "-0.2", "must be in [1e-12, 1000]"),
+    ({**ELL, "limit": "superelliptic", "n": 0.9}, "friction.n", "0.9", "must be in [1, 50]"),
     ({**ELL, "potential": "elliptic", "p": 1.4}, "friction.p", "1.4", "[0, 1]"),
     ({**ELL, "potential": "elliptic", "p": -0.1}, "friction.p", "-0.1", "[0, 1]"),
     ({**ELL, "potential": "power"}, "friction.p", "missing", "required"),
@@ -20,14 +20,19 @@ FRICTION_CASES = [
     ({**ELL, "c3": 0.1}, "friction.c3", "0.1", "allowed: limit, theta, potential, p, c1, c2"),
     ({**ELL, "limit": "eliptic"}, "friction.limit", "'eliptic'", "'coulomb', 'elliptic'"),
     ({"c1": 0.4, "c2": 0.2}, "friction.limit", "None", "must be one of"),
-    ({"limit": "fourier", "a": [0.5, 0.0, 0.6]}, "friction.a", "[0.5, 0.0, 0.6]", "> 0"),
+    (
+        {"limit": "fourier", "a": [0.5, 0.0, 0.6]},
+        "friction.a",
+        "[0.5, 0.0, 0.6]",
+        "in [1e-12, 1000] for every α",
+    ),
     ({"limit": "fourier", "a": []}, "friction.a", "[]", "list of numbers"),
     ({**ASP, "mu": 2.0, "phi": 0.5}, "friction.mu", "2.0", "mu_cr = cot(phi) = 1.83049"),
     ({**ASP, "phi": 1.6}, "friction.phi", "1.6", "[0, 1.5708)"),
     ({**ASP, "phi1": 1.5707963267948966, "phi2": 0.2}, "friction.phi1", "1.57", "1.5708)"),
     ({**ASP, "phi": 0.3, "phi1": 0.2}, "friction.phi", "0.3", "either phi or phi1 and phi2"),
     ({**ASP, "phi1": 0.3}, "friction.phi2", "missing", "required"),
-    ({**ASP, "mu": 0.0, "phi": 0.3}, "friction.mu", "0.0", "must be > 0"),
+    ({**ASP, "mu": 0.0, "phi": 0.3}, "friction.mu", "0.0", "must be in [1e-12, 1000]"),
     (
         {"limit": "fourier", "a": [2.0, 0.0, 0.5], "potential": "power", "p": 0.3},
         "friction.p",
@@ -52,7 +57,7 @@ FRICTION_CASES = [
         "'elliptic'",
         "only for limit = 'elliptic' or 'superelliptic'",
     ),
-    ({"limit": "coulomb", "mu": -0.3}, "friction.mu", "-0.3", "must be > 0"),
+    ({"limit": "coulomb", "mu": -0.3}, "friction.mu", "-0.3", "must be in [1e-12, 1000]"),
     ({"limit": "coulomb", "mu": 0.3, "p": 0.5}, "friction.p", "0.5", "not used"),
     ({"limit": "coulomb", "mu": 0.3, "potential": "x"}, "friction.potential", "'x'", "power"),
     ({"limit": "coulomb", "mu": float("nan")}, "friction.mu", "nan", "finite number"),
@@ -72,9 +77,9 @@ def test_bad_friction_parameter(table, key, value, allowed):
 
 
 WEAR_CASES = [
-    ({"gamma": 1e-4, "q": 0}, "wear.q", "0", "must be > 0"),
-    ({"gamma": 1e-4, "q": -1.0}, "wear.q", "-1.0", "must be > 0"),
-    ({"gamma": -1.0}, "wear.gamma", "-1.0", "must be >= 0"),
+    ({"gamma": 1e-4, "q": 0}, "wear.q", "0", "must be in (0, 20]"),
+    ({"gamma": 1e-4, "q": -1.0}, "wear.q", "-1.0", "must be in (0, 20]"),
+    ({"gamma": -1.0}, "wear.gamma", "-1.0", "must be in [0, 1e+30]"),
     ({"q": 1.0}, "wear.gamma", "missing", "required"),
     ({"gamma": 1.0, "qq": 1.0}, "wear.qq", "1.0", "did you mean 'q'?"),
     ({"gamma": 1.0, "counterface_fraction": 1.5}, "wear.counterface_fraction", "1.5", "[0, 1]"),

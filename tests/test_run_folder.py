@@ -129,11 +129,20 @@ def test_quadratic_mesh_file_rejected_before_any_file(tmp_path, capsys):
     assert _untouched(out)
 
 
-def test_new_run_clears_earlier_results_only_and_saves_its_scene(tmp_path):
+def test_new_run_clears_earlier_results_only_and_saves_its_scene(tmp_path, capsys):
     scene_file = _write(tmp_path, _scene())
     out = tmp_path / "out"
     _earlier_run(out)
-    assert main(["run", str(scene_file), "--out", str(out), "--quiet"]) == 0
+    # results without their scene.toml are not this scene's: kept without --overwrite
+    assert main(["run", str(scene_file), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        f"fefric: error: --out = '{out}': holds files of a fefric run without its "
+        "scene.toml (checkpoint_00099.npz, history.csv, results.pvd); --overwrite replaces "
+        "them, --resume continues that run, or choose another --out\n"
+    )
+    assert _untouched(out)
+    assert main(["run", str(scene_file), "--out", str(out), "--quiet", "--overwrite"]) == 0
     assert not (out / "step_00099.vtu").exists() and not (out / "checkpoint_00099.npz").exists()
     assert (out / "notes.txt").read_text() == "mine"
     assert last_step(out) == 3 and "old" not in (out / "history.csv").read_text()
@@ -149,6 +158,9 @@ def test_resume_checks_folder_and_scene(tmp_path, capsys):
     before = (out / "history.csv").read_text()
     assert main(["run", str(scene_file), "--resume", str(out), "--quiet"]) == 0
     assert (out / "history.csv").read_text() == before  # nothing after the last step
+    assert capsys.readouterr().err == (
+        f"fefric: the run in {out} is complete (3 of 3 steps); nothing to resume\n"
+    )
     other = copy.deepcopy(_scene())
     other["material"] = {"E": 2.0}
     other_file = _write(tmp_path, other, "other.toml")

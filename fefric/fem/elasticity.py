@@ -27,6 +27,7 @@ __all__ = [
     "lame",
     "scalar_basis",
     "stiffness_matrix",
+    "assembly_bytes",
     "StressRecovery",
     "nodal_stress",
     "von_mises",
@@ -99,6 +100,22 @@ def stiffness_matrix(block_mesh, E, nu, basis=None):
     for i in range(dim):
         ke[..., i, i] += trace
     return _assemble_blocks(block_mesh.mesh.t, block_mesh.mesh.p.shape[1], ke)
+
+
+def assembly_bytes(element, n_cells):
+    """A lower bound of the memory :func:`stiffness_matrix` takes for ``n_cells`` elements
+    of type ``element`` (a name of :data:`fefric.fem.mesh.ELEMENTS`): the element matrices
+    ``X`` and ``ke``, held at once (float64, (nloc·dim)² per element), and the node-pair
+    keys and slots of the assembly (int64, nloc² per element each). The gradients, the
+    basis and the sparse matrix come on top.
+
+    >>> assembly_bytes("hex1", 1)  # 2 x 24² x 8 + 2 x 8² x 8
+    10240
+    """
+    kind = ELEMENTS[element]
+    nloc = kind.scalar().doflocs.shape[0]
+    per_cell = 2 * (nloc * kind.dim) ** 2 * 8 + 2 * nloc**2 * 8
+    return int(n_cells) * per_cell
 
 
 def _assemble_blocks(t, nnodes, ke):

@@ -8,6 +8,7 @@ generated box (:func:`box_mesh`) or a Gmsh file with named physical groups
 
 import contextlib
 import io
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
@@ -28,6 +29,7 @@ __all__ = [
     "ELEMENT_ALIASES",
     "QUADRATIC_ELEMENTS",
     "element_names",
+    "box_cell_count",
 ]
 
 
@@ -71,6 +73,21 @@ QUADRATIC_ELEMENTS = {
     **dict.fromkeys(("hex2", "hex20", "hex27", "tet2", "tet10", "tetra10"), 3),
 }
 _QUADRATIC_MESHES = (fem.MeshQuad2, fem.MeshTri2, fem.MeshHex2, fem.MeshTet2)
+
+
+#: Elements per cell of a generated box (scikit-fem's ``init_tensor`` splits a square in
+#: two triangles and a cube in six tetrahedra).
+_ELEMENTS_PER_BOX_CELL = {"quad1": 1, "tri1": 2, "hex1": 1, "tet1": 6}
+
+
+def box_cell_count(cells, element):
+    """The number of elements of a generated box with ``cells`` per side (exact integers,
+    also for sizes that could never be meshed).
+
+    >>> box_cell_count([200, 200, 100], "tet1")
+    24000000
+    """
+    return _ELEMENTS_PER_BOX_CELL[element] * math.prod(int(c) for c in cells)
 
 
 def element_names(dim):
@@ -198,9 +215,12 @@ def box_mesh(size, cells, element=None, plane_normal=None):
     # the most anti-parallel to n: the largest |n_i|, on the side opposite to sign(n_i)
     axis = int(np.argmax(np.abs(n)))
     low = n[axis] > 0
-    at_low = mesh.facets_satisfying(lambda x: np.isclose(x[axis], 0.0), boundaries_only=True)
+    # the faces to a tolerance relative to the box (np.isclose's absolute 1e-8 would take
+    # every node of a box smaller than that for a node of the face)
+    tol = 1e-9 * size[axis]
+    at_low = mesh.facets_satisfying(lambda x: np.abs(x[axis]) <= tol, boundaries_only=True)
     at_high = mesh.facets_satisfying(
-        lambda x: np.isclose(x[axis], size[axis]), boundaries_only=True
+        lambda x: np.abs(x[axis] - size[axis]) <= tol, boundaries_only=True
     )
     contact, loaded = (at_low, at_high) if low else (at_high, at_low)
     return _make(mesh, element, contact, loaded)

@@ -76,9 +76,12 @@ def atomic_write(path, write):
         with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as err:
         if os.path.exists(tmp):
             os.remove(tmp)
+        if isinstance(err, OSError) and err.errno is not None and not err.filename:
+            # e.g. a full disk while numpy or meshio wrote the file: name the file
+            raise OSError(err.errno, err.strerror or str(err), str(path)) from err
         raise
     _fsync_dir(path.parent)
 
@@ -373,10 +376,12 @@ def last_history_step(out_dir):
     try:
         history = Path(out_dir) / HISTORY_NAME
         if history.exists():
-            with open(history, newline="", encoding="utf-8") as f:
-                rows = list(csv.DictReader(f))
-            steps = [int(r["step"]) for r in rows if r.get("step", "").strip().isdigit()]
+            lines = history.read_text(encoding="utf-8").splitlines(keepends=True)
+            if lines and not lines[-1].endswith("\n"):
+                lines.pop()  # a row cut short (a kill, a full disk) is not a step
+            rows = csv.DictReader(lines)
+            steps = [int(r["step"]) for r in rows if (r.get("step") or "").strip().isdigit()]
             return steps[-1] if steps else None
-    except (OSError, ValueError, KeyError):
+    except (OSError, ValueError, KeyError, UnicodeDecodeError):
         return None
     return None

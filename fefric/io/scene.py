@@ -14,9 +14,12 @@ tables by :mod:`fefric.laws`.
 """
 
 import copy
+import importlib.util
 import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+
+import numpy as np
 
 from fefric.errors import InputError
 from fefric.fem import check_facing
@@ -33,14 +36,22 @@ from fefric.laws import law_from_table, wear_from_table
 from fefric.solve.factorization import BACKENDS, pardiso_available
 from fefric.solve.paths import PATHS
 from fefric.validate import (
+    CONTACT_ANISOTROPY_MIN,
+    CONTACT_SUPERELLIPSE_N_MIN,
+    MAGNITUDE,
+    MAX_AUGMENTATIONS,
+    MAX_CUTS,
+    MAX_ITERATIONS,
+    PENALTY_RANGE,
     Shown,
     check_keys,
     check_table,
     choice,
+    coordinate,
     integer,
     number,
-    positive,
     read_toml,
+    scale,
     vector,
 )
 
@@ -59,6 +70,7 @@ __all__ = [
     "scene_from_dict",
     "scene_to_dict",
     "default_scene",
+    "saved_scene_matches",
 ]
 
 #: The built-in scene of ``fefric run`` without a file (written out by --print-default):
@@ -205,6 +217,18 @@ def load_scene(path):
     return scene_from_dict(data, file=str(path), base_dir=Path(path).parent)
 
 
+def saved_scene_matches(path, scene):
+    """Whether the scene file ``path`` (a run's saved ``scene.toml``, or any scene file)
+    describes ``scene``: the same tables, or the same scene once validated."""
+    try:
+        data = read_toml(path)
+        if data == scene_to_dict(scene):
+            return True
+        return scene_from_dict(data, base_dir=Path(path).parent) == scene
+    except InputError:
+        return False
+
+
 def default_scene():
     """The built-in scene (:data:`DEFAULT_SCENE`), validated."""
     return scene_from_dict(copy.deepcopy(DEFAULT_SCENE), file=None)
@@ -240,6 +264,8 @@ def _scene(d, file, base_dir):
     mesh = mesh_spec(check_table(d.get("mesh", {}), "mesh"), base_dir)
     friction, wear = d.get("friction"), d.get("wear")
     law = None if friction is None else law_from_table(friction, key="friction")
+    if law is not None:
+        _check_contact_law(friction, law)
     wear_law = None if wear is None else wear_from_table(wear, key="wear")
     if wear is not None and friction is None:
         raise InputError(
@@ -257,7 +283,7 @@ def _scene(d, file, base_dir):
         plane=plane,
         contact=_contact(check_table(d.get("contact", {}), "contact")),
         loads=loads,
-        cycles=cycles_table(d.get("cycles"), len(loads)),
+        cycles=cycles_table(d.get("cycles"), loads, d.get("load")),
         solver=_solver(check_table(d.get("solver", {}), "solver")),
         output=_output(check_table(d.get("output", {}), "output")),
         friction=friction,
@@ -268,10 +294,33 @@ def _scene(d, file, base_dir):
     )
 
 
+def _check_contact_law(table, law):
+    """The laws the contact return map converges on (validate.CONTACT_*): a limit curve
+    that is not too thin, and a superellipse whose corners are not too sharp."""
+    if table.get("limit") == "superelliptic" and law.limit.n < CONTACT_SUPERELLIPSE_N_MIN:
+        raise InputError(
+            "friction.n",
+            table["n"],
+            f"must be >= {CONTACT_SUPERELLIPSE_N_MIN:g} in a scene (the contact return map "
+            "does not converge at the sharp corners of n closer to 1)",
+        )
+    f = law.f(np.linspace(0.0, np.pi, 721))
+    if f.min() < CONTACT_ANISOTROPY_MIN * f.max():
+        name = {"fourier": "a", "asperity": "mu"}.get(table["limit"])
+        if name is None:  # elliptic, superelliptic: the smaller coefficient
+            name = "c1" if table["c1"] < table["c2"] else "c2"
+        raise InputError(
+            f"friction.{name}",
+            table[name],
+            f"the limit curve is too thin for the contact return map: min f(α) / max f(α) = "
+            f"{f.min() / f.max():.3g} must be >= {CONTACT_ANISOTROPY_MIN:g} in a scene",
+        )
+
+
 def _material(t):
     check_keys(t, ("E", "nu"), "material")
     d = Material()
-    E = positive(t.get("E", d.E), "material.E")
+    E = scale(t.get("E", d.E), "material.E")
     nu = number(t.get("nu", d.nu), "material.nu")
     if not -1.0 < nu < 0.5:
         raise InputError("material.nu", t["nu"], "must be in (-1, 0.5)")
@@ -281,13 +330,18 @@ def _material(t):
 def _plane(t, dim):
     check_keys(t, ("point", "normal", "velocity"), "plane")
     d = Plane.default(dim)
-    point = vector(t.get("point", list(d.point)), "plane.point", length=dim)
+    point = vector(t.get("point", list(d.point)), "plane.point", length=dim, item=coordinate)
     normal = vector(t.get("normal", list(d.normal)), "plane.normal", length=dim)
-    length = math.sqrt(sum(x * x for x in normal))
-    if not length > 0:
+    largest = max(abs(x) for x in normal)
+    if not largest > 0:
         raise InputError("plane.normal", t["normal"], "must be a non-zero vector")
+    # scaled by its largest entry first: the squares of 1e200 or 1e-200 are not doubles
+    normal = tuple(x / largest for x in normal)
+    length = math.sqrt(sum(x * x for x in normal))
     normal = tuple(x / length for x in normal)
-    velocity = vector(t.get("velocity", list(d.velocity)), "plane.velocity", length=dim)
+    velocity = vector(
+        t.get("velocity", list(d.velocity)), "plane.velocity", length=dim, item=coordinate
+    )
     speed = math.sqrt(sum(v * v for v in velocity))
     along = sum(v * n for v, n in zip(velocity, normal, strict=True))
     if abs(along) > 1e-12 * max(1.0, speed):
@@ -300,20 +354,24 @@ def _plane(t, dim):
     return Plane(point=point, normal=normal, velocity=velocity)
 
 
+def _penalty(t, name, default):
+    low, high = PENALTY_RANGE
+    return number(t.get(name, default), f"contact.{name}", low=low, high=high)
+
+
 def _contact(t):
     d = ContactSettings()
     check_keys(t, tuple(asdict(d)), "contact")
     return ContactSettings(
         method=choice(t.get("method", d.method), "contact.method", ("penalty", "augmented")),
-        penalty_normal=positive(
-            t.get("penalty_normal", d.penalty_normal), "contact.penalty_normal"
-        ),
-        penalty_tangential=positive(
-            t.get("penalty_tangential", d.penalty_tangential), "contact.penalty_tangential"
-        ),
-        tolerance=positive(t.get("tolerance", d.tolerance), "contact.tolerance"),
+        penalty_normal=_penalty(t, "penalty_normal", d.penalty_normal),
+        penalty_tangential=_penalty(t, "penalty_tangential", d.penalty_tangential),
+        tolerance=number(t.get("tolerance", d.tolerance), "contact.tolerance", 1e-12, 1.0),
         max_augmentations=integer(
-            t.get("max_augmentations", d.max_augmentations), "contact.max_augmentations", low=1
+            t.get("max_augmentations", d.max_augmentations),
+            "contact.max_augmentations",
+            low=1,
+            high=MAX_AUGMENTATIONS,
         ),
     )
 
@@ -321,9 +379,8 @@ def _contact(t):
 def _solver(t):
     d = SolverSettings()
     check_keys(t, tuple(asdict(d)), "solver")
-    tol = positive(t.get("tolerance", d.tolerance), "solver.tolerance")
-    if not tol < 1:
-        raise InputError("solver.tolerance", t["tolerance"], "must be in (0, 1)")
+    # below 1e-15 the relative residual is under the rounding of the residual itself
+    tol = number(t.get("tolerance", d.tolerance), "solver.tolerance", 1e-15, 1.0, high_open=True)
     backend = choice(t.get("backend", d.backend), "solver.backend", BACKENDS)
     if backend == "pardiso" and not pardiso_available():
         raise InputError(
@@ -331,16 +388,30 @@ def _solver(t):
             backend,
             "needs MKL PARDISO, which is not installed (pip install mkl); use 'auto' or 'superlu'",
         )
+    linear = choice(t.get("linear", d.linear), "solver.linear", PATHS)
+    if linear == "iterative" and importlib.util.find_spec("pyamg") is None:
+        raise InputError(
+            "solver.linear",
+            linear,
+            "needs pyamg, which is not installed (pip install 'fefric[large]'); use 'auto'",
+        )
     return SolverSettings(
         tolerance=tol,
         max_iterations=integer(
-            t.get("max_iterations", d.max_iterations), "solver.max_iterations", low=1
+            t.get("max_iterations", d.max_iterations),
+            "solver.max_iterations",
+            low=1,
+            high=MAX_ITERATIONS,
         ),
-        max_cuts=integer(t.get("max_cuts", d.max_cuts), "solver.max_cuts", low=0),
-        linear=choice(t.get("linear", d.linear), "solver.linear", PATHS),
+        max_cuts=integer(t.get("max_cuts", d.max_cuts), "solver.max_cuts", low=0, high=MAX_CUTS),
+        linear=linear,
         backend=backend,
-        max_wear_increment=positive(
-            t.get("max_wear_increment", d.max_wear_increment), "solver.max_wear_increment"
+        max_wear_increment=number(
+            t.get("max_wear_increment", d.max_wear_increment),
+            "solver.max_wear_increment",
+            low=0.0,
+            high=MAGNITUDE,
+            low_open=True,
         ),
     )
 

@@ -9,13 +9,17 @@ from dataclasses import dataclass
 from fefric.errors import InputError
 from fefric.fem.constraints import MODES
 from fefric.validate import (
+    MAX_ACCELERATE,
+    MAX_STEPS,
+    MAX_TURNS,
     MISSING,
     Shown,
     check_keys,
     check_table,
+    coordinate,
     integer,
     number,
-    positive,
+    scale,
     vector,
 )
 
@@ -68,7 +72,7 @@ def _load_value(v, key):
         return None
     if isinstance(v, str):
         raise InputError(key, v, "must be a number or 'free'")
-    return number(v, key)
+    return coordinate(v, key)
 
 
 def load_segments(value, dim):
@@ -83,35 +87,68 @@ def load_segments(value, dim):
         )
     segments = [_segment(t, f"load[{i}]", dim) for i, t in enumerate(value)]
     for i in range(1, len(segments)):
-        for c in range(dim):
-            before, now = segments[i - 1].modes[c], segments[i].modes[c]
-            if now != before and (before, now) not in _MODE_CHANGES:
-                key = f"load[{i}].{FORCE if now == FREE else now}[{c}]"
-                shown = value[i].get(now, [FREE] * dim)[c] if now != FREE else FREE
-                raise InputError(
-                    key,
-                    shown,
-                    f"component {c} is in {before} mode in "
-                    f"load[{i - 1}]; a component's mode must stay the same across "
-                    "load segments (only a displacement may become 'free')",
-                )
+        _check_mode_change(segments, value, i - 1, i, dim)
+    _check_total_steps(sum(segment.steps for segment in segments), segments)
     return tuple(segments)
 
 
-def cycles_table(t, n_segments):
-    """The :class:`Cycles` of a ``[cycles]`` table (None if absent)."""
+def _check_mode_change(segments, tables, before_index, index, dim, after=""):
+    """Segment ``index`` may follow segment ``before_index``: each component keeps its
+    mode, or a displacement becomes free."""
+    for c in range(dim):
+        before, now = segments[before_index].modes[c], segments[index].modes[c]
+        if now != before and (before, now) not in _MODE_CHANGES:
+            key = f"load[{index}].{FORCE if now == FREE else now}[{c}]"
+            shown = tables[index].get(now, [FREE] * dim)[c] if now != FREE else FREE
+            raise InputError(
+                key,
+                shown,
+                f"component {c} is in {before} mode in load[{before_index}]{after}; a "
+                "component's mode must stay the same across load segments (only a "
+                "displacement may become 'free')",
+            )
+
+
+def _check_total_steps(total, segments, key=None, value=None):
+    """At most :data:`fefric.validate.MAX_STEPS` steps in a run: InputError naming ``key``
+    (default: the ``steps`` of the largest segment)."""
+    if total <= MAX_STEPS:
+        return
+    if key is None:
+        i = max(range(len(segments)), key=lambda k: segments[k].steps)
+        key, value = f"load[{i}].steps", segments[i].steps
+    raise InputError(
+        key,
+        value,
+        f"the run would have {total:,} steps; at most {MAX_STEPS:,} are allowed (use fewer, "
+        "longer steps, or cycles.accelerate to let each computed cycle count for several)",
+    )
+
+
+def cycles_table(t, segments, tables=None):
+    """The :class:`Cycles` of a ``[cycles]`` table (None if absent), for the load
+    ``segments`` (their ``[[load]]`` tables for messages)."""
     if t is None:
         return None
+    n_segments = len(segments)
     check_table(t, "cycles")
     check_keys(t, ("count", "first", "accelerate"), "cycles")
     d = Cycles()
-    count = integer(t.get("count", d.count), "cycles.count", low=1)
+    count = integer(t.get("count", d.count), "cycles.count", low=1, high=MAX_STEPS)
     first = integer(t.get("first", d.first), "cycles.first", low=1)
     if first > n_segments:
         raise InputError("cycles.first", first, f"must be a load segment, 1..{n_segments}")
-    accelerate = number(t.get("accelerate", d.accelerate), "cycles.accelerate")
-    if not accelerate >= 1.0:
-        raise InputError("cycles.accelerate", accelerate, "must be >= 1")
+    accelerate = number(
+        t.get("accelerate", d.accelerate), "cycles.accelerate", low=1.0, high=MAX_ACCELERATE
+    )
+    once = sum(segment.steps for segment in segments[: first - 1])
+    repeated = sum(segment.steps for segment in segments[first - 1 :])
+    _check_total_steps(once + count * repeated, segments, "cycles.count", count)
+    if count > 1:  # the repeated block starts again after its last segment
+        dim = len(segments[0].modes)
+        tables = tables if tables is not None else [{} for _ in segments]
+        wrap = f" (the last segment, before [cycles] repeats load[{first - 1}])"
+        _check_mode_change(segments, tables, n_segments - 1, first - 1, dim, wrap)
     return Cycles(count=count, first=first, accelerate=accelerate)
 
 
@@ -121,8 +158,8 @@ def _arc(t, key, modes):
     check_table(t, key)
     check_keys(t, ("center", "turns"), key)
     d = _Arc()
-    centre = vector(t.get("center", list(d.center)), f"{key}.center", length=2)
-    turns = number(t.get("turns", d.turns), f"{key}.turns")
+    centre = vector(t.get("center", list(d.center)), f"{key}.center", length=2, item=coordinate)
+    turns = number(t.get("turns", d.turns), f"{key}.turns", low=-MAX_TURNS, high=MAX_TURNS)
     if modes[0] != DISPLACEMENT or modes[1] != DISPLACEMENT:
         raise InputError(
             key,
@@ -137,7 +174,7 @@ def _segment(t, key, dim):
     if "steps" not in t:
         raise InputError(f"{key}.steps", MISSING, "required: an integer >= 1")
     steps = integer(t["steps"], f"{key}.steps", low=1)
-    duration = positive(t.get("duration", LoadSegment.duration), f"{key}.duration")
+    duration = scale(t.get("duration", LoadSegment.duration), f"{key}.duration")
     free = [FREE] * dim
     disp = vector(t.get(DISPLACEMENT, free), f"{key}.displacement", length=dim, item=_load_value)
     force = vector(t.get(FORCE, free), f"{key}.force", length=dim, item=_load_value)

@@ -10,14 +10,16 @@ from pathlib import Path
 from typing import ClassVar
 
 from fefric.errors import InputError
+from fefric.fem.elasticity import assembly_bytes
 from fefric.fem.mesh import (
     ELEMENT_ALIASES,
     QUADRATIC_ELEMENTS,
     BlockMesh,
+    box_cell_count,
     element_names,
     file_mesh,
 )
-from fefric.validate import MISSING, check_keys, choice, integer, positive, string, vector
+from fefric.validate import MISSING, check_keys, choice, integer, scale, string, vector
 
 __all__ = ["MeshSpec", "mesh_spec", "mesh_to_dict"]
 
@@ -62,7 +64,7 @@ def mesh_spec(t, base_dir):
         if key in t:
             raise InputError(f"mesh.{key}", t[key], "only with mesh.file (a box names its faces)")
     if "box" in t:
-        box = vector(t["box"], "mesh.box", lengths=(2, 3), item=positive, what="positive numbers")
+        box = vector(t["box"], "mesh.box", lengths=(2, 3), item=scale, what="positive numbers")
         if "cells" not in t:
             raise InputError(
                 "mesh.cells", MISSING, f"required with mesh.box: {len(box)} positive integers"
@@ -77,7 +79,50 @@ def mesh_spec(t, base_dir):
         )
     cells = vector(cells, "mesh.cells", length=dim, item=lambda v, k: integer(v, k, low=1))
     element = _element(t.get("element", element_names(dim)[0]), dim)
+    check_memory(element, box_cell_count(cells, element), "mesh.cells", list(cells))
     return MeshSpec(dim=dim, element=element, box=box, cells=cells)
+
+
+def available_memory():
+    """Bytes of memory a new process can use (Linux: MemAvailable, capped by the address
+    space limit), or None where unknown."""
+    available = None
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    available = int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        import resource
+
+        limit = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if limit != resource.RLIM_INFINITY:
+            available = limit if available is None else min(available, limit)
+    except (ImportError, ValueError, OSError):
+        pass
+    return available
+
+
+def _gigabytes(n):
+    return f"{n / 1e9:.3g} GB"
+
+
+def check_memory(element, n_cells, key, value):
+    """Refuse a mesh whose assembly alone cannot fit in the memory available (a lower
+    bound, :func:`fefric.fem.elasticity.assembly_bytes`: the run needs several times
+    more), before any array is allocated."""
+    need = assembly_bytes(element, n_cells)
+    available = available_memory()
+    if available is not None and need > available:
+        raise InputError(
+            key,
+            value,
+            f"{n_cells:,} {element} elements need at least {_gigabytes(need)} of memory to "
+            f"assemble the stiffness (the run several times more); "
+            f"{_gigabytes(available)} are available",
+        )
 
 
 def _element(value, dim):
@@ -105,6 +150,7 @@ def _mesh_file(t, base_dir):
         if err.key != "mesh.file":
             raise
         raise InputError("mesh.file", name, f"{err.allowed} ({path})") from None
+    check_memory(block.element, block.mesh.t.shape[1], "mesh.file", name)
     return MeshSpec(dim=block.dim, element=block.element, file=str(path), block=block, **names)
 
 

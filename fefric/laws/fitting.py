@@ -20,6 +20,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..errors import InputError
+from ..validate import Shown
 from .law import PotentialLaw
 from .limits import Elliptic, Fourier, Superelliptic
 from .potentials import Associated, EllipticPotential, PowerPotential
@@ -31,13 +32,19 @@ __all__ = [
     "WearFit",
     "limit_law",
     "fit_limit",
+    "equally_good",
     "fit_wear",
     "fit_jacobs_model",
+    "LIMITS",
 ]
 
 LIMITS = ("fourier", "elliptic", "superelliptic")
 _ALPHA = np.linspace(0.0, 2.0 * np.pi, 1025)[:-1]
 _PENALTY = 10.0
+#: Two fits are equally good when the rms of the worse is within this fraction of the
+#: better's, or below :data:`EXACT` times the mean t_n (both exact to rounding).
+EQUAL_RMS = 0.1
+EXACT = 1e-9
 
 
 @dataclass(frozen=True)
@@ -145,6 +152,27 @@ def _check_data(beta, values, name):
     return beta, values
 
 
+def _distinct_directions(beta):
+    """The number of distinct slip directions, folded into [0, π/2] (f and t_n of an
+    orthotropic law are even and π-periodic in β)."""
+    folded = np.abs((beta + 0.5 * np.pi) % np.pi - 0.5 * np.pi)
+    return np.unique(np.round(folded, 9)).size
+
+
+def _check_identifiable(beta, t_n, n_parameters):
+    """Enough distinct directions for the parameters, and t_n > 0 (eqn 31: |δ| < π/2)."""
+    if np.any(t_n <= 0.0):
+        raise InputError("t_n", float(t_n.min()), "must be > 0 (t_n = f(α) cos δ, |δ| < π/2)")
+    distinct = _distinct_directions(beta)
+    if distinct < n_parameters:
+        raise InputError(
+            "beta",
+            Shown(f"{distinct} distinct direction{'s' if distinct > 1 else ''}"),
+            f"must have at least {n_parameters} distinct directions (folded into [0, π/2]) "
+            f"to fit {n_parameters} parameters",
+        )
+
+
 def _initial(limit, beta, t_n, harmonics):
     """Starting coefficients: for p = 0 (α = β) t_n = f(β) exactly (eqn 29)."""
     if limit == "fourier":
@@ -173,7 +201,20 @@ def _penalised_residual(limit, x, p, harmonics, beta, t_n):
     if np.min(f) <= 0.0:
         return np.append(law.limit.f(beta) - t_n, _PENALTY * (1.0 - np.min(f)))
     deficit = _convexity_deficit(law)
-    return np.append(_tn_model(law, beta) - t_n, _PENALTY * deficit)
+    # f may still dip below 0 between the grid's angles, where f^p is not a number: such
+    # a trial law gets a residual larger than any admissible one's
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        residual = np.append(_tn_model(law, beta) - t_n, _PENALTY * deficit)
+    if not np.all(np.isfinite(residual)):
+        return np.full(residual.size, _PENALTY * (1.0 + float(np.max(np.abs(t_n)))))
+    return residual
+
+
+def _rms(law, beta, t_n):
+    """The rms of t_n of an admissible law (inf where its rule is not finite)."""
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        error = _tn_model(law, beta) - t_n
+    return float(np.sqrt(np.mean(error**2))) if np.all(np.isfinite(error)) else math.inf
 
 
 def _bounds(limit, size=None):
@@ -195,8 +236,7 @@ def _fit_fixed_p(limit, beta, t_n, harmonics, p, x0, max_nfev=None):
     )
     law = limit_law(limit, sol.x, p, harmonics)
     ok = _convexity_deficit(law) == 0.0
-    rms = float(np.sqrt(np.mean((_tn_model(law, beta) - t_n) ** 2))) if ok else math.inf
-    return sol.x, law, rms
+    return sol.x, law, _rms(law, beta, t_n) if ok else math.inf
 
 
 def fit_limit(beta, t_n, limit="fourier", terms=2, p=None):
@@ -225,6 +265,8 @@ def fit_limit(beta, t_n, limit="fourier", terms=2, p=None):
         raise InputError("limit", limit, f"must be one of {', '.join(LIMITS)}")
     beta, t_n = _check_data(beta, t_n, "t_n")
     harmonics = _harmonics(terms) if limit == "fourier" else None
+    n_coefficients = {"fourier": len(harmonics or ()), "elliptic": 2, "superelliptic": 3}[limit]
+    _check_identifiable(beta, t_n, n_coefficients + (0 if np.ndim(p) == 0 and p is not None else 1))
     x0 = _initial(limit, beta, t_n, harmonics)
 
     if p is not None and np.ndim(p) == 0:
@@ -245,11 +287,25 @@ def fit_limit(beta, t_n, limit="fourier", terms=2, p=None):
         if math.isfinite(rms) and (best is None or rms < best[2]):
             best = (float(pk), x, rms, law)
     if best is None:
-        raise InputError("p", list(grid), "no admissible (convex) law fits the data")
+        shown = Shown("[" + ", ".join(f"{x:g}" for x in grid) + "]")
+        raise InputError("p", shown, "no admissible (convex) law fits the data")
     if p is None:  # refine p with the coefficients from the best grid value
         best = _refine_p(limit, beta, t_n, harmonics, best, grid)
     pk, _, rms, law = best
     return LimitFit(_law_table(limit, law, pk), law, rms, scan)
+
+
+def equally_good(fits, t_n):
+    """The fits of ``fits`` (sorted by rms, best first) that fit the data ``t_n`` as well
+    as the best (:data:`EQUAL_RMS`, :data:`EXACT`), the best excluded.
+
+    >>> fits = [LimitFit({}, None, 1e-17), LimitFit({}, None, 5e-17), LimitFit({}, None, 0.01)]
+    >>> [fit.rms for fit in equally_good(fits, [0.3, 0.4])]
+    [5e-17]
+    """
+    best = fits[0].rms
+    exact = EXACT * float(np.mean(np.abs(t_n)))
+    return [fit for fit in fits[1:] if fit.rms <= max((1.0 + EQUAL_RMS) * best, exact)]
 
 
 def _refine_p(limit, beta, t_n, harmonics, best, grid):
@@ -267,7 +323,7 @@ def _refine_p(limit, beta, t_n, harmonics, best, grid):
     law = limit_law(limit, sol.x[:-1], pk, harmonics)
     if _convexity_deficit(law) > 0.0:
         return best
-    rms = float(np.sqrt(np.mean((_tn_model(law, beta) - t_n) ** 2)))
+    rms = _rms(law, beta, t_n)
     return (pk, sol.x[:-1], rms, law) if rms < best[2] else best
 
 

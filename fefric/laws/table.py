@@ -5,10 +5,25 @@ range of p (ERRATA §2, §3.5). Errors are :class:`fefric.errors.InputError` nam
 key, the value and what is allowed.
 """
 
+import math
+
 import numpy as np
 
 from ..errors import InputError
-from ..validate import MISSING, check_keys, check_table, choice, number, read_toml, required, vector
+from ..validate import (
+    FRICTION_RANGE,
+    MISSING,
+    SUPERELLIPSE_N,
+    SUPERELLIPSE_POWER,
+    angle,
+    check_keys,
+    check_table,
+    choice,
+    number,
+    read_toml,
+    required,
+    vector,
+)
 from . import asperity
 from .law import AsperityLaw, PotentialLaw
 from .limits import AsperityLimit, Coulomb, Elliptic, Fourier, Superelliptic
@@ -26,6 +41,8 @@ LIMIT_KEYS = {
 COMMON_KEYS = ("limit", "theta", "potential", "p")
 POTENTIALS = ("associated", "elliptic", "power", "asperity")
 _GRID = np.linspace(0.0, 2.0 * np.pi, 4097)[:-1]
+#: Fourier terms a law table may have (cos 2kα on the grid: 8 points per period at k = 256)
+_MAX_HARMONICS = 256
 _MARGIN_TOL = -1e-9
 
 
@@ -34,22 +51,47 @@ def _parameter(table, key, prefix, **bounds):
     return number(required(table, key, prefix), f"{prefix}.{key}", **bounds)
 
 
+_COEFFICIENT = {"low": FRICTION_RANGE[0], "high": FRICTION_RANGE[1]}
+
+
 def _limit(table, name, prefix):
     if name == "coulomb":
-        return Coulomb(_parameter(table, "mu", prefix, low=0.0, low_open=True))
+        return Coulomb(_parameter(table, "mu", prefix, **_COEFFICIENT))
     if name in ("elliptic", "superelliptic"):
-        c1 = _parameter(table, "c1", prefix, low=0.0, low_open=True)
-        c2 = _parameter(table, "c2", prefix, low=0.0, low_open=True)
+        c1 = _parameter(table, "c1", prefix, **_COEFFICIENT)
+        c2 = _parameter(table, "c2", prefix, **_COEFFICIENT)
         if name == "elliptic":
             return Elliptic(c1, c2)
-        return Superelliptic(c1, c2, _parameter(table, "n", prefix, low=1.0))
+        low, high = SUPERELLIPSE_N
+        n = _parameter(table, "n", prefix, low=low, high=high)
+        # the powers c^-n of eqn (58) must be doubles with room for their products
+        largest = math.log10(SUPERELLIPSE_POWER) / max(abs(math.log10(c)) for c in (c1, c2))
+        if n > largest:
+            raise InputError(
+                f"{prefix}.n",
+                table["n"],
+                f"must be <= {largest:.3g} with c1 = {c1:g}, c2 = {c2:g} (c^-n must stay "
+                f"below {SUPERELLIPSE_POWER:g})",
+            )
+        return Superelliptic(c1, c2, n)
     if name == "fourier":
         a = table.get("a")
         if not isinstance(a, list) or not a:
             raise InputError(f"{prefix}.a", a, "must be a list of numbers [a0, a1, ...]")
-        lim = Fourier(vector(a, f"{prefix}.a"))
-        if lim.f(_GRID).min() <= 0.0:
-            raise InputError(f"{prefix}.a", a, "f(α) = Σ a_k cos 2kα must be > 0 for every α")
+        bound = FRICTION_RANGE[1]
+        coefficients = vector(a, f"{prefix}.a", item=lambda v, k: number(v, k, -bound, bound))
+        if len(coefficients) > _MAX_HARMONICS:
+            raise InputError(f"{prefix}.a", a, f"must have at most {_MAX_HARMONICS} terms")
+        lim = Fourier(coefficients)
+        f = lim.f(_GRID)
+        if f.min() < FRICTION_RANGE[0] or f.max() > FRICTION_RANGE[1]:
+            low, high = FRICTION_RANGE
+            raise InputError(
+                f"{prefix}.a",
+                a,
+                f"f(α) = Σ a_k cos 2kα must be in [{low:g}, {high:g}] for every α (it is in "
+                f"[{f.min():.4g}, {f.max():.4g}])",
+            )
         return lim
     raise AssertionError(name)
 
@@ -135,13 +177,13 @@ def law_from_table(table, key="friction"):
     >>> law_from_table({"limit": "elliptic", "c1": 0.4, "c2": -0.2})
     Traceback (most recent call last):
     ...
-    fefric.errors.InputError: friction.c2 = -0.2: must be > 0
+    fefric.errors.InputError: friction.c2 = -0.2: must be in [1e-12, 1000]
     """
     prefix = key
     check_table(table, prefix)
     name = choice(table.get("limit"), f"{prefix}.limit", tuple(LIMIT_KEYS))
     check_keys(table, COMMON_KEYS + LIMIT_KEYS[name], prefix)
-    theta = number(table.get("theta", PotentialLaw.theta), f"{prefix}.theta")
+    theta = angle(table.get("theta", PotentialLaw.theta), f"{prefix}.theta")
     default_pot = "asperity" if name == "asperity" else "associated"
     pot_name = choice(table.get("potential", default_pot), f"{prefix}.potential", POTENTIALS)
     if pot_name == "asperity" and name != "asperity":
@@ -157,7 +199,7 @@ def law_from_table(table, key="friction"):
         raise InputError(f"{prefix}.p", table["p"], f"not used with potential = '{pot_name}'")
 
     if name == "asperity":
-        mu = _parameter(table, "mu", prefix, low=0.0, low_open=True)
+        mu = _parameter(table, "mu", prefix, **_COEFFICIENT)
         phi1, phi2, keys = _asperity_angles(table, prefix)
         for k, phi in zip(keys, (phi1, phi2), strict=True):
             mu_cr = asperity.critical_mu(phi)

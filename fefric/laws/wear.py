@@ -4,7 +4,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from ..validate import check_keys, check_table, number, required
+from ..validate import MAGNITUDE, WEAR_Q_MAX, check_keys, check_table, number, required
 
 __all__ = ["WearLaw", "wear_from_table", "jacobs_model"]
 
@@ -48,9 +48,9 @@ def wear_from_table(table, key="wear"):
     check_table(table, key)
     check_keys(table, tuple(f.name for f in fields(WearLaw)), key)
     gamma = required(table, "gamma", key, "required (a number >= 0)")
-    values = {"gamma": number(gamma, f"{key}.gamma", low=0.0)}
+    values = {"gamma": number(gamma, f"{key}.gamma", low=0.0, high=MAGNITUDE)}
     if "q" in table:
-        values["q"] = number(table["q"], f"{key}.q", low=0.0, low_open=True)
+        values["q"] = number(table["q"], f"{key}.q", low=0.0, high=WEAR_Q_MAX, low_open=True)
     if "counterface_fraction" in table:
         share = table["counterface_fraction"]
         values["counterface_fraction"] = number(share, f"{key}.counterface_fraction", 0.0, 1.0)
