@@ -361,11 +361,11 @@ def _cmd_fit(args):
 
 
 def _inline(table):
-    """A law table on one line, ``limit = "fourier", a = [0.3, 0.1], ...``."""
+    """A law table as a TOML inline table, ``{limit = "fourier", a = [0.3, 0.1], ...}``."""
     from fefric.io.toml_writer import dumps
 
     body = dumps({"t": table}).splitlines()[1:]
-    return ", ".join(line for line in body if line.strip())
+    return "{" + ", ".join(line for line in body if line.strip()) + "}"
 
 
 def _cmd_plot(args):

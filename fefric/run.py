@@ -14,6 +14,7 @@ temporary files a killed run left. Damaged files of a folder to resume are repor
 one :class:`~fefric.errors.InputError` naming the file.
 """
 
+import json
 import signal
 import sys
 import time as _time
@@ -31,6 +32,7 @@ from .errors import ConvergenceError, InputError
 from .fem.mesh import vtk_cells
 from .io.folder import check_owner, folder_lock, make_folder
 from .io.output import (
+    CHECKPOINT_NAME,
     HistoryWriter,
     SeriesWriter,
     atomic_write,
@@ -301,13 +303,15 @@ class _Run:
                 remove_stale_temporaries(folder)
         try:
             self._writers()
-            self.series.truncate_after(self.first)
         except ET.ParseError as err:
             raise self._damaged("results.pvd", err) from None
+        except ValueError as err:  # the header of history.csv
+            raise self._damaged("history.csv", err) from None
         try:
             self.history.truncate_after(self.first)
         except (ValueError, IndexError) as err:
             raise self._damaged("history.csv", err) from None
+        self.series.truncate_after(self.first)
         if (self.out_dir / "counterface" / "results.pvd").exists():
             try:
                 track = SeriesWriter(self.out_dir / "counterface", np.zeros((0, 3)), [], "quad")
@@ -318,12 +322,19 @@ class _Run:
     def _read_checkpoint(self):
         """The checkpoint's (arrays, meta), checked against this run (InputError if it
         is missing, unreadable, or not of this scene's steps and arrays)."""
+        index = self.out_dir / CHECKPOINT_NAME
+        if not index.exists():
+            raise InputError("--resume", str(self.out_dir), "has no checkpoint.json to resume from")
+        try:
+            content = json.loads(index.read_text(encoding="utf-8"))
+            arrays_name, _ = str(content["arrays"]), content["meta"]["step"]
+        except (OSError, ValueError, KeyError, TypeError) as err:
+            raise self._damaged(CHECKPOINT_NAME, f"{type(err).__name__}: {err}") from None
         try:
             checkpoint = read_checkpoint(self.out_dir)
         except (OSError, ValueError, KeyError, TypeError, zipfile.BadZipFile, EOFError) as err:
-            raise self._damaged("checkpoint", f"{type(err).__name__}: {err}") from None
-        if checkpoint is None:
-            raise InputError("--resume", str(self.out_dir), "has no checkpoint.json to resume from")
+            reason = err.strerror if isinstance(err, OSError) and err.strerror else err
+            raise self._damaged(str(arrays_name), f"{type(err).__name__}: {reason}") from None
         arrays, meta = checkpoint
         try:
             step = meta["step"]

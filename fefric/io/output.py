@@ -295,11 +295,16 @@ class HistoryWriter:
         if unknown:
             raise KeyError(f"history row has unknown columns {sorted(unknown)}")
         line = self._line([self._format(row.get(c, "")) for c in self.columns])
-        with open(self.path, "a", encoding="utf-8", newline="") as f:
-            f.write(line)
-            f.flush()
-            if sync:
-                os.fsync(f.fileno())
+        try:
+            with open(self.path, "a", encoding="utf-8", newline="") as f:
+                f.write(line)
+                f.flush()
+                if sync:
+                    os.fsync(f.fileno())
+        except OSError as err:
+            if err.filename or err.errno is None:
+                raise
+            raise OSError(err.errno, err.strerror, str(self.path)) from err
 
     def rows(self):
         """The rows as a list of dicts of strings."""

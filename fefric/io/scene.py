@@ -304,7 +304,7 @@ def _check_contact_law(table, law):
             f"must be >= {CONTACT_SUPERELLIPSE_N_MIN:g} in a scene (the contact return map "
             "does not converge at the sharp corners of n closer to 1)",
         )
-    f = law.f(np.linspace(0.0, np.pi, 721))
+    f = law.f_local(np.linspace(0.0, np.pi, 721))  # the law's axes: its extremes on the grid
     if f.min() < CONTACT_ANISOTROPY_MIN * f.max():
         name = {"fourier": "a", "asperity": "mu"}.get(table["limit"])
         if name is None:  # elliptic, superelliptic: the smaller coefficient
