@@ -57,7 +57,7 @@ def hertz(quick):
                     }
                     out = Path(tmp) / "out"
                     t = time.perf_counter()
-                    s = run_scene(scene(d), out, write=True)
+                    s = run_scene(scene(d), out, write=True, overwrite=True)
                     wall = time.perf_counter() - t
                     m = meshio.read(out / step_file(s.steps))
                     p = m.point_data["contact_pressure"]
@@ -111,7 +111,7 @@ def block(quick):
                     out = Path(tmp) / "run"
                     t = time.perf_counter()
                     try:
-                        s = run_scene(scene(d), out, write=True)
+                        s = run_scene(scene(d), out, write=True, overwrite=True)
                     except ConvergenceError as err:  # recorded, not hidden
                         print(f"{cells} {slide} steps penalty {penalty:g}: {err}")
                         continue

@@ -216,7 +216,8 @@ def _saved_scene(out_dir):
     from fefric.run import SCENE_FILE
 
     if not out_dir.is_dir():
-        raise InputError("--resume", str(out_dir), "no such results folder")
+        what = "is a file, not a results folder" if out_dir.exists() else "no such results folder"
+        raise InputError("--resume", str(out_dir), what)
     saved = out_dir / SCENE_FILE
     if not saved.is_file():
         raise InputError(

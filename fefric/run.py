@@ -135,7 +135,10 @@ def run_scene(
     key = "--resume" if resume else "--out"
     with _openblas_threads(blas_threads), _sigterm_as_interrupt():
         if resume and not out_dir.is_dir():
-            raise InputError(key, str(out_dir), "no such results folder")
+            what = (
+                "is a file, not a results folder" if out_dir.exists() else "no such results folder"
+            )
+            raise InputError(key, str(out_dir), what)
         created = make_folder(out_dir, key)
         try:
             with folder_lock(out_dir, key):

@@ -75,8 +75,8 @@ PENALTY_RANGE = (1e-6, 1e12)
 #: Angles (θ, β) in radians: larger ones lose the digits of δ = α − β (the ulp of 1e3 is
 #: 1e-13).
 ANGLE_MAX = 1e3
-#: Load steps of a run (its schedule is built before the first step: about 10 µs and
-#: 340 bytes per step).
+#: Load steps of a run (its schedule is built before the first step; its time and
+#: memory at this cap: BENCHMARKS.md, "Input caps and resume").
 MAX_STEPS = 100_000
 #: Step halvings: 2^-30 of a step is below the resolution of its time.
 MAX_CUTS = 30

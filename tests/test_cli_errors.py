@@ -491,7 +491,7 @@ OPTION_CASES = [
     ("out_cannot_be_created", lambda t: ["run", "--out", "/proc/fefric-test/out"],
      "--out = '/proc/fefric-test/out': cannot be created"),
     ("resume_a_file", lambda t: ["run", "--resume", str(_csv(t, "x", "f"))],
-     "--resume = '{t}/f': no such results folder"),
+     "--resume = '{t}/f': is a file, not a results folder"),
     ("resume_missing", lambda t: ["run", "--resume", str(t / "none")],
      "--resume = '{t}/none': no such results folder"),
     ("resume_no_scene", lambda t: ["run", "--resume", str(t)],

@@ -78,8 +78,8 @@ def _sliding_3d(friction):
 
 
 def test_thinnest_ellipse_allowed_converges(tmp_path):
-    """m = c2/c1 = CONTACT_ANISOTROPY_MIN runs to the end (at m = 0.001 the first step
-    fails after all its cuts: README, "Errors and limits"); a thinner one is refused."""
+    """m = c2/c1 = CONTACT_ANISOTROPY_MIN runs to the end (a ten times thinner ellipse
+    fails in its first step after all cuts); a thinner one is refused."""
     c1 = 0.4
     friction = {"limit": "elliptic", "c1": c1, "c2": c1 * CONTACT_ANISOTROPY_MIN, "theta": 0.5}
     summary = run_scene(scene_from_dict(_sliding_3d(friction)), tmp_path, write=False)
@@ -111,7 +111,7 @@ def test_largest_step_count_is_scheduled_at_once():
     scene = scene_from_dict(d)
     start = time.perf_counter()
     assert len(schedule(scene.loads, 2, scene.cycles)) == MAX_STEPS
-    assert time.perf_counter() - start < 10.0  # about 1 s on the 2-core VM
+    assert time.perf_counter() - start < 10.0  # BENCHMARKS.md, "Input caps and resume"
     d["load"][0]["steps"] = MAX_STEPS + 1
     with pytest.raises(InputError):
         scene_from_dict(d)

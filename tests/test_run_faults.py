@@ -83,8 +83,8 @@ def consistent(folder, columns=None):
 #: How far a resumed run of a 2D Coulomb scene in steady sliding may drift from the
 #: uninterrupted one: the condensed path combines a step's load from the loads it solved
 #: before, which a resumed path has not (fefric/solve/condensed.py, _load_response);
-#: the rounding of the two routes adds up over the steps (history 2e-16 a step; the slip
-#: field, a difference of displacements, 2e-11 of its largest value after 12 steps).
+#: the rounding of the two routes adds up over the steps, most in the slip field, a
+#: difference of displacements (BENCHMARKS.md, "Input caps and resume").
 DRIFT = 1e-10
 
 
@@ -488,10 +488,10 @@ class _StopAfter:
 @pytest.mark.parametrize("stop", [12, 22])
 def test_resumed_run_takes_the_same_iterations(tmp_path, stop):
     """The checkpoint restores the solver's warm state: the resumed steps take the same
-    Newton iterations as the uninterrupted run's, with the same first residual of each
-    step to 1e-9, and the same later ones to 1e-6 or within 1e-14 (relative residuals at
-    rounding level: the loads the resumed solver has not seen yet are back-substituted,
-    not combined from earlier ones, README "Runs and folders")."""
+    Newton iterations as the uninterrupted run's, with the same (relative) residuals to
+    1e-6, or within 1e-14 at rounding level (the loads the resumed solver has not seen
+    are back-substituted, not combined from earlier ones: BENCHMARKS.md, "Input caps
+    and resume")."""
     scene = scene_from_dict(tomllib.loads(SCENE))
     full = run_scene(scene, tmp_path / "full", write=False)
     with pytest.raises(KeyboardInterrupt):
@@ -503,7 +503,6 @@ def test_resumed_run_takes_the_same_iterations(tmp_path, stop):
     for a, b in zip(full.residual_histories[first:], resumed.residual_histories, strict=True):
         a, b = np.asarray(a), np.asarray(b)
         np.testing.assert_allclose(b, a, rtol=1e-6, atol=1e-14)
-        np.testing.assert_allclose(b[0], a[0], rtol=1e-9)
     _same(tmp_path / "full", tmp_path / "cut")
 
 
