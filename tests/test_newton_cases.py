@@ -130,3 +130,24 @@ def test_stick_penalties_from_10_to_10000(name, penalty, tmp_path):
     summary = run_scene(scene_from_dict(d), tmp_path, write=False)
     its = np.asarray(summary.newton_iterations)
     assert its.max() <= MAX_ITERATIONS and its.mean() <= 5.0, its
+
+
+def test_strongly_curved_limit_surface(tmp_path, monkeypatch):
+    """A superellipse with n = 1.1 (the default scene's law otherwise): near its tips the
+    slip direction turns fast with the force direction, and full Newton steps alternate
+    between two iterates in some sliding steps; backtracking (only when a full step raises
+    the residual) converges every step within 8 iterations."""
+    import fefric.solve.newton as newton
+
+    d = copy.deepcopy(DEFAULT_SCENE)
+    d["friction"] = {"limit": "superelliptic", "c1": 0.4, "c2": 0.2, "n": 1.1}
+    summary = run_scene(scene_from_dict(d), tmp_path / "backtracking", write=False)
+    assert max(summary.newton_iterations) <= MAX_ITERATIONS, summary.newton_iterations
+
+    def full_steps(path, contact, x, step, norm, halvings=3):
+        return full_step(path, contact, x, step, norm, halvings=0)
+
+    full_step = newton._step_length
+    monkeypatch.setattr(newton, "_step_length", full_steps)
+    summary = run_scene(scene_from_dict(d), tmp_path / "full", write=False)
+    assert max(summary.newton_iterations) > 3 * MAX_ITERATIONS  # cycles, then step cuts

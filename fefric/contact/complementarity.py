@@ -68,6 +68,15 @@ class NodalTractions:
     pressure: np.ndarray  # (nc,)
     traction: np.ndarray  # (nc, k)
 
+    def toward(self, target, length):
+        """The iterate moved by ``length`` (in [0, 1]) of the way to ``target``."""
+        if length == 1.0:
+            return target
+        return NodalTractions(
+            self.pressure + length * (target.pressure - self.pressure),
+            self.traction + length * (target.traction - self.traction),
+        )
+
 
 @dataclass(frozen=True)
 class Linearization:

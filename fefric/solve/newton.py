@@ -12,11 +12,12 @@ primal–dual active set (``fefric.contact.complementarity``). Each iteration
    f̂ and the tangent blocks K_c (block diagonal, one dim × dim block per contact node);
 3. solves the correction J Δz = K̄ z − F̄ − P f̂, J = K̄ + P K_c Pᵀ: the only thing the
    paths do differently (``path.correct``);
-4. takes the full step and moves the traction iterate with it.
+4. takes the step (the full step, unless it raises the residual: :func:`_step_length`)
+   and moves the traction iterate with it.
 
-There is no line search: the traction iterate keeps a slipping node from jumping to the
-opposite slip direction in one step, which is what made the full step of Newton on the
-displacements alone cycle (BENCHMARKS.md, the Newton section). The paths
+The traction iterate keeps a slipping node from jumping to the opposite slip direction
+in one step, which is what made the full step of Newton on the displacements alone cycle
+and a line search on it crawl (BENCHMARKS.md, the Newton section). The paths
 (``fefric.solve.paths``) give the same iterates to their linear solvers' tolerance:
 
 * ``condensed`` (:class:`fefric.solve.condensed.CondensedPath`): the iterate is u_c; the
@@ -123,13 +124,15 @@ def newton(path, contact, load, z0, tol, max_iter, interior=True):
     x = path.begin(load, z0)
     result = NewtonResult(False, None, 0)
     iterate = None
+    evaluated = None  # (x, forces, response, elastic, residual) of an accepted trial
     for it in range(max_iter + 1):
-        uc = path.contact_displacement(x)
-        forces, response = contact.evaluate(uc)
-        elastic = path.elastic_residual(x)  # K̄ z − F̄ (in the path's unknowns)
-        residual = path.subtract_forces(elastic, forces)
+        if evaluated is not None:
+            _, forces, response, elastic, residual = evaluated
+        else:
+            forces, response, elastic, residual = _evaluate(path, contact, x)
         if _record(result, it, residual, load, forces, response, tol, max_iter):
             break
+        uc = path.contact_displacement(x)
         if iterate is None:
             iterate = contact.tractions(response)
         predicted, blocks, linearization = contact.linearize(uc, iterate)
@@ -138,7 +141,36 @@ def newton(path, contact, load, z0, tol, max_iter, interior=True):
         if step is None or not np.all(np.isfinite(step)):
             result.singular = True
             break
-        x = x - step
-        iterate = linearization.after(-path.contact_displacement(step))
+        target = linearization.after(-path.contact_displacement(step))
+        length, evaluated = _step_length(path, contact, x, step, np.linalg.norm(residual))
+        x = x - length * step
+        iterate = iterate.toward(target, length)
     result.z = path.finish(x, result.forces, z0, interior)
     return result
+
+
+def _evaluate(path, contact, x):
+    forces, response = contact.evaluate(path.contact_displacement(x))
+    elastic = path.elastic_residual(x)  # K̄ z − F̄ (in the path's unknowns)
+    return forces, response, elastic, path.subtract_forces(elastic, forces)
+
+
+def _step_length(path, contact, x, step, norm, halvings=3):
+    """The full step if it lowers the residual norm, else the first of 1/2, 1/4, 1/8
+    that does, else the full step. Returns (length, the evaluation at the new iterate),
+    which the next iteration takes as its own (a full step costs no extra evaluation).
+
+    The traction iterate keeps full steps good where the branches of the contact laws
+    change; this backtracking is for a smooth but strongly curved limit surface (a
+    superellipse near n = 1), where the full steps of Newton can alternate between two
+    iterates (BENCHMARKS.md, the Newton section)."""
+    length = 1.0
+    for _ in range(halvings + 1):
+        trial = x - length * step
+        values = _evaluate(path, contact, trial)
+        if length == 1.0:
+            full = (1.0, (trial, *values))
+        if np.linalg.norm(values[3]) < norm:
+            return length, (trial, *values)
+        length *= 0.5
+    return full
