@@ -56,8 +56,9 @@ PRESS = (0.0, 0.0, -0.01)
 SLIDE = (0.02, 0.0, -0.01)
 
 
-def fefric_run(cells, press_steps, slide_steps, pn, pt):
+def fefric_run(cells, press_steps, slide_steps, pn, pt, backend="pardiso"):
     d = copy.deepcopy(DEFAULT_SCENE)
+    d["solver"] = {"backend": backend}
     d["mesh"] = {"box": list(BOX), "cells": list(cells), "element": "hex1"}
     d["material"] = {"E": E, "nu": NU}
     d["contact"] = {"method": "penalty", "penalty_normal": pn, "penalty_tangential": pt}
@@ -158,9 +159,12 @@ def compare(cells, repeat, args):
     p, s = args.press_steps, args.slide_steps
     pn, pt = args.penalty_normal, args.penalty_tangential
     print(f"felupe {fem.__version__}; {cells} hex, {p} press + {s} slide steps, mu = {MU}")
+    # like for like: each code on PARDISO, and each on SuperLU (felupe's default solver,
+    # scipy's spsolve, factors with SuperLU)
     codes = {
-        "fefric": lambda: best_of(repeat, fefric_run, cells, p, s, pn, pt),
-        "felupe (scipy spsolve)": lambda: best_of(
+        "fefric (PARDISO)": lambda: best_of(repeat, fefric_run, cells, p, s, pn, pt, "pardiso"),
+        "fefric (SuperLU)": lambda: best_of(repeat, fefric_run, cells, p, s, pn, pt, "superlu"),
+        "felupe (scipy spsolve, SuperLU)": lambda: best_of(
             repeat, felupe_run, cells, p, s, pn, pt, args.felupe_tol
         ),
     }
@@ -179,13 +183,14 @@ def compare(cells, repeat, args):
         results[name] = (wall, forces, its, walls)
         print(f"{name}: walls {[round(w, 3) for w in walls]} s, iterations {its}", flush=True)
 
-    t_fefric = results["fefric"][0]
     rows = []
     for name, (wall, forces, its, walls) in results.items():
         end_press, end_slide = forces[p - 1], forces[-1]
         row = {"cells": "x".join(map(str, cells)), "dofs": 3 * int(np.prod(np.add(cells, 1)))}
         row.update(code=name, wall_s=wall, walls_s=" ".join(f"{w:.3f}" for w in walls))
-        row["wall_over_fefric"] = wall / t_fefric
+        # against fefric on the same sparse solver
+        same = "fefric (SuperLU)" if "SuperLU" in name else "fefric (PARDISO)"
+        row["wall_over_fefric_same_solver"] = wall / results[same][0]
         for tag, f in (("press", end_press), ("slide", end_slide)):
             fn, ft = f[2], float(np.hypot(f[0], f[1]))
             row[f"Fn_{tag}"] = fn
@@ -243,7 +248,7 @@ def main(argv=None):
         "dofs",
         "code",
         "wall_s",
-        "wall_over_fefric",
+        "wall_over_fefric_same_solver",
         "ms_per_newton",
         "Fn_press",
         "Ft_press",

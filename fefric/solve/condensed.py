@@ -41,11 +41,10 @@ class CondensedPath:
         self.spring = float(np.mean(stiffness.diagonal()[idx]))
         springs = sp.csr_matrix((np.full(idx.size, self.spring), (idx, idx)), shape=stiffness.shape)
         regularised = (stiffness + springs).tocsr()
-        self.factor, self.schur_reg, self.schur_route = schur_factorization(
-            regularised, idx, backend
-        )
+        self.factor, schur, self.schur_route = schur_factorization(regularised, idx, backend)
         factor_seconds = getattr(self.factor, "factor_time", _time.perf_counter() - start)
-        self.schur = self.schur_reg - self.spring * np.eye(idx.size)  # H
+        schur.flat[:: idx.size + 1] -= self.spring  # H = H_reg − k I, in place
+        self.schur = schur
         dim = self.contact_index.shape[1]
         self.jacobian = ContactJacobian(DenseBase(self.schur, dim, symmetric), reuse=reuse)
         self.setup_seconds = _time.perf_counter() - start
@@ -72,7 +71,7 @@ class CondensedPath:
         if len(self._loads) >= 2 * self.contact_index.shape[1]:
             self._loads, self._responses = [], []
         w = self._backsubstitute(load)[self.contact_index.ravel()]
-        product = self.schur_reg @ w
+        product = self.schur @ w + self.spring * w  # H_reg w
         if np.linalg.norm(load) > 0.0:
             self._loads.append(np.array(load, dtype=float))
             self._responses.append((w, product))

@@ -25,6 +25,16 @@ __all__ = [
 ]
 
 
+def symmetrize(C, block=512):
+    """C ← (C + Cᵀ)/2 in place, a block of rows at a time (no second n × n array)."""
+    n = C.shape[0]
+    for start in range(0, n, block):
+        stop = min(start + block, n)
+        mean = 0.5 * (C[start:stop, start:] + C[start:, start:stop].T)
+        C[start:stop, start:] = mean
+        C[start:, start:stop] = mean.T
+
+
 def _schur_dofs(idx, n):
     """``idx`` as int64, checked: distinct DOFs in [0, n), at least one."""
     idx = np.asarray(idx, dtype=np.int64)
@@ -82,10 +92,11 @@ class PardisoSchurFactor:
         x = np.zeros(k * k)
         p.call(12, np.zeros(p.n), x)  # RuntimeError (-4) if A is not positive definite
         # dense, rows/columns in increasing order of idx
-        order = np.argsort(np.argsort(idx))
-        C = x.reshape(k, k)[np.ix_(order, order)]
-        C += C.T
-        C *= 0.5
+        C = x.reshape(k, k)
+        if np.any(np.diff(idx) < 0):
+            order = np.argsort(np.argsort(idx))
+            C = C[np.ix_(order, order)]
+        symmetrize(C)
         self._p = p
         self.schur = C
         self.idx = idx
@@ -236,8 +247,7 @@ class SuperLUSchurFactor:
             raise SchurOrderError("SuperLU took an off-diagonal pivot in the Schur block")
         U = lu.U.tocsc()[:, n - k :][n - k :, :].toarray()
         C = U.T @ (U / np.diag(U)[:, None])
-        C += C.T
-        C *= 0.5
+        symmetrize(C)
         self._lu = lu
         self.schur = C
         self.order = order
@@ -259,11 +269,9 @@ def schur_by_backsubstitution(A, idx, factor):
     E = np.zeros((factor.n, len(idx)), order="F")
     E[idx, np.arange(len(idx))] = 1.0
     S = np.ascontiguousarray(factor.solve(E)[idx])
-    S += S.T
-    S *= 0.5
+    symmetrize(S)
     C = sla.cho_solve(sla.cho_factor(S, overwrite_a=True, check_finite=False), np.eye(len(idx)))
-    C += C.T
-    C *= 0.5
+    symmetrize(C)
     return C
 
 
