@@ -146,8 +146,9 @@ def test_auto_takes_the_fastest_path_that_fits(monkeypatch):
     """Small contact faces: condensed. Above the limit, by the memory estimates: the
     condensed path while the sparse Cholesky factor and its dense n_c × n_c arrays fit,
     then the sparse path (its LU), then the iterative one (when pyamg is installed)."""
-    import fefric.solve.paths as paths
     from test_solve_factorization import block_system
+
+    import fefric.solve.paths as paths
 
     A, contact = block_system(cells=(3, 3, 2))
     index = contact.reshape(-1, 3)
