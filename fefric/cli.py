@@ -15,6 +15,7 @@ import traceback
 import warnings
 from pathlib import Path
 
+from fefric import __version__
 from fefric.errors import ConvergenceError, InputError
 from fefric.validate import (
     ANGLE_MAX,
@@ -32,6 +33,7 @@ __all__ = ["main", "build_parser"]
 EXIT_INPUT = 2
 EXIT_CONVERGENCE = 3
 EXIT_INTERRUPT = 130
+EXIT_UNAVAILABLE = 1  # a part of the machine fefric needs is missing (off-screen rendering)
 
 
 def build_parser():
@@ -42,6 +44,7 @@ def build_parser():
         "(anisotropic friction and wear of Mróz & Stupkiewicz).",
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    parser.add_argument("--version", action="version", version=f"fefric {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     run = sub.add_parser(
@@ -142,11 +145,26 @@ def build_parser():
         "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks of errors"
     )
 
-    plot = sub.add_parser("plot", help="picture of a field of a written step")
+    plot = sub.add_parser(
+        "plot",
+        help="pictures of a field of a written step",
+        description="3D: the contact face seen from the plane and an oblique view; 2D: the "
+        "block and the curves p, q, wear along the contact face.",
+    )
     plot.add_argument("dir", metavar="DIR", help="results folder")
     plot.add_argument("--field", required=True, help="field name, e.g. wear_depth")
     plot.add_argument("--step", type=int, default=None, help="step (default: the last)")
-    plot.add_argument("--out", metavar="PICTURE.png", required=True)
+    plot.add_argument(
+        "--component",
+        default=None,
+        help="of a vector (x, y, z) or a tensor (xx, xy, ...); default: magnitude",
+    )
+    plot.add_argument(
+        "--out",
+        metavar="OUT",
+        default=None,
+        help="a folder (default DIR/pictures) or a file NAME.png",
+    )
     plot.add_argument(
         "--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks of errors"
     )
@@ -305,7 +323,10 @@ def _cmd_diagrams(args):
         q_values = (wear.q,) if wear is not None else (0.5, 1.0, 2.0)
     out = Path(args.out)
     make_folder(out, "--out")
-    write_diagrams(law, out, q_values, n_beta=n_beta, beta=beta)
+    from fefric.laws.diagrams import law_title
+
+    title = f"{Path(args.law).name}: {law_title(table)}"
+    write_diagrams(law, out, q_values, n_beta=n_beta, beta=beta, title=title)
     print(f"fefric: wrote {out / 'diagrams.csv'} and {out / 'diagrams.png'}", file=sys.stderr)
     return 0
 
@@ -370,15 +391,19 @@ def _inline(table):
 
 
 def _cmd_plot(args):
-    from fefric.io.folder import output_file
-    from fefric.io.plot import plot_field
+    from fefric.io.plot import RenderingUnavailable, plot_field
 
     if not Path(args.dir).is_dir():
         raise InputError("DIR", args.dir, "no such results folder")
-    out = output_file(args.out, "--out")
-    if out.suffix.lower() != ".png":
-        raise InputError("--out", args.out, "must be a .png file name")
-    plot_field(args.dir, args.field, out, step=args.step)
+    try:
+        plotted = plot_field(
+            args.dir, args.field, args.out, step=args.step, component=args.component
+        )
+    except RenderingUnavailable as err:
+        _error(str(err), args.debug)
+        return EXIT_UNAVAILABLE
+    for path in plotted.files:
+        print(f"wrote {path}")
     return 0
 
 

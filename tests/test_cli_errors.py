@@ -475,6 +475,12 @@ def _csv(tmp_path, text, name="data.csv"):
     return path
 
 
+def _folder(tmp_path, name):
+    path = tmp_path / name
+    path.mkdir()
+    return path
+
+
 TN = "beta,t_n\n0.0,0.4\n0.4,0.35\n0.8,0.26\n1.2,0.21\n1.5,0.2\n"
 WEAR = "beta,t_n,wear_rate\n0.0,0.1,0.01\n0.5,0.2,0.03\n1.0,0.3,0.09\n"
 
@@ -556,10 +562,11 @@ OPTION_CASES = [
      "--out = '{t}/no/law.toml': its folder {t}/no does not exist"),
     ("fit_wear_negative_rate", lambda t: ["fit", "wear", str(_csv(t, WEAR.replace("0.03", "-3")))],
      "{t}/data.csv: line 3: wear_rate = '-3': must be in (0, 1e+30]"),
-    ("plot_out_a_folder", lambda t: ["plot", str(t), "--field", "x", "--out", str(t)],
-     "--out = '{t}': is a folder; give a file name"),
-    ("plot_out_not_png", lambda t: ["plot", str(t), "--field", "x", "--out", str(t / "p.jpg")],
-     "--out = '{t}/p.jpg': must be a .png file name"),
+    ("plot_out_png_a_folder", lambda t: ["plot", str(t), "--field", "x",
+                                         "--out", str(_folder(t, "p.png"))],
+     "--out = '{t}/p.png': is a folder; give a file name"),
+    ("plot_out_a_file", lambda t: ["plot", str(t), "--field", "x", "--out", str(_csv(t, "x", "f"))],
+     "--out = '{t}/f': is a file; give a folder or a name ending in .png"),
     ("plot_out_under_a_file", lambda t: ["plot", str(t), "--field", "x",
                                          "--out", str(_csv(t, "x", "f") / "p.png")],
      "--out = '{t}/f/p.png': lies under the file {t}/f, not a folder"),
