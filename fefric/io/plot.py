@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from fefric.errors import InputError
+from fefric.io.folder import output_file
 from fefric.io.output import read_pvd
 
 __all__ = [
@@ -349,16 +350,21 @@ def _render(mesh, scalars, clim, cmap, title, text, path, dim, normal, t1, windo
     plotter.close()
 
 
+def _check_out(out):
+    """``out`` as a picture file (``.png``: not a folder, in a writable folder) or a
+    folder (not a file), checked before any work."""
+    if out.suffix.lower() == ".png":
+        output_file(out, "--out")
+    elif out.exists() and not out.is_dir():
+        raise InputError("--out", str(out), "is a file; give a folder or a name ending in .png")
+
+
 def _targets(out, out_dir, field, step, dim):
     """(picture of the block, picture of the curves or None) for ``out``."""
     out = Path(out) if out is not None else Path(out_dir) / "pictures"
     if out.suffix.lower() == ".png":
-        if out.is_dir():
-            raise InputError("--out", str(out), "is a folder; a picture file must not be")
         curves = out.with_name(f"{out.stem}_contact.png") if dim == 2 else None
         return out, curves
-    if out.exists() and not out.is_dir():
-        raise InputError("--out", str(out), "is a file; give a folder or a name ending in .png")
     curves = out / f"contact_step_{step:05d}.png" if dim == 2 else None
     return out / f"{field}_step_{step:05d}.png", curves
 
@@ -393,6 +399,8 @@ def plot_field(
     import pyvista
 
     out_dir = Path(out_dir)
+    if out is not None:
+        _check_out(Path(out))
     entries = _step_entries(out_dir)
     check_rendering()
     pyvista.OFF_SCREEN = True
