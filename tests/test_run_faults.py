@@ -111,6 +111,7 @@ def test_second_run_into_a_busy_folder_stops_at_once(tmp_path):
     """Two real processes: the second exits 2 naming the folder, in seconds, while the
     first goes on; the first's folder is whole (each row once, every entry readable)."""
     d = tomllib.loads(SCENE)
+    d["load"][1]["steps"] = 160  # long enough to outlast two more start-ups on a busy machine
     scene = _write_scene(tmp_path, d)
     out = tmp_path / "out"
     first = _fefric("run", str(scene), "--out", str(out), "--quiet")
@@ -131,7 +132,7 @@ def test_second_run_into_a_busy_folder_stops_at_once(tmp_path):
     assert resume.wait(timeout=120) == 2 and first.poll() is None
     assert first.wait(timeout=300) == 0, first.stderr.read()
     n, checkpoint = consistent(out, HISTORY_COLUMNS + WEAR_COLUMNS)
-    assert n == checkpoint == 43 and len(read_pvd(out)) == 43
+    assert n == checkpoint == 163 and len(read_pvd(out)) == 163
 
 
 # --- kill -9, stale temporaries, resume from the folder alone --------------------------
