@@ -135,8 +135,9 @@ def test_stick_penalties_from_10_to_10000(name, penalty, tmp_path):
 def test_strongly_curved_limit_surface(tmp_path, monkeypatch):
     """A superellipse with n = 1.1 (the default scene's law otherwise): near its tips the
     slip direction turns fast with the force direction, and full Newton steps alternate
-    between two iterates in some sliding steps; backtracking (only when a full step raises
-    the residual) converges every step within 8 iterations."""
+    between two iterates in some sliding steps; a shorter step (only when a full
+    step changes no node's branch and lowers the residual by less than half) converges
+    every step within 8 iterations."""
     import fefric.solve.newton as newton
 
     d = copy.deepcopy(DEFAULT_SCENE)
@@ -144,8 +145,8 @@ def test_strongly_curved_limit_surface(tmp_path, monkeypatch):
     summary = run_scene(scene_from_dict(d), tmp_path / "backtracking", write=False)
     assert max(summary.newton_iterations) <= MAX_ITERATIONS, summary.newton_iterations
 
-    def full_steps(path, contact, x, step, norm, halvings=3):
-        return full_step(path, contact, x, step, norm, halvings=0)
+    def full_steps(path, contact, x, step, norm, status, halvings=3):
+        return full_step(path, contact, x, step, norm, status, halvings=0)
 
     full_step = newton._step_length
     monkeypatch.setattr(newton, "_step_length", full_steps)

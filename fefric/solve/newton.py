@@ -12,7 +12,8 @@ primal–dual active set (``fefric.contact.complementarity``). Each iteration
    f̂ and the tangent blocks K_c (block diagonal, one dim × dim block per contact node);
 3. solves the correction J Δz = K̄ z − F̄ − P f̂, J = K̄ + P K_c Pᵀ: the only thing the
    paths do differently (``path.correct``);
-4. takes the step (the full step, unless it raises the residual: :func:`_step_length`)
+4. takes the step (the full step, unless it changes no node's branch and lowers the
+   residual by less than half: :func:`_step_length`)
    and moves the traction iterate with it.
 
 The traction iterate keeps a slipping node from jumping to the opposite slip direction
@@ -142,7 +143,9 @@ def newton(path, contact, load, z0, tol, max_iter, interior=True):
             result.singular = True
             break
         target = linearization.after(-path.contact_displacement(step))
-        length, evaluated = _step_length(path, contact, x, step, np.linalg.norm(residual))
+        length, evaluated = _step_length(
+            path, contact, x, step, np.linalg.norm(residual), _status(response)
+        )
         x = x - length * step
         iterate = iterate.toward(target, length)
     result.z = path.finish(x, result.forces, z0, interior)
@@ -155,22 +158,36 @@ def _evaluate(path, contact, x):
     return forces, response, elastic, path.subtract_forces(elastic, forces)
 
 
-def _step_length(path, contact, x, step, norm, halvings=3):
-    """The full step if it lowers the residual norm, else the first of 1/2, 1/4, 1/8
-    that does, else the full step. Returns (length, the evaluation at the new iterate),
-    which the next iteration takes as its own (a full step costs no extra evaluation).
+def _status(response):
+    return None if response is None else response.status
 
-    The traction iterate keeps full steps good where the branches of the contact laws
-    change; this backtracking is for a smooth but strongly curved limit surface (a
-    superellipse near n = 1), where the full steps of Newton can alternate between two
-    iterates (BENCHMARKS.md, the Newton section)."""
-    length = 1.0
-    for _ in range(halvings + 1):
+
+def _step_length(path, contact, x, step, norm, status, halvings=3, enough=0.5):
+    """The full step, unless no node changes its branch (open, stick, slip) and the
+    full step lowers the residual norm by less than the factor ``enough``: then the best
+    of 1, 1/2, 1/4, 1/8 (halving while the residual falls). Returns (length, the
+    evaluation at the new iterate), which the next iteration takes as its own (a full
+    step costs no extra evaluation).
+
+    A full step that changes branches may raise the residual on its way to the solution
+    (the semismooth Newton of the complementarity functions converges locally, not
+    monotonically). One that changes none is a step of Newton on a smooth function,
+    which near the solution lowers the residual by far more than ``enough``; when it
+    does not, the function is strongly curved over the step (a superellipse near n = 1,
+    where full steps can overshoot back and forth between two iterates: BENCHMARKS.md,
+    the Newton section), and a shorter step is taken."""
+    trial = x - step
+    values = _evaluate(path, contact, trial)
+    best, best_norm = (1.0, (trial, *values)), np.linalg.norm(values[3])
+    if best_norm < enough * norm or not np.array_equal(_status(values[1]), status):
+        return best
+    length = 0.5
+    for _ in range(halvings):
         trial = x - length * step
         values = _evaluate(path, contact, trial)
-        if length == 1.0:
-            full = (1.0, (trial, *values))
-        if np.linalg.norm(values[3]) < norm:
-            return length, (trial, *values)
+        trial_norm = np.linalg.norm(values[3])
+        if not trial_norm < best_norm:
+            break
+        best, best_norm = (length, (trial, *values)), trial_norm
         length *= 0.5
-    return full
+    return best
