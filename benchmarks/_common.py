@@ -137,7 +137,10 @@ def add_growth_exponents(rows, last=None, keys=("step_s", "wall_s", "peak_mb")):
     if len(fit) < 2:
         return
     for key in keys:
-        k = np.polyfit(np.log([r["dofs"] for r in fit]), np.log([r[key] for r in fit]), 1)[0]
+        known = [r for r in fit if r.get(key) is not None]  # a measurement left out
+        if len(known) < 2:
+            continue
+        k = np.polyfit(np.log([r["dofs"] for r in known]), np.log([r[key] for r in known]), 1)[0]
         for r in rows:
             r[f"exponent_{key}"] = float(k)
 

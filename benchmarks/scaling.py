@@ -17,7 +17,9 @@ factorizations and Krylov iterations of the kept-factorization GMRES (the iterat
 path: AMG hierarchies built for J and FGMRES iterations), and, measured
 after the run in the same process (so that it does not raise the run's peak), one
 PARDISO Cholesky factorization of K_reg = K̄ + contact springs (the matrix the condensed
-path factors), the unit of ``run_over_factor``. The growth exponents are the slopes of
+path factors), the unit of ``run_over_factor``, with PARDISO's estimate of its memory
+(``factor_mb``; a factorization that would not fit in 0.8 of the available memory is
+not attempted). The growth exponents are the slopes of
 log(time) and log(memory) against log(DOFs) over the largest three sizes.
 
 Run: ``.venv/bin/python benchmarks/scaling.py --series 3d-friction [--budget 600]
@@ -93,7 +95,7 @@ def child(series, cells, path):
     from _common import SolverSpy, condensed_matrix, scene
 
     from fefric.run import run_scene
-    from fefric.solve.factorization import factorize
+    from fefric.solve.factorization import available_memory, factor_memory, factorize
 
     d = scene_dict(series, cells)
     if path != "auto":
@@ -115,9 +117,12 @@ def child(series, cells, path):
     paths = sorted({p.name for p in spy.solvers})
     del spy, s
     A, idx, _ = condensed_matrix(d)
-    t = time.perf_counter()
-    factorize(A, symmetric=True, backend="pardiso")
-    factor = time.perf_counter() - t
+    factor_mb = factor_memory(A, symmetric=True) / 2**20
+    factor = None  # a factorization that does not fit in memory is not attempted
+    if factor_mb * 2**20 < 0.8 * available_memory():
+        t = time.perf_counter()
+        factorize(A, symmetric=True, backend="pardiso")
+        factor = time.perf_counter() - t
     dim = len(cells)
     its = h["newton_iterations"]
     print(
@@ -130,7 +135,8 @@ def child(series, cells, path):
                 path="+".join(paths),
                 wall_s=wall,
                 factor_s=factor,
-                run_over_factor=wall / factor,
+                factor_mb=factor_mb,
+                run_over_factor=None if factor is None else wall / factor,
                 newton_total=int(its.sum()),
                 newton_max=int(its.max()),
                 newton_mean=float(its.mean()),
@@ -166,6 +172,7 @@ def main(argv=None):
         "wall_s",
         "factor_s",
         "run_over_factor",
+        "factor_mb",
         "newton_total",
         "newton_max",
         "jacobian_factorizations",
