@@ -10,9 +10,11 @@ Jobs:
   and Q = 0.5 μP; a 3D 8×8×4 block pressed in 3 steps;
 * the benchmark scenes: scaling.py's 3D block (1 press + 2 slides from stick to full
   slip; 16×16×8, at ``full`` also 24×24×12 and 32×32×16), its 1 press + 4 slides (each
-  slide in a new direction, from stick), targets.py's 20×20×10 (1 + 10), and
+  slide in a new direction, from stick), the friction series of scaling.py itself (1 press +
+  4 slides back and forth, 3D and 2D), targets.py's 20×20×10 (1 + 10), and
   work_precision.py's Hertz (penalties 1e2–1e4, 1 and 4 steps), sliding block (4×4×2 to
   8×8×4, 5 to 20 slide steps, penalties 1e2 and 1e3) and 2D wear block;
+* the sweep files of examples/sweeps/ (every variant, one by one);
 * every shipped scene with friction at ``penalty_tangential`` 1e1, 1e2, 1e3, 1e4.
 
 Run: ``.venv/bin/python benchmarks/examples_newton.py [--size small|full]``; writes
@@ -117,6 +119,15 @@ def _benchmark_scenes(size):
         name = "x".join(map(str, cells))
         jobs.append((f"scaling {name} (1 + 2)", _run(block_scene(cells, 1, 2))))
         jobs.append((f"scaling {name} (1 + 4 turning)", _run(_turning_slides(cells))))
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    scaling = importlib.import_module("scaling")
+    sizes = {"3d-friction": [(16, 16, 8)], "2d-friction": [(126, 32)]}
+    if size == "full":
+        sizes = {"3d-friction": [(16, 16, 8), (24, 24, 12)], "2d-friction": [(126, 32), (400, 100)]}
+    for series, cells_list in sizes.items():
+        for cells in cells_list:
+            name = f"scaling.py {series} {'x'.join(map(str, cells))} (1 + 4 reversing)"
+            jobs.append((name, _run(scaling.scene_dict(series, cells))))
     jobs.append(("targets 20x20x10 (1 + 10)", _run(block_scene((20, 20, 10), 1, 10))))
     meshes = ["half_cylinder_2d.msh"] + (["half_cylinder_2d_fine.msh"] if size == "full" else [])
     e_star = 1.0 / (1.0 - 0.3**2)
@@ -160,6 +171,24 @@ def _benchmark_scenes(size):
     return jobs
 
 
+def _sweep_files():
+    """The variants of each sweep file in examples/sweeps/, run one by one (their steps
+    together); examples/friction_map_3d.py and identify_law_3d.py run these sweeps."""
+    from fefric.sweeps import read_sweep, variants
+
+    def job(out, path):
+        its = []
+        for k, variant in enumerate(variants(read_sweep(path))):
+            summary = fefric.run.run_scene(variant.scene, f"{out}/{k}", write=False)
+            its += summary.newton_iterations
+        return its
+
+    return [
+        (f"sweep {path.name} (every variant)", lambda out, p=path: job(out, p))
+        for path in sorted((EXAMPLES / "sweeps").glob("*.toml"))
+    ]
+
+
 def _penalty_scenes():
     jobs = []
     for path in sorted((EXAMPLES / "scenes").glob("*.toml")):
@@ -186,7 +215,7 @@ def main(argv=None):
                 lambda out, p=path: fefric.run.run_scene(load_scene(p), out).newton_iterations,
             )
         )
-    jobs += _issue_scenes() + _benchmark_scenes(args.size) + _penalty_scenes()
+    jobs += _sweep_files() + _issue_scenes() + _benchmark_scenes(args.size) + _penalty_scenes()
     rows = []
     for name, job in jobs:
         with tempfile.TemporaryDirectory() as out, redirect_stdout(io.StringIO()):

@@ -132,6 +132,29 @@ def test_stick_penalties_from_10_to_10000(name, penalty, tmp_path):
     assert its.max() <= MAX_ITERATIONS and its.mean() <= 5.0, its
 
 
+@pytest.mark.parametrize(("normal", "tangential"), [(1e3, 1e1), (1e1, 1e3), (1e4, 1e2)])
+def test_normal_and_stick_penalties_far_apart(normal, tangential, tmp_path):
+    """A stiff normal penalty with a soft stick penalty (and the reverse): each blend's
+    weight scales with its own penalty, so that the pressure scaling the limit surface
+    does not swing between iterates (with one weight for both, ε_N = 100 ε_T made a node
+    at the edge of the contact zone cycle between open and closed: 33 iterations). The
+    sliding force stays the rule's."""
+    with open(EXAMPLES / "scenes" / "block_sliding_3d.toml", "rb") as f:
+        d = tomllib.load(f)
+    d["mesh"]["cells"] = [6, 6, 3]
+    d["contact"].update(penalty_normal=normal, penalty_tangential=tangential)
+    scene = scene_from_dict(d)
+    summary = run_scene(scene, tmp_path, write=False)
+    its = np.asarray(summary.newton_iterations)
+    assert its.max() <= MAX_ITERATIONS and its.mean() <= 5.0, its
+    last = np.genfromtxt(tmp_path / "history.csv", delimiter=",", names=True)[-1]
+    beta = np.arctan2(0.02, 0.05)
+    friction = -np.array([last["Ft1"], last["Ft2"]]) / last["Fn"]
+    rule = point_rule(scene.law, beta)
+    e_beta = np.array([np.cos(beta), np.sin(beta)])
+    assert friction @ e_beta == pytest.approx(float(rule.t_n), abs=1e-2)
+
+
 def test_strongly_curved_limit_surface(tmp_path, monkeypatch):
     """A superellipse with n = 1.1 (the default scene's law otherwise): near its tips the
     slip direction turns fast with the force direction, and full Newton steps alternate

@@ -10,10 +10,10 @@ of their own (Alart & Curnier 1991; Hüeber, Stadler & Wohlmuth 2008, for exact
 constraints), with the complementarity functions
 
 .. math::
-    C_n = p - \langle B_n \rangle, \qquad B_n = (1 - \rho)\, p + \rho\, p_{trial}(u),
+    C_n = p - \langle B_n \rangle, \qquad B_n = (1 - \rho_N)\, p + \rho_N\, p_{trial}(u),
 
     C_T = T - \Pi(B_T;\, \langle B_n \rangle), \qquad
-    B_T = (1 - \rho)\, T + \rho\, T_{trial}(u),
+    B_T = (1 - \rho_T)\, T + \rho_T\, T_{trial}(u),
 
 :math:`p_{trial} = \lambda - \varepsilon_N g(u)` (λ the augmented-Lagrangian multiplier,
 0 for the penalty), :math:`T_{trial} = T_n + \varepsilon_T \Delta s(u)`, and Π the return map
@@ -27,12 +27,15 @@ T = T_trial; on it, B_T − T = ρ (T_trial − T) is along the same flow direct
 (the stick branch is linear), so it slips as soon as its trial leaves the limit surface,
 as with ρ = 1; a slipping node's iterate is on the limit surface, so it sticks when its
 trial comes back inside, but it cannot jump to the opposite slip direction in one step
-(B_T moves by ρ times the trial's jump). The normal decision is that of ρ = 1 (the sign
-of p_trial), and a node that was open (p = T = 0) decides its friction branch like ρ = 1,
-since B_T and B_n then scale alike. With ρ_i = c k_i / (ε_T A_i), k_i the elastic block's
-tangential stiffness at node i and c = :data:`COMPLEMENTARITY_FRACTION`, the damping is
-relative to how far the block can move a node: the iteration counts do not depend on ε_T
-(BENCHMARKS.md, the Newton section).
+(B_T moves by ρ times the trial's jump). Each blend has its own weight,
+ρ_i = c k_i / (ε A_i), with k_i the elastic block's stiffness at node i (normal for ρ_N
+with ε = ε_N, tangential for ρ_T with ε = ε_T) and c = :data:`COMPLEMENTARITY_FRACTION`:
+the damping is relative to how far the block can move a node, so the iteration counts
+do not depend on the penalties. (With one ρ for both, a stiff ε_N and a soft ε_T made
+q = ⟨B_n⟩, the pressure the limit surface scales with, swing between iterates, and a
+node at the edge of the contact zone cycled between open and closed.) A node that was
+open (p = T = 0) compares ρ_T T_trial with the limit at ρ_N p_trial: at ρ_N = ρ_T that
+is the decision of ρ = 1 (BENCHMARKS.md, the Newton section).
 
 Linearized at the iterate (p_k, T_k) and solved for (Δp, ΔT) node by node, the equations
 give the predicted tractions at the current displacement and their derivatives in u::
@@ -56,7 +59,7 @@ from .return_map import friction_response
 
 __all__ = ["COMPLEMENTARITY_FRACTION", "NodalTractions", "Linearization", "linearize"]
 
-#: c in ρ_i = c k_i / (ε_T A_i): chosen by measurement (BENCHMARKS.md)
+#: c in ρ_i = c k_i / (ε A_i) (ρ_N, ρ_T): chosen by measurement (BENCHMARKS.md)
 COMPLEMENTARITY_FRACTION = 0.1
 _TIE = 1.0 + 1e-12
 
@@ -96,7 +99,16 @@ class Linearization:
 
 
 def linearize(
-    p_trial, traction_trial, iterate, rho, law, penalty_normal, penalty_tangential, normal, tangents
+    p_trial,
+    traction_trial,
+    iterate,
+    rho,
+    law,
+    penalty_normal,
+    penalty_tangential,
+    normal,
+    tangents,
+    rho_normal=None,
 ):
     """The linearized complementarity functions at ``iterate`` (see the module docstring).
 
@@ -105,11 +117,12 @@ def linearize(
     p_trial : (nc,) λ − ε_N g at the current displacement
     traction_trial : (nc, k) T_n + ε_T Δs at the current displacement
     iterate : NodalTractions (p_k, T_k)
-    rho : (nc,) weights in (0, 1]
+    rho : (nc,) weights ρ_T in (0, 1] of the tangential blend B_T
     law : friction law or None (frictionless)
     penalty_normal, penalty_tangential : ε_N, ε_T
     normal : (dim,) the plane's unit normal n
     tangents : (k, dim) its tangent basis R_T
+    rho_normal : (nc,) weights ρ_N in (0, 1] of the normal blend B_n; None: ``rho``
 
     Returns
     -------
@@ -117,7 +130,8 @@ def linearize(
     """
     nc = p_trial.size
     k, dim = tangents.shape
-    blend = (1.0 - rho) * iterate.pressure + rho * p_trial
+    rho_n = rho if rho_normal is None else rho_normal
+    blend = (1.0 - rho_n) * iterate.pressure + rho_n * p_trial
     active = blend >= 0.0  # as the penalty law: a node just touching (p = 0) is active
     pressure = np.where(active, p_trial, 0.0)
     dpressure_du = np.where(active[:, None], -penalty_normal * normal, 0.0)

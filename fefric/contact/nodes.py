@@ -69,8 +69,10 @@ class NodeToPlane:
     law: object | None  # friction law or None (frictionless)
     penalty_normal: float
     penalty_tangential: float
-    # (nc,) ρ of the complementarity functions (fefric.contact.complementarity); None: 1
+    # (nc,) ρ_T and ρ_N of the complementarity functions (fefric.contact.complementarity);
+    # None: 1
     trial_weight: np.ndarray | None = None
+    normal_weight: np.ndarray | None = None
 
     @property
     def dim(self):
@@ -147,6 +149,7 @@ class NodeToPlane:
             self.penalty_tangential,
             n,
             rt,
+            rho_normal=np.ones(gap.size) if self.normal_weight is None else self.normal_weight,
         )
         a = self.areas
         forces = a[:, None] * (lin.pressure[:, None] * n - lin.traction @ rt)

@@ -142,26 +142,37 @@ def build_model(scene, solver_kind=None, backend=None):
     scale = E / block.h_contact
     K = stiffness_matrix(block, E, nu)
     areas = lumped_nodal_areas(block, block.contact_facets, nodes)
+    penalty_normal = scene.contact.penalty_normal * scale
     penalty_tangential = scene.contact.penalty_tangential * scale
+    weight_normal, weight_tangential = _trial_weights(
+        K, block, plane, areas, penalty_normal, penalty_tangential
+    )
     node_to_plane = NodeToPlane(
         plane=plane,
         coordinates=block.points[nodes],
         areas=areas,
         law=scene.law,
-        penalty_normal=scene.contact.penalty_normal * scale,
+        penalty_normal=penalty_normal,
         penalty_tangential=penalty_tangential,
-        trial_weight=_trial_weight(K, block, plane, areas, penalty_tangential),
+        trial_weight=weight_tangential,
+        normal_weight=weight_normal,
     )
     kind = solver_kind or scene.solver.linear
     return Model(block, E, nu, K, node_to_plane, kind, backend=backend or scene.solver.backend)
 
 
-def _trial_weight(stiffness, block, plane, areas, penalty_tangential):
-    """ρ_i = c k_i / (ε_T A_i) of ``fefric.contact.complementarity``, at most 1, with k_i
-    the block's tangential stiffness at contact node i (its stiffness matrix's diagonal,
-    in the plane's tangential directions)."""
+def _trial_weights(stiffness, block, plane, areas, penalty_normal, penalty_tangential):
+    """(ρ_N, ρ_T) of ``fefric.contact.complementarity``: ρ_i = c k_i / (ε A_i), at most 1,
+    with k_i the block's stiffness at contact node i (its stiffness matrix's diagonal) in
+    the plane's normal direction for ρ_N (ε = ε_N) and in its tangential directions for
+    ρ_T (ε = ε_T): each blend moves its trial by c times what the block's stiffness does."""
     dim = block.dim
     dofs = dim * block.contact_nodes[:, None] + np.arange(dim)
     diagonal = stiffness.diagonal()[dofs]  # (nc, dim)
-    k = (diagonal @ (plane.tangents**2).T).mean(axis=1)
-    return np.minimum(1.0, COMPLEMENTARITY_FRACTION * k / (penalty_tangential * areas))
+    k_normal = diagonal @ plane.normal**2
+    k_tangential = (diagonal @ (plane.tangents**2).T).mean(axis=1)
+
+    def weight(k, penalty):
+        return np.minimum(1.0, COMPLEMENTARITY_FRACTION * k / (penalty * areas))
+
+    return weight(k_normal, penalty_normal), weight(k_tangential, penalty_tangential)
