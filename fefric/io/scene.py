@@ -4,8 +4,9 @@ A scene is a TOML file (README, "The scene file") read into a frozen :class:`Sce
 Every bad value raises :class:`fefric.errors.InputError` whose one-line message names
 the file, the dotted key (``contact.penalty_normal``, ``load[2].steps``), the value and
 what is allowed. Defaults live on the dataclasses only; the ``[mesh]`` table is checked
-in :mod:`fefric.io.scene_mesh`, the loads in :mod:`fefric.io.scene_loads`, the law
-tables by :mod:`fefric.laws`.
+in :mod:`fefric.io.scene_mesh`, the loads in :mod:`fefric.io.scene_loads`, the settings
+tables (material, plane, contact, solver, output) in :mod:`fefric.io.scene_settings`, the
+law tables by :mod:`fefric.laws`.
 
 >>> s = scene_from_dict({"mesh": {"box": [2.0, 1.0], "cells": [8, 4]},
 ...                      "load": [{"steps": 4, "displacement": [0.1, -0.01]}]})
@@ -14,8 +15,6 @@ tables by :mod:`fefric.laws`.
 """
 
 import copy
-import importlib.util
-import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -23,7 +22,6 @@ import numpy as np
 
 from fefric.errors import InputError
 from fefric.fem import check_facing
-from fefric.io.output import COMPRESSIONS
 from fefric.io.scene_loads import (
     Cycles,
     LoadSegment,
@@ -32,27 +30,26 @@ from fefric.io.scene_loads import (
     loads_to_dict,
 )
 from fefric.io.scene_mesh import MeshSpec, mesh_spec, mesh_to_dict
+from fefric.io.scene_settings import (
+    ContactSettings,
+    Material,
+    OutputSettings,
+    Plane,
+    SolverSettings,
+    contact_settings,
+    material_settings,
+    output_settings,
+    plane_settings,
+    solver_settings,
+)
 from fefric.laws import law_from_table, wear_from_table
-from fefric.solve.factorization import BACKENDS, pardiso_available
-from fefric.solve.paths import PATHS
 from fefric.validate import (
     CONTACT_ANISOTROPY_MIN,
     CONTACT_SUPERELLIPSE_N_MIN,
-    MAGNITUDE,
-    MAX_AUGMENTATIONS,
-    MAX_CUTS,
-    MAX_ITERATIONS,
-    PENALTY_RANGE,
     Shown,
     check_keys,
     check_table,
-    choice,
-    coordinate,
-    integer,
-    number,
     read_toml,
-    scale,
-    vector,
 )
 
 __all__ = [
@@ -107,70 +104,6 @@ _TOP_KEYS = (
     "solver",
     "output",
 )
-
-
-@dataclass(frozen=True)
-class Material:
-    """Linear elastic, isotropic: Young's modulus ``E`` > 0, Poisson's ratio ``nu``."""
-
-    E: float = 1.0
-    nu: float = 0.3
-
-
-@dataclass(frozen=True)
-class Plane:
-    """The rigid plane: a point, the unit normal (into the block), its velocity.
-
-    ``normal`` is normalised here, once; the contact layer takes it as given.
-    """
-
-    point: tuple[float, ...]
-    normal: tuple[float, ...]
-    velocity: tuple[float, ...]
-
-    @classmethod
-    def default(cls, dim):
-        """The plane through the origin with normal +y (2D) or +z (3D), at rest."""
-        zeros = (0.0,) * dim
-        return cls(point=zeros, normal=zeros[:-1] + (1.0,), velocity=zeros)
-
-
-@dataclass(frozen=True)
-class ContactSettings:
-    """Normal and tangential contact regularisation.
-
-    Penalties are in units of E/h (h the element size at the contact boundary);
-    ``tolerance`` is the augmented Lagrangian's admissible penetration relative to h.
-    """
-
-    method: str = "penalty"
-    penalty_normal: float = 100.0
-    penalty_tangential: float = 100.0
-    tolerance: float = 1e-4
-    max_augmentations: int = 20
-
-
-@dataclass(frozen=True)
-class SolverSettings:
-    """Newton: relative residual ``tolerance``, iteration cap, step cuts, the Newton path
-    (``linear``), the sparse direct solver (``backend``) and the wear increment limit."""
-
-    tolerance: float = 1e-10
-    max_iterations: int = 25
-    max_cuts: int = 6
-    linear: str = "auto"
-    backend: str = "auto"
-    max_wear_increment: float = 0.5
-
-
-@dataclass(frozen=True)
-class OutputSettings:
-    """Write the mesh fields and a checkpoint every ``every``-th step and at the last
-    (history.csv: every step); ``compression`` of the VTU files (one of
-    :data:`fefric.io.output.COMPRESSIONS`; sizes and write times in BENCHMARKS.md)."""
-
-    every: int = 1
-    compression: str = "zlib"
 
 
 @dataclass(frozen=True)
@@ -274,18 +207,18 @@ def _scene(d, file, base_dir):
             "wear is driven by the frictional dissipation: it needs a [friction] table",
         )
     loads = load_segments(d.get("load"), mesh.dim)
-    plane = _plane(check_table(d.get("plane", {}), "plane"), mesh.dim)
+    plane = plane_settings(check_table(d.get("plane", {}), "plane"), mesh.dim)
     if mesh.block is not None:
         check_facing(mesh.block, plane.normal)
     return Scene(
         mesh=mesh,
-        material=_material(check_table(d.get("material", {}), "material")),
+        material=material_settings(check_table(d.get("material", {}), "material")),
         plane=plane,
-        contact=_contact(check_table(d.get("contact", {}), "contact")),
+        contact=contact_settings(check_table(d.get("contact", {}), "contact")),
         loads=loads,
         cycles=cycles_table(d.get("cycles"), loads, d.get("load")),
-        solver=_solver(check_table(d.get("solver", {}), "solver")),
-        output=_output(check_table(d.get("output", {}), "output")),
+        solver=solver_settings(check_table(d.get("solver", {}), "solver")),
+        output=output_settings(check_table(d.get("output", {}), "output")),
         friction=friction,
         wear=wear,
         law=law,
@@ -315,114 +248,6 @@ def _check_contact_law(table, law):
             f"the limit curve is too thin for the contact return map: min f(α) / max f(α) = "
             f"{f.min() / f.max():.3g} must be >= {CONTACT_ANISOTROPY_MIN:g} in a scene",
         )
-
-
-def _material(t):
-    check_keys(t, ("E", "nu"), "material")
-    d = Material()
-    E = scale(t.get("E", d.E), "material.E")
-    nu = number(t.get("nu", d.nu), "material.nu")
-    if not -1.0 < nu < 0.5:
-        raise InputError("material.nu", t["nu"], "must be in (-1, 0.5)")
-    return Material(E=E, nu=nu)
-
-
-def _plane(t, dim):
-    check_keys(t, ("point", "normal", "velocity"), "plane")
-    d = Plane.default(dim)
-    point = vector(t.get("point", list(d.point)), "plane.point", length=dim, item=coordinate)
-    normal = vector(t.get("normal", list(d.normal)), "plane.normal", length=dim)
-    largest = max(abs(x) for x in normal)
-    if not largest > 0:
-        raise InputError("plane.normal", t["normal"], "must be a non-zero vector")
-    # scaled by its largest entry first: the squares of 1e200 or 1e-200 are not doubles
-    normal = tuple(x / largest for x in normal)
-    length = math.sqrt(sum(x * x for x in normal))
-    normal = tuple(x / length for x in normal)
-    velocity = vector(
-        t.get("velocity", list(d.velocity)), "plane.velocity", length=dim, item=coordinate
-    )
-    speed = math.sqrt(sum(v * v for v in velocity))
-    along = sum(v * n for v, n in zip(velocity, normal, strict=True))
-    if abs(along) > 1e-12 * max(1.0, speed):
-        raise InputError(
-            "plane.velocity",
-            t["velocity"],
-            f"must be tangential to the plane "
-            f"(its component along the normal is {along:g}, must be 0)",
-        )
-    return Plane(point=point, normal=normal, velocity=velocity)
-
-
-def _penalty(t, name, default):
-    low, high = PENALTY_RANGE
-    return number(t.get(name, default), f"contact.{name}", low=low, high=high)
-
-
-def _contact(t):
-    d = ContactSettings()
-    check_keys(t, tuple(asdict(d)), "contact")
-    return ContactSettings(
-        method=choice(t.get("method", d.method), "contact.method", ("penalty", "augmented")),
-        penalty_normal=_penalty(t, "penalty_normal", d.penalty_normal),
-        penalty_tangential=_penalty(t, "penalty_tangential", d.penalty_tangential),
-        tolerance=number(t.get("tolerance", d.tolerance), "contact.tolerance", 1e-12, 1.0),
-        max_augmentations=integer(
-            t.get("max_augmentations", d.max_augmentations),
-            "contact.max_augmentations",
-            low=1,
-            high=MAX_AUGMENTATIONS,
-        ),
-    )
-
-
-def _solver(t):
-    d = SolverSettings()
-    check_keys(t, tuple(asdict(d)), "solver")
-    # below 1e-15 the relative residual is under the rounding of the residual itself
-    tol = number(t.get("tolerance", d.tolerance), "solver.tolerance", 1e-15, 1.0, high_open=True)
-    backend = choice(t.get("backend", d.backend), "solver.backend", BACKENDS)
-    if backend == "pardiso" and not pardiso_available():
-        raise InputError(
-            "solver.backend",
-            backend,
-            "needs MKL PARDISO, which is not installed (pip install mkl); use 'auto' or 'superlu'",
-        )
-    linear = choice(t.get("linear", d.linear), "solver.linear", PATHS)
-    if linear == "iterative" and importlib.util.find_spec("pyamg") is None:
-        raise InputError(
-            "solver.linear",
-            linear,
-            "needs pyamg, which is not installed (pip install 'fefric[large]'); use 'auto'",
-        )
-    return SolverSettings(
-        tolerance=tol,
-        max_iterations=integer(
-            t.get("max_iterations", d.max_iterations),
-            "solver.max_iterations",
-            low=1,
-            high=MAX_ITERATIONS,
-        ),
-        max_cuts=integer(t.get("max_cuts", d.max_cuts), "solver.max_cuts", low=0, high=MAX_CUTS),
-        linear=linear,
-        backend=backend,
-        max_wear_increment=number(
-            t.get("max_wear_increment", d.max_wear_increment),
-            "solver.max_wear_increment",
-            low=0.0,
-            high=MAGNITUDE,
-            low_open=True,
-        ),
-    )
-
-
-def _output(t):
-    d = OutputSettings()
-    check_keys(t, tuple(asdict(d)), "output")
-    return OutputSettings(
-        every=integer(t.get("every", d.every), "output.every", low=1),
-        compression=choice(t.get("compression", d.compression), "output.compression", COMPRESSIONS),
-    )
 
 
 def scene_to_dict(scene):
