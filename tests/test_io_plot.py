@@ -163,7 +163,7 @@ def test_without_offscreen_rendering_plot_ends_with_one_line_naming_the_packages
 ):
     """Without the OpenGL libraries VTK dies with a segmentation fault: the check draws
     a test picture in a child process first. Here that child crashes as VTK would."""
-    import fefric.io.plot as plot
+    import fefric.io.plot_views as plot
 
     monkeypatch.setattr(plot, "_PROBE", "import os, signal; os.kill(os.getpid(), signal.SIGSEGV)")
     plot.check_rendering.cache_clear()
