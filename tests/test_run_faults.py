@@ -30,7 +30,8 @@ from fefric.errors import InputError
 from fefric.io.output import read_checkpoint, read_pvd
 from fefric.io.scene import scene_from_dict
 from fefric.io.toml_writer import dumps
-from fefric.run import HISTORY_COLUMNS, WEAR_COLUMNS, _interrupts_deferred, run_scene
+from fefric.run import HISTORY_COLUMNS, WEAR_COLUMNS, run_scene
+from fefric.run_stages import interrupts_deferred
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = {
@@ -434,7 +435,7 @@ def test_a_refused_run_leaves_no_folder(tmp_path):
 def test_signals_are_held_while_a_step_is_written(signum):
     reached = []
     with pytest.raises(KeyboardInterrupt):
-        with _interrupts_deferred():
+        with interrupts_deferred():
             os.kill(os.getpid(), signum)
             time.sleep(0.05)
             reached.append("the step's files")  # not interrupted

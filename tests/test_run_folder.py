@@ -19,6 +19,7 @@ from fefric.io.scene import load_scene, scene_from_dict, scene_to_dict
 from fefric.io.toml_writer import dumps
 from fefric.solve.factorization import pardiso_available
 from fefric.solve.model import build_model
+from fefric.solve.stepping import StepSolver
 from fefric.validate import read_toml
 
 EARLIER = ("step_00099.vtu", "results.pvd", "history.csv", "checkpoint_00099.npz")
@@ -176,14 +177,14 @@ def test_resume_checks_folder_and_scene(tmp_path, capsys):
 def test_convergence_failure_names_the_kept_steps(tmp_path, capsys, monkeypatch):
     """A step that cannot converge: run_scene's error carries the last converged step and
     the folder (data, not text); the command line says so in one line, exit 3."""
-    step = fefric.run.StepSolver.step
+    step = StepSolver.step
 
     def failing_third_step(self, u, time_old, values_old, load_step, *args, **kwargs):
         if load_step.number == 3:
             raise ConvergenceError("step 3: Newton did not converge after 6 step cuts")
         return step(self, u, time_old, values_old, load_step, *args, **kwargs)
 
-    monkeypatch.setattr(fefric.run.StepSolver, "step", failing_third_step)
+    monkeypatch.setattr(StepSolver, "step", failing_third_step)
     d = _scene(steps=4)
     d["output"] = {"every": 2}
     scene_file = _write(tmp_path, d)
@@ -231,13 +232,13 @@ def test_blas_threads_hold_during_the_run_only(tmp_path, monkeypatch, threads):
     """run_scene's blas_threads (the CLI's --blas-threads) is the OpenBLAS thread count
     while the steps are solved, and the caller's afterwards."""
     seen = []
-    step = fefric.run.StepSolver.step
+    step = StepSolver.step
 
     def recording(self, *args, **kwargs):
         seen.extend(i["num_threads"] for i in threadpool_info() if i["internal_api"] == "openblas")
         return step(self, *args, **kwargs)
 
-    monkeypatch.setattr(fefric.run.StepSolver, "step", recording)
+    monkeypatch.setattr(StepSolver, "step", recording)
     controller = ThreadpoolController().select(internal_api="openblas")
     if not controller.lib_controllers:
         pytest.skip("numpy and scipy do not use OpenBLAS here")
