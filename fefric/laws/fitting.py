@@ -10,7 +10,7 @@
 * :func:`fit_jacobs_model` — all four constants of Jacobs et al.'s eqn (37)
   (:func:`fefric.laws.wear.jacobs_model` evaluates it).
 
-The command ``fefric fit`` (:mod:`fefric.cli`) reads the data and writes the tables.
+The command ``fefric fit`` (:mod:`fefric.cli.fit`) reads the data and writes the tables.
 """
 
 import math

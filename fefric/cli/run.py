@@ -1,0 +1,158 @@
+"""``fefric run [SCENE.toml] [--out DIR | --resume DIR]``: run a scene into a results
+folder; its end (exit 3 for a step that cannot converge, 130 for an interrupt) names the
+steps kept."""
+
+import sys
+import traceback
+import warnings
+from pathlib import Path
+
+from fefric.cli.exits import EXIT_CONVERGENCE, EXIT_INPUT, EXIT_INTERRUPT, error, os_error
+from fefric.cli.options import add_debug, as_number
+from fefric.errors import ConvergenceError, InputError
+from fefric.validate import MAX_BLAS_THREADS, integer
+
+__all__ = ["add_parser", "command"]
+
+
+def add_parser(sub):
+    """The ``run`` subcommand's arguments."""
+    run = sub.add_parser(
+        "run",
+        help="run a scene (no file: the built-in default scene)",
+        description="Run a scene into a results folder. A folder that holds the results of "
+        "another scene is replaced only with --overwrite; one run at a time per folder.",
+    )
+    run.add_argument("scene", nargs="?", metavar="SCENE.toml", help="scene file")
+    run.add_argument("--out", metavar="DIR", help="results folder (default results/<scene>)")
+    run.add_argument(
+        "--resume",
+        metavar="DIR",
+        help="continue the run in DIR from its last checkpoint (its scene is DIR/scene.toml)",
+    )
+    run.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace the results of another scene in --out",
+    )
+    run.add_argument("--quiet", action="store_true", help="no progress output")
+    run.add_argument(
+        "--blas-threads",
+        default="1",
+        metavar="N",
+        help="OpenBLAS threads (default 1: fastest for the contact Newton's small systems)",
+    )
+    run.add_argument(
+        "--print-default",
+        action="store_true",
+        help="print the built-in default scene as TOML and exit",
+    )
+    add_debug(run)
+
+
+def command(args):
+    """Run the scene of ``args``; return the exit status."""
+    from fefric.io.output import last_step
+    from fefric.io.scene import default_scene, load_scene
+
+    if args.print_default:
+        from fefric.io.scene import DEFAULT_SCENE
+        from fefric.io.toml_writer import dumps
+
+        sys.stdout.write(dumps(DEFAULT_SCENE))
+        return 0
+    blas_threads = integer(
+        as_number(args.blas_threads), "--blas-threads", low=1, high=MAX_BLAS_THREADS
+    )
+    if args.resume:
+        out_dir = Path(args.resume)
+        if args.out and Path(args.out).resolve() != out_dir.resolve():
+            raise InputError(
+                "--out", args.out, f"must be the --resume folder {args.resume!r} (or left out)"
+            )
+        scene = load_scene(args.scene) if args.scene else _saved_scene(out_dir)
+    else:
+        scene = load_scene(args.scene) if args.scene else default_scene()
+        name = Path(args.scene).stem if args.scene else "default"
+        out_dir = Path(args.out) if args.out else Path("results") / name
+    from fefric.io.progress import Progress
+    from fefric.run import run_scene
+
+    start_step = (last_step(out_dir) or 0) if args.resume else 0
+    progress = Progress(scene.total_steps, quiet=args.quiet, start_step=start_step)
+    try:
+        with progress, warnings.catch_warnings():
+            # as in the tests: a RuntimeWarning (an overflow the solver did not expect)
+            # is an error of the step, reported in one line
+            warnings.simplefilter("error", RuntimeWarning)
+            summary = run_scene(
+                scene,
+                out_dir,
+                resume=bool(args.resume),
+                progress=progress,
+                blas_threads=blas_threads,
+                overwrite=args.overwrite,
+            )
+    except ConvergenceError as err:
+        error(f"{err}{_kept(out_dir, err.last_step)}", args.debug)
+        return EXIT_CONVERGENCE
+    except KeyboardInterrupt:
+        if args.debug:
+            traceback.print_exc()
+        print(f"fefric: interrupted{_kept(out_dir)}", file=sys.stderr)
+        return EXIT_INTERRUPT
+    except OSError as err:  # a full disk, a folder removed under the run
+        error(f"{os_error(err)}; the folder is consistent{_kept(out_dir)}", args.debug)
+        return EXIT_INPUT
+    _report_end(summary, out_dir, progress)
+    return 0
+
+
+def _saved_scene(out_dir):
+    """The scene of the run in ``out_dir`` (its ``scene.toml``), to resume it."""
+    from fefric.io.scene import load_scene
+    from fefric.run import SCENE_FILE
+
+    if not out_dir.is_dir():
+        what = "is a file, not a results folder" if out_dir.exists() else "no such results folder"
+        raise InputError("--resume", str(out_dir), what)
+    saved = out_dir / SCENE_FILE
+    if not saved.is_file():
+        raise InputError(
+            "--resume",
+            str(out_dir),
+            f"has no {SCENE_FILE}, so it holds no fefric run to resume (give its scene file "
+            "as well if it was run by an older fefric)",
+        )
+    return load_scene(saved)
+
+
+def _report_end(summary, out_dir, progress):
+    """The last line of a run: where its results are (or that it was complete)."""
+    total = summary.total_steps
+    if summary.first_step and summary.first_step == total:
+        print(
+            f"fefric: the run in {out_dir} is complete ({total} of {total} steps); "
+            "nothing to resume",
+            file=sys.stderr,
+        )
+        return
+    progress.message(
+        f"fefric: done, steps {summary.first_step + 1}-{total} in {summary.wall_seconds:.3g} s; "
+        f"results in {out_dir} (results.pvd for ParaView, history.csv)"
+    )
+
+
+def _kept(out_dir, written=None):
+    """``; results up to step N kept in DIR`` (N: ``written``, else the last row of the
+    folder's history), with the checkpoint a resume starts from when it is earlier."""
+    from fefric.io.output import last_history_step, last_step
+
+    written = last_history_step(out_dir) if written is None else written
+    checkpoint = last_step(out_dir)
+    if not written and checkpoint is None:
+        return f"; no step converged, nothing kept in {out_dir}"
+    text = f"; results up to step {written or checkpoint} kept in {out_dir}"
+    if checkpoint is not None and written and checkpoint < written:
+        text += f" (--resume continues from the checkpoint of step {checkpoint})"
+    return text
