@@ -17,15 +17,15 @@ The stages of the run (start or restore, then step, write, checkpoint) are those
 :class:`fefric.run_stages.Run`; the checks of a resume are in :mod:`fefric.run_resume`.
 """
 
-import signal
 import time as _time
-from contextlib import contextmanager, nullcontext
+from contextlib import nullcontext
 from pathlib import Path
 
 import numpy as np
 from threadpoolctl import ThreadpoolController
 
 from .errors import InputError
+from .interrupts import sigterm_as_interrupt
 from .io.folder import check_owner, folder_lock, make_folder
 from .io.scene import saved_scene_matches
 from .run_stages import HISTORY_COLUMNS, SCENE_FILE, WEAR_COLUMNS, Run, RunSummary
@@ -80,7 +80,7 @@ def run_scene(
     wall_start = _time.perf_counter()
     out_dir = Path(out_dir)
     key = "--resume" if resume else "--out"
-    with _openblas_threads(blas_threads), _sigterm_as_interrupt():
+    with _openblas_threads(blas_threads), sigterm_as_interrupt():
         if resume and not out_dir.is_dir():
             what = (
                 "is a file, not a results folder" if out_dir.exists() else "no such results folder"
@@ -120,21 +120,3 @@ def _openblas_threads(n):
     if n is None:
         return nullcontext()
     return ThreadpoolController().select(internal_api="openblas").limit(limits=int(n))
-
-
-@contextmanager
-def _sigterm_as_interrupt():
-    """SIGTERM raises KeyboardInterrupt, so a killed run ends like Ctrl-C."""
-
-    def handler(signum, frame):
-        raise KeyboardInterrupt
-
-    try:
-        previous = signal.signal(signal.SIGTERM, handler)
-    except ValueError:  # not the main thread
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)

@@ -7,11 +7,9 @@ Each converged step is written (its history.csv row first, then at output steps 
 to the end of the step's files (:func:`interrupts_deferred`).
 """
 
-import signal
 import sys
 import time as _time
 import xml.etree.ElementTree as ET
-from contextlib import contextmanager
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
@@ -20,6 +18,7 @@ import numpy as np
 from .contact.nodes import ContactState
 from .errors import ConvergenceError
 from .fem.mesh import vtk_cells
+from .interrupts import interrupts_deferred
 from .io.output import (
     HistoryWriter,
     SeriesWriter,
@@ -83,29 +82,6 @@ class RunSummary:
     ever_touched: bool = False
     first_step: int = 0  # the step a resumed run started after (0: a new run)
     total_steps: int = 0
-
-
-@contextmanager
-def interrupts_deferred():
-    """Within the block, Ctrl-C and SIGTERM wait: they take effect (KeyboardInterrupt)
-    when it ends, so that a step's files are written whole."""
-    pending = []
-
-    def hold(signum, frame):
-        pending.append(signum)
-
-    try:
-        previous = {s: signal.signal(s, hold) for s in (signal.SIGINT, signal.SIGTERM)}
-    except ValueError:  # not the main thread
-        yield
-        return
-    try:
-        yield
-    finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
-    if pending:
-        raise KeyboardInterrupt
 
 
 def _warn(text):

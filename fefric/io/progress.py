@@ -14,7 +14,7 @@ step 2/2  t = 1  Newton 2  ETA 0:00:00
 import sys
 import time as _time
 
-__all__ = ["Progress", "format_duration"]
+__all__ = ["Progress", "ProgressBar", "format_duration"]
 
 
 def format_duration(seconds):
@@ -27,33 +27,26 @@ def format_duration(seconds):
     return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
 
 
-class Progress:
-    """Report converged steps of a run.
+class ProgressBar:
+    """A count of ``total`` things done: a bar redrawn in place on a terminal, lines of
+    their own otherwise (subclasses say what a line holds).
 
     Parameters
     ----------
-    total_steps : int
-        Steps of the whole run.
-    quiet : bool
-        Print nothing.
-    stream : file
-        Where to print (default ``sys.stderr``); a bar if ``stream.isatty()``.
-    start_step : int
-        Steps already done (on resume); the ETA uses only the steps of this session.
-    clock : callable
-        Seconds since some origin (default ``time.monotonic``; tests pass their own).
+    total : things of the whole job; done : those done before this session (a resume)
+    quiet : print nothing
+    stream : where to print (default ``sys.stderr``); a bar if ``stream.isatty()``
+    clock : seconds since some origin (default ``time.monotonic``; tests pass their own)
     """
 
     width = 24
 
-    def __init__(self, total_steps, quiet=False, stream=None, start_step=0, clock=None):
-        self.total = int(total_steps)
+    def __init__(self, total, done=0, quiet=False, stream=None, clock=None):
+        self.total, self.start, self.done = int(total), int(done), int(done)
         self.quiet = quiet
         self.stream = sys.stderr if stream is None else stream
         self.clock = clock or _time.monotonic
-        self.start_step = int(start_step)
         self.t0 = self.clock()
-        self.step = self.start_step
         self._bar_open = False
         try:
             self.tty = bool(self.stream.isatty())
@@ -68,30 +61,18 @@ class Progress:
         return False
 
     def eta(self):
-        """Estimated seconds to the end from the mean time per step of this session."""
-        done = self.step - self.start_step
+        """Estimated seconds to the end from the mean time per thing of this session."""
+        done = self.done - self.start
         if done <= 0:
             return None
-        return (self.clock() - self.t0) / done * (self.total - self.step)
+        return (self.clock() - self.t0) / done * (self.total - self.done)
 
-    def update(self, step, time, iterations, residual=None):
-        """A step converged: its number (1-based), time, Newton iterations, residual."""
-        self.step = int(step)
-        if self.quiet:
-            return
-        eta = self.eta()
-        text = f"step {self.step}/{self.total}  t = {time:.6g}  Newton {iterations}"
-        if residual is not None:
-            text += f"  residual {residual:.2e}"
-        text += f"  ETA {format_duration(eta) if eta is not None else '?'}"
-        if self.tty:
-            filled = round(self.width * self.step / max(self.total, 1))
-            bar = "#" * filled + "." * (self.width - filled)
-            self.stream.write(f"\r[{bar}] {text}\x1b[K")
-            self._bar_open = True
-        else:
-            self.stream.write(text + "\n")
+    def _bar(self, text):
+        filled = round(self.width * self.done / max(self.total, 1))
+        bar = "#" * filled + "." * (self.width - filled)
+        self.stream.write(f"\r[{bar}] {text}\x1b[K")
         self.stream.flush()
+        self._bar_open = True
 
     def message(self, text):
         """A line of its own (a step cut, a warning), not overwritten by the bar."""
@@ -109,3 +90,40 @@ class Progress:
             self.stream.write("\n")
             self.stream.flush()
         self._bar_open = False
+
+
+class Progress(ProgressBar):
+    """Report converged steps of a run.
+
+    Parameters
+    ----------
+    total_steps : int
+        Steps of the whole run.
+    quiet : bool
+        Print nothing.
+    stream : file
+        Where to print (default ``sys.stderr``); a bar if ``stream.isatty()``.
+    start_step : int
+        Steps already done (on resume); the ETA uses only the steps of this session.
+    clock : callable
+        Seconds since some origin (default ``time.monotonic``; tests pass their own).
+    """
+
+    def __init__(self, total_steps, quiet=False, stream=None, start_step=0, clock=None):
+        super().__init__(total_steps, start_step, quiet, stream, clock)
+
+    def update(self, step, time, iterations, residual=None):
+        """A step converged: its number (1-based), time, Newton iterations, residual."""
+        self.done = int(step)
+        if self.quiet:
+            return
+        eta = self.eta()
+        text = f"step {self.done}/{self.total}  t = {time:.6g}  Newton {iterations}"
+        if residual is not None:
+            text += f"  residual {residual:.2e}"
+        text += f"  ETA {format_duration(eta) if eta is not None else '?'}"
+        if self.tty:
+            self._bar(text)
+        else:
+            self.stream.write(text + "\n")
+            self.stream.flush()

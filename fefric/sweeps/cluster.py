@@ -10,9 +10,9 @@ True
 
 import contextlib
 import os
-import signal
 
 from fefric.errors import InputError
+from fefric.interrupts import ignoring_interrupt
 
 __all__ = ["local_client", "scheduler_client", "local_cores", "DaskUnavailable"]
 
@@ -47,20 +47,6 @@ def local_cores():
 
 
 @contextlib.contextmanager
-def _ignoring_interrupt():
-    """SIGINT ignored within the block (in the main thread; elsewhere unchanged)."""
-    try:
-        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    except ValueError:  # not the main thread
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-
-
-@contextlib.contextmanager
 def local_client(workers=None):
     """A client of a new LocalCluster of ``workers`` (default: :func:`local_cores`)
     single-threaded worker processes; both are closed at the end of the block.
@@ -92,7 +78,7 @@ def local_client(workers=None):
 @contextlib.contextmanager
 def _local_cluster(distributed, dask, environ, workers):
     # the worker processes inherit SIGINT ignored: Ctrl-C is the client's to handle
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}), _ignoring_interrupt():
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}), ignoring_interrupt():
         cluster = distributed.LocalCluster(
             n_workers=workers or local_cores(),
             threads_per_worker=1,

@@ -14,12 +14,12 @@ variant and the summary, and ``resume`` skips the finished variants.
 import contextlib
 import copy
 import logging
-import signal
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from fefric.errors import InputError
+from fefric.interrupts import sigterm_as_interrupt
 from fefric.io.scene import scene_to_dict
 from fefric.validate import integer
 
@@ -64,24 +64,6 @@ def _client(client, scheduler, workers, notify):
     else:
         with local_client(workers) as own:
             yield own
-
-
-@contextlib.contextmanager
-def _terminate_as_interrupt():
-    """SIGTERM raises KeyboardInterrupt (in the main thread), as in ``fefric run``."""
-
-    def handler(signum, frame):
-        raise KeyboardInterrupt
-
-    try:
-        previous = signal.signal(signal.SIGTERM, handler)
-    except ValueError:  # not the main thread
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 def _quiet_dask_logs():
@@ -153,7 +135,7 @@ def run_sweep(
     # the cluster first: a scheduler that does not answer, or no dask, writes nothing
     cluster = _client(client, scheduler, workers, progress.message) if todo else None
     try:
-        with _terminate_as_interrupt(), cluster or contextlib.nullcontext() as dask:
+        with sigterm_as_interrupt(), cluster or contextlib.nullcontext() as dask:
             session.token = folders.prepare(out_dir, spec_record(spec))
             session.write_summary()
             if outcome.skipped:

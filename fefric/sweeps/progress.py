@@ -12,15 +12,12 @@ v000 ok  9.5 s on w1  [1/3 done, 0 failed, 2 running, ETA 0:00:20]
 v001 failed (step 3: no convergence)  1.0 s on w2  [2/3 done, 1 failed, 1 running, ETA 0:00:10]
 """
 
-import sys
-import time as _time
-
-from fefric.io.progress import format_duration
+from fefric.io.progress import ProgressBar, format_duration
 
 __all__ = ["SweepProgress"]
 
 
-class SweepProgress:
+class SweepProgress(ProgressBar):
     """Report finished variants of a sweep.
 
     Parameters
@@ -31,33 +28,9 @@ class SweepProgress:
     clock : seconds since some origin (default ``time.monotonic``)
     """
 
-    width = 24
-
     def __init__(self, total, skipped=0, quiet=False, stream=None, clock=None):
-        self.total, self.skipped, self.quiet = int(total), int(skipped), quiet
-        self.stream = sys.stderr if stream is None else stream
-        self.clock = clock or _time.monotonic
-        self.t0 = self.clock()
-        self.done, self.failed, self.running = self.skipped, 0, 0
-        self._bar_open = False
-        try:
-            self.tty = bool(self.stream.isatty())
-        except (AttributeError, ValueError):
-            self.tty = False
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-        return False
-
-    def eta(self):
-        """Seconds to the end, from this session's finished variants per second."""
-        done = self.done - self.skipped
-        if done <= 0:
-            return None
-        return (self.clock() - self.t0) / done * (self.total - self.done)
+        super().__init__(total, skipped, quiet, stream, clock)
+        self.failed, self.running = 0, 0
 
     def _status(self):
         eta = self.eta()
@@ -66,18 +39,11 @@ class SweepProgress:
             f"ETA {format_duration(eta) if eta is not None else '?'}"
         )
 
-    def _bar(self):
-        filled = round(self.width * self.done / max(self.total, 1))
-        bar = "#" * filled + "." * (self.width - filled)
-        self.stream.write(f"\r[{bar}] {self._status()}\x1b[K")
-        self.stream.flush()
-        self._bar_open = True
-
     def tick(self, running):
         """Redraw the bar (a terminal only) with the number of running variants."""
         self.running = running
         if self.tty and not self.quiet:
-            self._bar()
+            self._bar(self._status())
 
     def finished(self, row, running):
         """A variant finished (its summary row); ``running`` variants are still running."""
@@ -89,7 +55,7 @@ class SweepProgress:
         if self.tty:
             if row["status"] != "ok":
                 self.message(f"{row['variant']} failed: {row.get('message', '')}")
-            self._bar()
+            self._bar(self._status())
             return
         status = row["status"] if row["status"] == "ok" else f"failed ({row.get('message')})"
         self.stream.write(
@@ -97,20 +63,3 @@ class SweepProgress:
             f"[{self._status()}]\n"
         )
         self.stream.flush()
-
-    def message(self, text):
-        """A line of its own, not overwritten by the bar."""
-        if self.quiet:
-            return
-        if self._bar_open:
-            self.stream.write("\r\x1b[K")
-        self.stream.write(text + "\n")
-        self._bar_open = False
-        self.stream.flush()
-
-    def close(self):
-        """End the bar's line."""
-        if self._bar_open and not self.quiet:
-            self.stream.write("\n")
-            self.stream.flush()
-        self._bar_open = False
