@@ -5,8 +5,11 @@ that a signal in the first tenth of a second ends as any other interrupt (one li
 status 130) instead of a traceback or a silent exit 143.
 """
 
+import os
 import signal
 import sys
+
+EXIT_INTERRUPT = 130
 
 
 def _interrupt(signum, frame):
@@ -19,10 +22,19 @@ def entry():
     try:
         from fefric.cli import main
 
-        return main()
+        status = main()
     except KeyboardInterrupt:  # while importing the command line
         print("fefric: interrupted; nothing written", file=sys.stderr)
-        return 130
+        status = EXIT_INTERRUPT
+    if status == EXIT_INTERRUPT:
+        # An interrupt caught while the imports run can leave CPython's "unhandled
+        # KeyboardInterrupt" flag set although it was handled (about one signal in 15,
+        # 0.3 s after the start), and the interpreter then ends by killing itself with
+        # SIGINT instead of exiting with 130. Every file is written and closed by now.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
+    return status
 
 
 if __name__ == "__main__":
