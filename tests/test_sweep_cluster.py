@@ -70,6 +70,13 @@ def _rows(path):
         return list(csv.DictReader(f))
 
 
+def _finished_rows(out):
+    try:
+        return sum(r["status"] in ("ok", "failed") for r in _rows(out / "summary.csv"))
+    except (OSError, KeyError):
+        return 0
+
+
 def _history(folder):
     rows = _rows(Path(folder) / "history.csv")
     keys = [k for k in rows[0] if k != "wall_s"]
@@ -184,8 +191,10 @@ def test_resume_after_interrupt_runs_only_the_missing_variants(tmp_path, capsys)
     out = tmp_path / "out"
     # Ctrl-C on a terminal: SIGINT to the whole process group (workers included)
     proc = _sweep([str(sweep), "--out", str(out), "--workers", "2"], start_new_session=True)
-    deadline = time.monotonic() + 120
-    while len(list(out.glob("v*/sweep.json"))) < 2 and time.monotonic() < deadline:
+    deadline = time.monotonic() + 300
+    # two variants in summary.csv (the client writes a row when a result comes back, a
+    # moment after the worker's sweep.json): a busy machine must not decide the count
+    while _finished_rows(out) < 2 and time.monotonic() < deadline:
         time.sleep(0.02)
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=120)
