@@ -21,9 +21,11 @@ def make_law(name, theta=0.7):
     return law_from_table({**LAW_TABLES[name], "theta": theta})
 
 
-def complementarity(p_trial, t_trial, p, t, rho, law):
-    """(C_n, C_T) of the module docstring, straight from their definitions."""
-    blend = (1.0 - rho) * p + rho * p_trial
+def complementarity(p_trial, t_trial, p, t, rho, law, rho_normal=None):
+    """(C_n, C_T) of the module docstring, straight from their definitions (ρ_T = ``rho``,
+    ρ_N = ``rho_normal``, default the same)."""
+    rho_n = rho if rho_normal is None else rho_normal
+    blend = (1.0 - rho_n) * p + rho_n * p_trial
     q = np.maximum(blend, 0.0)
     b = (1.0 - rho)[:, None] * t + rho[:, None] * t_trial
     projected = friction_response(b, q, blend >= 0.0, law)[0]
@@ -79,21 +81,29 @@ def test_solutions_are_fixed_points_for_every_weight(name, dim):
     solution = NodalTractions(resp.pressure, resp.traction)
     p_trial = -EPS_N * contact.gap(u, 0.0, state)
     t_trial = state.traction + EPS_T * contact.slip_increment(u, 0.0, state)
-    for rho in (np.full(len(u), 1e-4), rng.uniform(0.01, 1.0, len(u))):
-        c_n, c_t = complementarity(p_trial, t_trial, solution.pressure, solution.traction, rho, law)
+    weights = [(np.full(len(u), 1e-4), None), (rng.uniform(0.01, 1.0, len(u)), None)]
+    weights.append((rng.uniform(0.01, 1.0, len(u)), rng.uniform(1e-4, 1.0, len(u))))
+    for rho, rho_normal in weights:
+        c_n, c_t = complementarity(
+            p_trial, t_trial, solution.pressure, solution.traction, rho, law, rho_normal
+        )
         assert np.abs(c_n).max() <= 1e-12 * np.abs(p_trial).max()
         assert np.abs(c_t).max() <= 1e-10 * np.abs(t_trial).max()
-        contact = NodeToPlane(**{**contact.__dict__, "trial_weight": rho})
+        contact = NodeToPlane(
+            **{**contact.__dict__, "trial_weight": rho, "normal_weight": rho_normal}
+        )
         predicted = contact.linearize(u, 0.0, state, solution)[0]
         np.testing.assert_allclose(predicted, forces, rtol=0, atol=1e-9 * np.abs(forces).max())
 
 
+@pytest.mark.parametrize("separate_weights", [False, True], ids=["one-weight", "rho_N-rho_T"])
 @pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("name", ["coulomb", "elliptic-p0.5", "super4-elliptic", "asperity"])
-def test_linearization_is_consistent(name, dim):
+def test_linearization_is_consistent(name, dim, separate_weights):
     """The linearized functions are those of the Newton step: along the step
     (Δu, Δp, ΔT) to the predicted tractions, C(x + t Δx) = (1 − t) C(x) + O(t²)
-    (a directional finite difference), at a traction iterate off the solution."""
+    (a directional finite difference), at a traction iterate off the solution; with
+    one weight for both blends and with a ρ_N of its own."""
     law = make_law(name)
     contact, state, u, rng = nodes(law, dim, seed=3)
     resp = contact.response(u, 0.0, state)[1]
@@ -102,6 +112,7 @@ def test_linearization_is_consistent(name, dim):
         resp.traction + 0.02 * rng.normal(size=resp.traction.shape),
     )
     rho = contact.trial_weight
+    rho_normal = rng.uniform(1e-3, 1.0, len(u)) if separate_weights else None
     du = 1e-4 * rng.normal(size=u.shape)
     lin = linearize(
         -EPS_N * contact.gap(u, 0.0, state),
@@ -113,6 +124,7 @@ def test_linearization_is_consistent(name, dim):
         EPS_T,
         contact.plane.normal,
         contact.plane.tangents,
+        rho_normal=rho_normal,
     )
     target = lin.after(du)
 
@@ -122,7 +134,7 @@ def test_linearization_is_consistent(name, dim):
         tr = iterate.traction + t * (target.traction - iterate.traction)
         p_trial = -EPS_N * contact.gap(ut, 0.0, state)
         t_trial = state.traction + EPS_T * contact.slip_increment(ut, 0.0, state)
-        c_n, c_t = complementarity(p_trial, t_trial, p, tr, rho, law)
+        c_n, c_t = complementarity(p_trial, t_trial, p, tr, rho, law, rho_normal)
         return np.concatenate([c_n, c_t.ravel()])
 
     c0 = functions(0.0)

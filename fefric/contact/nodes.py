@@ -69,8 +69,8 @@ class NodeToPlane:
     law: object | None  # friction law or None (frictionless)
     penalty_normal: float
     penalty_tangential: float
-    # (nc,) ρ_T and ρ_N of the complementarity functions (fefric.contact.complementarity);
-    # None: 1
+    # (nc,) ρ_T of the complementarity functions (fefric.contact.complementarity), None: 1;
+    # ρ_N, None: the same as ρ_T
     trial_weight: np.ndarray | None = None
     normal_weight: np.ndarray | None = None
 
@@ -149,7 +149,7 @@ class NodeToPlane:
             self.penalty_tangential,
             n,
             rt,
-            rho_normal=np.ones(gap.size) if self.normal_weight is None else self.normal_weight,
+            rho_normal=self.normal_weight,
         )
         a = self.areas
         forces = a[:, None] * (lin.pressure[:, None] * n - lin.traction @ rt)
