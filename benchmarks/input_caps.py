@@ -74,24 +74,14 @@ def fit_cost():
     }
 
 
-class _StopAfter:
-    def __init__(self, k):
-        self.k = k
-
-    def update(self, step, *args, **kwargs):
-        if step == self.k:
-            raise KeyboardInterrupt
-
-    def message(self, text):
-        pass
-
-
 def _forces(folder):
     h = np.genfromtxt(Path(folder) / "history.csv", delimiter=",", names=True)
     return np.column_stack([h["Fx"], h["Fy"], h["Fn"]])
 
 
 def resume_differences(label, d, stop):
+    from test_run_faults import _StopAfter  # a progress display that interrupts at step k
+
     scene = scene_from_dict(copy.deepcopy(d))
     with tempfile.TemporaryDirectory() as tmp:
         full = run_scene(scene, f"{tmp}/full")
