@@ -3,27 +3,38 @@ per-variant overhead.
 
 The sweep: the default scene's block at 10×10×5 (press, then a slide of 0.12 in 40
 steps) slid in 16 directions β (``load.1.direction``), VTU files written as in a
-default run. Measured, one after another in this process:
+default run. Measured in rounds, each of them one after another in this process (the
+machine's speed drifts by ±20 % over minutes: each round's ratios are taken within it,
+and the table gives their medians over ``--repeat`` rounds):
 
 - **serial**: the 16 scenes run one by one with ``run_scene`` in this process (what a
   user would do without a cluster; the solver already imported);
-- **1 worker / 2 workers**: ``run_sweep`` on a LocalCluster of that many single-threaded
-  worker processes, on a client made beforehand (cluster start-up timed apart), and the
-  same end to end (``fefric.sweep`` making its own cluster, as ``fefric sweep`` does);
+- **plain processes**: the same 16 runs on a ``multiprocessing`` pool of 2 single-threaded
+  processes, no Dask: what 2 processes on this machine can do at best (the ceiling of
+  any pool; the cores share their caches and the hypervisor's time);
+- **run_sweep** on ``fefric.sweeps.local_client`` with 1 and 2 workers, on a client made
+  beforehand (cluster start-up timed apart), and with 2 workers as Dask's own defaults
+  make them (``MALLOC_TRIM_THRESHOLD_`` and the profiler, which ``local_client`` leaves
+  out);
+- **end to end**: ``fefric.sweep`` making its own cluster of 2, as ``fefric sweep`` does;
 - **overhead per variant** (1 worker): (sweep wall time − the variants' own wall times on
   the worker) / 16: submitting, scheduling, moving the run folder into place, sweep.json
   and summary.csv.
 
 Run ``OPENBLAS_NUM_THREADS=1 python benchmarks/sweep.py [--variants 16] [--cells 10 10 5]
-[--out DIR]``; prints a table and writes results/bench/sweep.csv. The runs go to tmpfs
-(/dev/shm) where there is one: every step is fsynced, which on a disk measures the disk.
-The speed-up needs two idle cores: run it when the load average is low (it is printed).
+[--repeat 3] [--out DIR]``; prints a table and writes results/bench/sweep.csv. The runs
+go to tmpfs (/dev/shm) where there is one: every step is fsynced, which on a disk
+measures the disk. The speed-up needs two idle cores: run it when the load average is
+low (it is printed).
 """
 
 import argparse
+import contextlib
 import math
+import multiprocessing
 import os
 import shutil
+import statistics
 import sys
 import time
 from pathlib import Path
@@ -35,10 +46,12 @@ from _common import RESULTS, block_scene, machine, table, write_csv  # noqa: E40
 import fefric  # noqa: E402
 from fefric.run import run_scene  # noqa: E402
 from fefric.sweeps import local_client, run_sweep, spec_from_python, variants  # noqa: E402
+from fefric.sweeps.cluster import SINGLE_THREADED  # noqa: E402
+from fefric.sweeps.worker_plugin import QuietWorker  # noqa: E402
 
 SHM = Path("/dev/shm/fefric-bench-sweep")
-COLUMNS = ("run", "workers", "variants", "wall_s", "startup_s", "variant_s_sum", "speedup",
-           "overhead_per_variant_ms", "loadavg")  # fmt: skip
+COLUMNS = ("run", "workers", "variants", "wall_s", "wall_min_s", "wall_max_s", "startup_s",
+           "variant_s", "speedup", "overhead_per_variant_ms", "loadavg")  # fmt: skip
 
 
 def base_scene(cells):
@@ -59,23 +72,58 @@ def _load():
     return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
-def serial(spec, out):
-    """The variants one by one in this process; (wall, per-variant walls)."""
-    shutil.rmtree(out, ignore_errors=True)
-    walls = []
-    start = time.perf_counter()
-    for v in variants(spec):
-        t = time.perf_counter()
-        run_scene(v.scene, out / v.id)
-        walls.append(time.perf_counter() - t)
-    return time.perf_counter() - start, walls
-
-
-def on_cluster(spec, out, workers):
-    """run_sweep on a LocalCluster made beforehand: (startup, wall, variants' own walls)."""
-    shutil.rmtree(out, ignore_errors=True)
+def _timed_run(job):
+    scene, out = job
     t = time.perf_counter()
-    with local_client(workers) as client:
+    run_scene(scene, Path(out))
+    return time.perf_counter() - t
+
+
+def _pinned():
+    """A pool process: BLAS on one thread, as a sweep worker (set before numpy loads)."""
+    os.environ.update(SINGLE_THREADED)
+    import fefric.run  # noqa: F401  (the solver imported before the clock starts)
+
+
+def serial(spec, out):
+    """The variants one by one in this process: (wall, their own walls)."""
+    walls = [_timed_run((v.scene, out / v.id)) for v in variants(spec)]
+    return sum(walls), walls
+
+
+def plain_processes(spec, out, workers):
+    """The variants on a pool of plain processes: (start-up, wall, their own walls)."""
+    jobs = [(v.scene, str(out / v.id)) for v in variants(spec)]
+    t = time.perf_counter()
+    context = multiprocessing.get_context("spawn")
+    with context.Pool(workers, initializer=_pinned) as pool:
+        pool.map(abs, range(workers))  # the processes started and their imports done
+        startup = time.perf_counter() - t
+        t = time.perf_counter()
+        walls = pool.map(_timed_run, jobs, chunksize=1)
+        return startup, time.perf_counter() - t, walls
+
+
+@contextlib.contextmanager
+def dask_default_client(workers):
+    """A LocalCluster as Dask's defaults make it (BLAS pinned as in ``local_client``)."""
+    import dask
+    import distributed
+
+    environ = {**dask.config.get("distributed.nanny.pre-spawn-environ"), **SINGLE_THREADED}
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
+        cluster = distributed.LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+        )
+    with cluster, distributed.Client(cluster) as client:
+        client.register_plugin(QuietWorker())  # as local_client: logs and SIGINT only
+        yield client
+
+
+def on_cluster(spec, out, make_client, workers):
+    """run_sweep on a cluster made beforehand: (start-up, wall, the variants' own walls)."""
+    t = time.perf_counter()
+    with make_client(workers) as client:
         client.run(lambda: __import__("fefric.run"))  # workers import the solver first
         startup = time.perf_counter() - t
         t = time.perf_counter()
@@ -87,17 +135,60 @@ def on_cluster(spec, out, workers):
 
 def end_to_end(base, n, out, workers):
     """fefric.sweep making its own LocalCluster, as the command line does."""
-    shutil.rmtree(out, ignore_errors=True)
     t = time.perf_counter()
     rows = fefric.sweep(base, grid(n), out=out, workers=workers)
     assert all(r["status"] == "ok" for r in rows)
-    return time.perf_counter() - t
+    return None, time.perf_counter() - t, None
+
+
+def rounds(spec, base, n, out, repeat):
+    """Each way of running the sweep, ``repeat`` rounds: {name: [(wall, start-up,
+    variant walls, speed-up against the round's serial, load)]}."""
+    ways = {
+        ("serial, one process", 1): lambda o: (None, *serial(spec, o)),
+        ("plain processes, no Dask", 2): lambda o: plain_processes(spec, o, 2),
+        ("run_sweep, local_client", 1): lambda o: on_cluster(spec, o, local_client, 1),
+        ("run_sweep, local_client", 2): lambda o: on_cluster(spec, o, local_client, 2),
+        ("run_sweep, Dask's defaults", 2): lambda o: on_cluster(spec, o, dask_default_client, 2),
+        ("fefric.sweep end to end", 2): lambda o: end_to_end(base, n, o, 2),
+    }
+    measured = {key: [] for key in ways}
+    for r in range(repeat):
+        t_serial = None
+        for key, way in ways.items():
+            folder = out / f"{key[0][:6]}{key[1]}".replace(" ", "_")
+            shutil.rmtree(folder, ignore_errors=True)
+            load = _load()
+            startup, wall, walls = way(folder)
+            t_serial = t_serial or wall
+            measured[key].append((wall, startup, walls, t_serial / wall, load))
+            shutil.rmtree(folder, ignore_errors=True)
+        print(f"round {r + 1}: " + ", ".join(f"{k[0]} ×{k[1]} {m[-1][0]:.2f} s"
+                                             for k, m in measured.items()), flush=True)  # fmt: skip
+    return measured
+
+
+def row(key, runs, n):
+    (name, workers), median = key, statistics.median
+    walls = [w for w, *_ in runs]
+    out = {"run": name, "workers": workers, "variants": n, "wall_s": median(walls),
+           "wall_min_s": min(walls), "wall_max_s": max(walls),
+           "speedup": median(s for *_, s, _ in runs), "loadavg": runs[0][-1]}  # fmt: skip
+    if runs[0][1] is not None:
+        out["startup_s"] = median(s for _, s, *_ in runs)
+    if runs[0][2] is not None:
+        out["variant_s"] = median(sum(v) / n for _, _, v, *_ in runs)
+        if name.startswith("run_sweep") and workers == 1:
+            own = [(w - sum(v)) / n for w, _, v, *_ in runs]
+            out["overhead_per_variant_ms"] = 1e3 * median(own)
+    return out
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--variants", type=int, default=16)
     parser.add_argument("--cells", type=int, nargs=3, default=[10, 10, 5])
+    parser.add_argument("--repeat", type=int, default=3, help="rounds (medians are shown)")
     parser.add_argument(
         "--out",
         type=Path,
@@ -109,37 +200,12 @@ def main(argv=None):
     print(machine())
     base = base_scene(args.cells)
     spec = spec_from_python(base, grid(args.variants))
-    out = args.out
-    n = args.variants
-    rows = []
-    load = _load()
-    wall, walls = serial(spec, out / "serial")
-    rows.append({"run": "serial, one process", "workers": 1, "variants": n, "wall_s": wall,
-                 "variant_s_sum": sum(walls), "loadavg": load})  # fmt: skip
-    t_serial = wall
-    for workers in (1, 2):
-        load = _load()
-        startup, wall, own = on_cluster(spec, out / f"cluster{workers}", workers)
-        rows.append(
-            {
-                "run": "run_sweep, cluster made before",
-                "workers": workers,
-                "variants": n,
-                "wall_s": wall,
-                "startup_s": startup,
-                "variant_s_sum": sum(own),
-                "speedup": t_serial / wall,
-                "overhead_per_variant_ms": 1e3 * (wall - sum(own) / workers) / n,
-                "loadavg": load,
-            }
-        )
-    load = _load()
-    wall = end_to_end(base, n, out / "end_to_end", 2)
-    rows.append({"run": "fefric.sweep end to end", "workers": 2, "variants": n, "wall_s": wall,
-                 "speedup": t_serial / wall, "loadavg": load})  # fmt: skip
-    table(rows, COLUMNS, f"Sweep of {n} variants, {args.cells} hex block, 42 steps each")
+    measured = rounds(spec, base, args.variants, args.out, args.repeat)
+    rows = [row(key, runs, args.variants) for key, runs in measured.items()]
+    table(rows, COLUMNS, f"Sweep of {args.variants} variants, {args.cells} hex block, "
+          f"42 steps each; medians of {args.repeat} rounds")  # fmt: skip
     write_csv("sweep.csv", rows, COLUMNS)
-    shutil.rmtree(out, ignore_errors=True)
+    shutil.rmtree(args.out, ignore_errors=True)
 
 
 if __name__ == "__main__":

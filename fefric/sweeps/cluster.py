@@ -2,7 +2,12 @@
 
 The local cluster has one single-threaded worker process per core, with BLAS and
 OpenMP pinned to one thread per worker before it imports numpy (the solver's small
-dense solves are fastest single-threaded, and a core per worker is the point).
+dense solves are fastest single-threaded, and a core per worker is the point). Two of
+Dask's defaults are left out there, as they slow a solver down (BENCHMARKS.md, the sweep
+section): ``MALLOC_TRIM_THRESHOLD_`` (which fixes glibc's mmap threshold, so that every
+array above 128 kB is mapped and unmapped afresh: 8 times the page faults and 10-30 % of a
+variant's time) and the statistical profiler (a thread sampling the stacks every 10 ms,
+for a dashboard the local cluster does not start).
 
 >>> local_cores() >= 1
 True
@@ -58,7 +63,7 @@ def local_client(workers=None):
 
     from .worker_plugin import QuietWorker
 
-    environ = {**dask.config.get("distributed.nanny.pre-spawn-environ", {}), **SINGLE_THREADED}
+    environ = dict(SINGLE_THREADED)
     # the nannies set these in this process too, before they start a worker: put back
     # what the caller had once the cluster is closed
     saved = {k: os.environ.get(k) for k in (*environ, "PYTHONHASHSEED")}
@@ -78,7 +83,11 @@ def local_client(workers=None):
 @contextlib.contextmanager
 def _local_cluster(distributed, dask, environ, workers):
     # the worker processes inherit SIGINT ignored: Ctrl-C is the client's to handle
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}), ignoring_interrupt():
+    settings = {
+        "distributed.nanny.pre-spawn-environ": environ,
+        "distributed.worker.profile.enabled": False,
+    }
+    with dask.config.set(settings), ignoring_interrupt():
         cluster = distributed.LocalCluster(
             n_workers=workers or local_cores(),
             threads_per_worker=1,
