@@ -19,22 +19,29 @@ and the table gives their medians over ``--repeat`` rounds):
 - **end to end**: ``fefric.sweep`` making its own cluster of 2, as ``fefric sweep`` does;
 - **overhead per variant** (1 worker): (sweep wall time − the variants' own wall times on
   the worker) / 16: submitting, scheduling, moving the run folder into place, sweep.json
-  and summary.csv.
+  and summary.csv;
+- **glibc's trim threshold**: 8 of the variants run one by one in a new process, with and
+  without ``MALLOC_TRIM_THRESHOLD_=65536`` (what Dask's nanny sets in its workers and
+  ``local_client`` leaves out), ``--malloc-pairs`` pairs: wall time, minor page faults,
+  system time.
 
 Run ``OPENBLAS_NUM_THREADS=1 python benchmarks/sweep.py [--variants 16] [--cells 10 10 5]
-[--repeat 3] [--out DIR]``; prints a table and writes results/bench/sweep.csv. The runs
-go to tmpfs (/dev/shm) where there is one: every step is fsynced, which on a disk
-measures the disk. The speed-up needs two idle cores: run it when the load average is
-low (it is printed).
+[--repeat 3] [--malloc-pairs 3] [--out DIR]``; prints tables and writes
+results/bench/sweep.csv and sweep_malloc.csv. The runs go to tmpfs (/dev/shm) where
+there is one: every step is fsynced, which on a disk measures the disk. The speed-up
+needs two idle cores: run it when the load average is low (it is printed).
 """
 
 import argparse
 import contextlib
+import json
 import math
 import multiprocessing
 import os
+import resource
 import shutil
 import statistics
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -111,13 +118,18 @@ def dask_default_client(workers):
     import distributed
 
     environ = {**dask.config.get("distributed.nanny.pre-spawn-environ"), **SINGLE_THREADED}
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
-        cluster = distributed.LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-        )
-    with cluster, distributed.Client(cluster) as client:
-        client.register_plugin(QuietWorker())  # as local_client: logs and SIGINT only
-        yield client
+    saved = dict(os.environ)  # the nannies set ``environ`` in this process too
+    try:
+        with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
+            cluster = distributed.LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            )
+        with cluster, distributed.Client(cluster) as client:
+            client.register_plugin(QuietWorker())  # as local_client: logs and SIGINT only
+            yield client
+    finally:
+        os.environ.clear()
+        os.environ.update(saved)
 
 
 def on_cluster(spec, out, make_client, workers):
@@ -156,6 +168,8 @@ def rounds(spec, base, n, out, repeat):
     for r in range(repeat):
         t_serial = None
         for key, way in ways.items():
+            # every process started here inherits this environment (glibc reads it at start)
+            assert "MALLOC_TRIM_THRESHOLD_" not in os.environ, key
             folder = out / f"{key[0][:6]}{key[1]}".replace(" ", "_")
             shutil.rmtree(folder, ignore_errors=True)
             load = _load()
@@ -184,11 +198,50 @@ def row(key, runs, n):
     return out
 
 
+MALLOC_COLUMNS = ("MALLOC_TRIM_THRESHOLD_", "pairs", "wall_s", "minor_faults", "system_s",
+                  "slowdown")  # fmt: skip
+
+
+def malloc_child(n, cells, out):
+    """(In a new process) ``n`` variants one by one; print wall, faults, system time."""
+    spec = spec_from_python(base_scene(cells), grid(16))
+    t = time.perf_counter()
+    for v in list(variants(spec))[:n]:
+        run_scene(v.scene, out / v.id)
+    wall = time.perf_counter() - t
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    shutil.rmtree(out, ignore_errors=True)
+    print(json.dumps({"wall_s": wall, "minor_faults": usage.ru_minflt, "system_s": usage.ru_stime}))
+
+
+def malloc_pairs(pairs, cells, out, n=8):
+    """Rows of :data:`MALLOC_COLUMNS`: the medians over ``pairs`` pairs of new processes
+    running ``n`` variants without and with Dask's trim threshold, one after the other."""
+    measured = {"unset": [], "65536": []}
+    for _ in range(pairs):
+        for value in measured:
+            env = {**os.environ, **SINGLE_THREADED}
+            env.pop("MALLOC_TRIM_THRESHOLD_", None)
+            if value != "unset":
+                env["MALLOC_TRIM_THRESHOLD_"] = value
+            argv = [sys.executable, __file__, "--malloc-child", str(n), "--cells", *map(str, cells),
+                    "--out", str(out / "malloc")]  # fmt: skip
+            done = subprocess.run(argv, env=env, capture_output=True, text=True, check=True)
+            measured[value].append(json.loads(done.stdout.strip().splitlines()[-1]))
+    rows, median = [], statistics.median
+    for value, runs in measured.items():
+        row = {k: median(r[k] for r in runs) for k in ("wall_s", "minor_faults", "system_s")}
+        rows.append({"MALLOC_TRIM_THRESHOLD_": value, "pairs": pairs, **row})
+    ratios = [b["wall_s"] / a["wall_s"] for a, b in zip(*measured.values(), strict=True)]
+    rows[1]["slowdown"] = median(ratios)
+    return rows
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--variants", type=int, default=16)
     parser.add_argument("--cells", type=int, nargs=3, default=[10, 10, 5])
-    parser.add_argument("--repeat", type=int, default=3, help="rounds (medians are shown)")
+    parser.add_argument("--repeat", type=int, default=3, help="rounds (medians); 0: none")
     parser.add_argument(
         "--out",
         type=Path,
@@ -196,15 +249,24 @@ def main(argv=None):
         help="the runs' folder (default on tmpfs: every step is fsynced, which on a "
         "disk-backed folder measures the disk)",
     )
+    parser.add_argument("--malloc-pairs", type=int, default=3, help="0: not measured")
+    parser.add_argument("--malloc-child", type=int, default=0, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.malloc_child:
+        return malloc_child(args.malloc_child, args.cells, args.out)
     print(machine())
     base = base_scene(args.cells)
     spec = spec_from_python(base, grid(args.variants))
-    measured = rounds(spec, base, args.variants, args.out, args.repeat)
-    rows = [row(key, runs, args.variants) for key, runs in measured.items()]
-    table(rows, COLUMNS, f"Sweep of {args.variants} variants, {args.cells} hex block, "
-          f"42 steps each; medians of {args.repeat} rounds")  # fmt: skip
-    write_csv("sweep.csv", rows, COLUMNS)
+    if args.repeat:
+        measured = rounds(spec, base, args.variants, args.out, args.repeat)
+        rows = [row(key, runs, args.variants) for key, runs in measured.items()]
+        table(rows, COLUMNS, f"Sweep of {args.variants} variants, {args.cells} hex block, "
+              f"42 steps each; medians of {args.repeat} rounds")  # fmt: skip
+        write_csv("sweep.csv", rows, COLUMNS)
+    if args.malloc_pairs:
+        rows = malloc_pairs(args.malloc_pairs, args.cells, args.out)
+        table(rows, MALLOC_COLUMNS, "8 variants one by one in a new process, medians of pairs")
+        write_csv("sweep_malloc.csv", rows, MALLOC_COLUMNS)
     shutil.rmtree(args.out, ignore_errors=True)
 
 

@@ -258,8 +258,8 @@ def test_api_direction_sweep_gives_coulomb_force_along_the_slip(tmp_path, cluste
 
 
 def test_local_cluster_workers_are_single_threaded_and_ignore_ctrl_c():
-    """BLAS pinned to one thread; without Dask's malloc trim threshold and profiler
-    (which slow a variant down: BENCHMARKS.md); SIGINT ignored."""
+    """BLAS pinned to one thread; without Dask's malloc trim threshold and profiler,
+    and with a slower tick (which slow a variant down: BENCHMARKS.md); SIGINT ignored."""
     from fefric.sweeps import local_client
 
     def probe():
@@ -269,7 +269,10 @@ def test_local_cluster_workers_are_single_threaded_and_ignore_ctrl_c():
         return (
             {k: os.environ.get(k) for k in names},
             signal.getsignal(signal.SIGINT) == signal.SIG_IGN,
-            dask.config.get("distributed.worker.profile.enabled"),
+            (
+                dask.config.get("distributed.worker.profile.enabled"),
+                dask.config.get("distributed.admin.tick.interval"),
+            ),
         )
 
     keys = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "MALLOC_TRIM_THRESHOLD_", "PYTHONHASHSEED")
@@ -279,10 +282,10 @@ def test_local_cluster_workers_are_single_threaded_and_ignore_ctrl_c():
         threads = client.nthreads()
     assert {k: os.environ.get(k) for k in keys} == before  # this process's is put back
     assert len(info) == 2 and set(threads.values()) == {1}
-    for env, ignores_interrupt, profiling in info.values():
+    for env, ignores_interrupt, (profiling, tick) in info.values():
         assert env == {"OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
                        "MALLOC_TRIM_THRESHOLD_": None}  # fmt: skip
-        assert ignores_interrupt and not profiling
+        assert ignores_interrupt and not profiling and tick == "500ms"
 
 
 def test_results_come_back_with_the_task_when_the_worker_cannot_see_the_folder(tmp_path):

@@ -3,11 +3,11 @@
 The local cluster has one single-threaded worker process per core, with BLAS and
 OpenMP pinned to one thread per worker before it imports numpy (the solver's small
 dense solves are fastest single-threaded, and a core per worker is the point). Two of
-Dask's defaults are left out there, as they slow a solver down (BENCHMARKS.md, the sweep
-section): ``MALLOC_TRIM_THRESHOLD_`` (which fixes glibc's mmap threshold, so that every
-array above 128 kB is mapped and unmapped afresh: 8 times the page faults and 10-30 % of a
-variant's time) and the statistical profiler (a thread sampling the stacks every 10 ms,
-for a dashboard the local cluster does not start).
+Dask's defaults are left out there: ``MALLOC_TRIM_THRESHOLD_``, which fixes glibc's mmap
+threshold, so that every array above 128 kB is mapped and unmapped afresh (7 times the
+page faults, and a variant 7 % slower: BENCHMARKS.md, the sweep section), and the
+statistical profiler, a thread that samples the stacks every 10 ms for a dashboard the
+local cluster does not start; and its event loops tick every 500 ms, not 20 ms.
 
 >>> local_cores() >= 1
 True
@@ -27,6 +27,10 @@ SINGLE_THREADED = {
     "OPENBLAS_NUM_THREADS": "1",
     "MKL_NUM_THREADS": "1",
 }
+
+
+#: glibc's variable that Dask's nannies set (``distributed.nanny.pre-spawn-environ``)
+_TRIM = "MALLOC_TRIM_THRESHOLD_"
 
 
 class DaskUnavailable(RuntimeError):
@@ -64,9 +68,12 @@ def local_client(workers=None):
     from .worker_plugin import QuietWorker
 
     environ = dict(SINGLE_THREADED)
-    # the nannies set these in this process too, before they start a worker: put back
-    # what the caller had once the cluster is closed
-    saved = {k: os.environ.get(k) for k in (*environ, "PYTHONHASHSEED")}
+    # the nannies set these in this process too, before they start a worker, and the
+    # workers inherit this process's environment (where a cluster made with Dask's
+    # defaults may have left the trim threshold): put back what the caller had once
+    # the cluster is closed
+    saved = {k: os.environ.get(k) for k in (*environ, "PYTHONHASHSEED", _TRIM)}
+    os.environ.pop(_TRIM, None)
     try:
         with _local_cluster(distributed, dask, environ, workers) as cluster:
             with distributed.Client(cluster) as client:
@@ -86,6 +93,11 @@ def _local_cluster(distributed, dask, environ, workers):
     settings = {
         "distributed.nanny.pre-spawn-environ": environ,
         "distributed.worker.profile.enabled": False,
+        # every event loop (scheduler, client, nannies, workers) wakes at each tick to
+        # time itself: at Dask's 20 ms an idle cluster of 2 takes 16 % of a core
+        # (BENCHMARKS.md, the sweep section); the tick only warns of a blocked loop
+        "distributed.admin.tick.interval": "500ms",
+        "distributed.admin.system-monitor.interval": "2s",  # the dashboard's CPU graph
     }
     with dask.config.set(settings), ignoring_interrupt():
         cluster = distributed.LocalCluster(
