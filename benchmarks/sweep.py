@@ -20,16 +20,20 @@ and the table gives their medians over ``--repeat`` rounds):
 - **overhead per variant** (1 worker): (sweep wall time − the variants' own wall times on
   the worker) / 16: submitting, scheduling, moving the run folder into place, sweep.json
   and summary.csv;
+- **an idle cluster**: the CPU that a cluster of 2 takes while it runs nothing, over
+  ``--idle-seconds``, in the client's process (scheduler, nannies, client) and in each
+  worker: ``local_client`` against Dask's defaults;
 - **glibc's trim threshold**: 8 of the variants run one by one in a new process, with and
   without ``MALLOC_TRIM_THRESHOLD_=65536`` (what Dask's nanny sets in its workers and
   ``local_client`` leaves out), ``--malloc-pairs`` pairs: wall time, minor page faults,
   system time.
 
 Run ``OPENBLAS_NUM_THREADS=1 python benchmarks/sweep.py [--variants 16] [--cells 10 10 5]
-[--repeat 3] [--malloc-pairs 3] [--out DIR]``; prints tables and writes
-results/bench/sweep.csv and sweep_malloc.csv. The runs go to tmpfs (/dev/shm) where
-there is one: every step is fsynced, which on a disk measures the disk. The speed-up
-needs two idle cores: run it when the load average is low (it is printed).
+[--repeat 3] [--idle-seconds 10] [--malloc-pairs 3] [--out DIR]``; prints tables and
+writes results/bench/sweep.csv, sweep_idle.csv and sweep_malloc.csv. The runs go to
+tmpfs (/dev/shm) where there is one: every step is fsynced, which on a disk measures
+the disk. The speed-up needs two idle cores: run it when the load average is low (it is
+printed).
 """
 
 import argparse
@@ -198,6 +202,33 @@ def row(key, runs, n):
     return out
 
 
+IDLE_COLUMNS = ("cluster", "workers", "seconds", "client_process_cpu_pct", "worker_cpu_pct")
+
+
+def _cpu_seconds():
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
+def idle_rows(seconds, workers=2):
+    """CPU of an idle cluster, in % of a core: the client's process, each worker (mean)."""
+    rows = []
+    for name, make_client in (
+        ("local_client", local_client),
+        ("Dask's defaults", dask_default_client),
+    ):
+        with make_client(workers) as client:
+            time.sleep(1.0)  # started
+            client0, workers0 = _cpu_seconds(), client.run(_cpu_seconds)
+            time.sleep(seconds)
+            client1, workers1 = _cpu_seconds(), client.run(_cpu_seconds)
+        per_worker = [workers1[w] - workers0[w] for w in workers1]
+        rows.append({"cluster": name, "workers": workers, "seconds": seconds,
+                     "client_process_cpu_pct": 100 * (client1 - client0) / seconds,
+                     "worker_cpu_pct": 100 * statistics.mean(per_worker) / seconds})  # fmt: skip
+    return rows
+
+
 MALLOC_COLUMNS = ("MALLOC_TRIM_THRESHOLD_", "pairs", "wall_s", "minor_faults", "system_s",
                   "slowdown")  # fmt: skip
 
@@ -249,6 +280,7 @@ def main(argv=None):
         help="the runs' folder (default on tmpfs: every step is fsynced, which on a "
         "disk-backed folder measures the disk)",
     )
+    parser.add_argument("--idle-seconds", type=float, default=10.0, help="0: not measured")
     parser.add_argument("--malloc-pairs", type=int, default=3, help="0: not measured")
     parser.add_argument("--malloc-child", type=int, default=0, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -263,6 +295,10 @@ def main(argv=None):
         table(rows, COLUMNS, f"Sweep of {args.variants} variants, {args.cells} hex block, "
               f"42 steps each; medians of {args.repeat} rounds")  # fmt: skip
         write_csv("sweep.csv", rows, COLUMNS)
+    if args.idle_seconds:
+        rows = idle_rows(args.idle_seconds)
+        table(rows, IDLE_COLUMNS, "An idle local cluster: CPU in % of one core")
+        write_csv("sweep_idle.csv", rows, IDLE_COLUMNS)
     if args.malloc_pairs:
         rows = malloc_pairs(args.malloc_pairs, args.cells, args.out)
         table(rows, MALLOC_COLUMNS, "8 variants one by one in a new process, medians of pairs")

@@ -2,6 +2,7 @@
 a killed worker's variant rerun, ``--resume`` after an interrupt, the Python API."""
 
 import csv
+import json
 import math
 import os
 import signal
@@ -255,6 +256,29 @@ def test_api_direction_sweep_gives_coulomb_force_along_the_slip(tmp_path, cluste
     assert [r["wall_s"] for r in again] == [r["wall_s"] for r in rows]
     with pytest.raises(fefric.errors.InputError, match="holds an earlier sweep"):
         fefric.sweep(base, grid, client=client, out=tmp_path / "s")
+
+
+def test_the_workers_config_file_gives_the_local_clusters_settings():
+    """examples/dask/workers.yaml (for `dask worker` on other machines, README) makes
+    Dask's workers as the local cluster's: the same settings, no trim threshold."""
+    from fefric.sweeps.cluster import SINGLE_THREADED, WORKER_SETTINGS
+
+    probe = textwrap.dedent(
+        """
+        import json, dask, distributed
+        from distributed.nanny import _get_env_variables
+        print(json.dumps([dask.config.get(k) for k in json.loads(input())]
+                         + [_get_env_variables("distributed.nanny.pre-spawn-environ")]))
+        """
+    )
+    env = {**os.environ, "DASK_CONFIG": str(ROOT / "examples" / "dask")}
+    keys = list(WORKER_SETTINGS)
+    done = subprocess.run([sys.executable, "-c", probe], input=json.dumps(keys), env=env,
+                          capture_output=True, text=True, check=True)  # fmt: skip
+    *values, spawn_environ = json.loads(done.stdout)
+    assert dict(zip(keys, values, strict=True)) == WORKER_SETTINGS
+    assert "MALLOC_TRIM_THRESHOLD_" not in spawn_environ
+    assert {k: spawn_environ.get(k) for k in SINGLE_THREADED} == SINGLE_THREADED
 
 
 def test_local_cluster_workers_are_single_threaded_and_ignore_ctrl_c():

@@ -19,7 +19,7 @@ import os
 from fefric.errors import InputError
 from fefric.interrupts import ignoring_interrupt
 
-__all__ = ["local_client", "scheduler_client", "local_cores", "DaskUnavailable"]
+__all__ = ["local_client", "scheduler_client", "local_cores", "DaskUnavailable", "WORKER_SETTINGS"]
 
 #: the BLAS / OpenMP threads of each local worker process, set before it imports numpy
 SINGLE_THREADED = {
@@ -28,6 +28,17 @@ SINGLE_THREADED = {
     "MKL_NUM_THREADS": "1",
 }
 
+
+#: Dask settings of the local cluster (examples/dask/workers.yaml has them for the
+#: workers of a cluster of your own, with the trim threshold taken out)
+WORKER_SETTINGS = {
+    "distributed.worker.profile.enabled": False,
+    # every event loop (scheduler, client, nannies, workers) wakes at each tick to time
+    # itself: at Dask's 20 ms an idle cluster of 2 takes 19 % of a core (BENCHMARKS.md,
+    # the sweep section); the tick only warns of a blocked loop
+    "distributed.admin.tick.interval": "500ms",
+    "distributed.admin.system-monitor.interval": "2s",  # the dashboard's CPU graph
+}
 
 #: glibc's variable that Dask's nannies set (``distributed.nanny.pre-spawn-environ``)
 _TRIM = "MALLOC_TRIM_THRESHOLD_"
@@ -90,15 +101,7 @@ def local_client(workers=None):
 @contextlib.contextmanager
 def _local_cluster(distributed, dask, environ, workers):
     # the worker processes inherit SIGINT ignored: Ctrl-C is the client's to handle
-    settings = {
-        "distributed.nanny.pre-spawn-environ": environ,
-        "distributed.worker.profile.enabled": False,
-        # every event loop (scheduler, client, nannies, workers) wakes at each tick to
-        # time itself: at Dask's 20 ms an idle cluster of 2 takes 16 % of a core
-        # (BENCHMARKS.md, the sweep section); the tick only warns of a blocked loop
-        "distributed.admin.tick.interval": "500ms",
-        "distributed.admin.system-monitor.interval": "2s",  # the dashboard's CPU graph
-    }
+    settings = {"distributed.nanny.pre-spawn-environ": environ, **WORKER_SETTINGS}
     with dask.config.set(settings), ignoring_interrupt():
         cluster = distributed.LocalCluster(
             n_workers=workers or local_cores(),
