@@ -283,13 +283,16 @@ def test_the_workers_config_file_gives_the_local_clusters_settings():
 
 def test_local_cluster_workers_are_single_threaded_and_ignore_ctrl_c():
     """BLAS pinned to one thread; without Dask's malloc trim threshold and profiler,
-    and with a slower tick (which slow a variant down: BENCHMARKS.md); SIGINT ignored."""
+    and with a slower tick (which slow a variant down: BENCHMARKS.md), the caller's
+    other worker variables kept; SIGINT ignored."""
+    import dask
+
     from fefric.sweeps import local_client
 
     def probe():
         import dask
 
-        names = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "MALLOC_TRIM_THRESHOLD_")
+        names = ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "MALLOC_TRIM_THRESHOLD_", "FEFRIC_T")
         return (
             {k: os.environ.get(k) for k in names},
             signal.getsignal(signal.SIGINT) == signal.SIG_IGN,
@@ -299,16 +302,18 @@ def test_local_cluster_workers_are_single_threaded_and_ignore_ctrl_c():
             ),
         )
 
-    keys = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "MALLOC_TRIM_THRESHOLD_", "PYTHONHASHSEED")
+    keys = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "MALLOC_TRIM_THRESHOLD_", "PYTHONHASHSEED",
+            "FEFRIC_T")  # fmt: skip
     before = {k: os.environ.get(k) for k in keys}
-    with local_client(2) as client:
-        info = client.run(probe)
-        threads = client.nthreads()
+    with dask.config.set({"distributed.nanny.pre-spawn-environ.FEFRIC_T": "kept"}):
+        with local_client(2) as client:
+            info = client.run(probe)
+            threads = client.nthreads()
     assert {k: os.environ.get(k) for k in keys} == before  # this process's is put back
     assert len(info) == 2 and set(threads.values()) == {1}
     for env, ignores_interrupt, (profiling, tick) in info.values():
         assert env == {"OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
-                       "MALLOC_TRIM_THRESHOLD_": None}  # fmt: skip
+                       "MALLOC_TRIM_THRESHOLD_": None, "FEFRIC_T": "kept"}  # fmt: skip
         assert ignores_interrupt and not profiling and tick == "500ms"
 
 

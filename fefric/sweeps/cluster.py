@@ -78,7 +78,8 @@ def local_client(workers=None):
 
     from .worker_plugin import QuietWorker
 
-    environ = dict(SINGLE_THREADED)
+    configured = dask.config.get("distributed.nanny.pre-spawn-environ", {})
+    environ = {**{k: v for k, v in configured.items() if k != _TRIM}, **SINGLE_THREADED}
     # the nannies set these in this process too, before they start a worker, and the
     # workers inherit this process's environment (where a cluster made with Dask's
     # defaults may have left the trim threshold): put back what the caller had once
