@@ -34,8 +34,8 @@ SINGLE_THREADED = {
 WORKER_SETTINGS = {
     "distributed.worker.profile.enabled": False,
     # every event loop (scheduler, client, nannies, workers) wakes at each tick to time
-    # itself: at Dask's 20 ms an idle cluster of 2 takes 19 % of a core (BENCHMARKS.md,
-    # the sweep section); the tick only warns of a blocked loop
+    # itself, which only serves to warn of a blocked loop: with Dask's 20 ms tick and its
+    # profiler an idle cluster of 2 takes 19 % of a core, with these 5 % (BENCHMARKS.md)
     "distributed.admin.tick.interval": "500ms",
     "distributed.admin.system-monitor.interval": "2s",  # the dashboard's CPU graph
 }
