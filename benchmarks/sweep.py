@@ -96,6 +96,10 @@ def _pinned():
     import fefric.run  # noqa: F401  (the solver imported before the clock starts)
 
 
+def _pid(_):
+    return os.getpid()
+
+
 def serial(spec, out):
     """The variants one by one in this process: (wall, their own walls)."""
     walls = [_timed_run((v.scene, out / v.id)) for v in variants(spec)]
@@ -108,7 +112,10 @@ def plain_processes(spec, out, workers):
     t = time.perf_counter()
     context = multiprocessing.get_context("spawn")
     with context.Pool(workers, initializer=_pinned) as pool:
-        pool.map(abs, range(workers))  # the processes started and their imports done
+        # every process has started and imported the solver once each has run a task
+        # (the initializer comes first): one answer alone may come from the first ready
+        while len(set(pool.map(_pid, range(4 * workers), chunksize=1))) < workers:
+            pass
         startup = time.perf_counter() - t
         t = time.perf_counter()
         walls = pool.map(_timed_run, jobs, chunksize=1)
