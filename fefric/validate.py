@@ -97,7 +97,8 @@ MAX_DATA_ROWS = 10_000
 MAX_BLAS_THREADS = 1024
 #: Scenes only, what the contact return map converges on (tests/test_cli_errors.py runs
 #: the edges): the anisotropy min f / max f (elliptic: c2/c1), and the superellipse's n
-#: (its corners, n → 1, stall the return map's Newton).
+#: where the slip direction is the normal of f (associated, power potentials: its
+#: corners, n → 1, stall the return map's brackets).
 CONTACT_ANISOTROPY_MIN = 0.01
 CONTACT_SUPERELLIPSE_N_MIN = 1.05
 

@@ -25,6 +25,15 @@ LAWS = {
         "potential": "elliptic",
         "p": 0.5,
     },
+    # the rhombus: corners in f, a smooth slip direction (the ellipse's normal)
+    "rhombus-elliptic": {
+        "limit": "superelliptic",
+        "c1": 0.4,
+        "c2": 0.2,
+        "n": 1.0,
+        "potential": "elliptic",
+        "p": 0.5,
+    },
 }
 THETAS = (0.0, 0.7)
 CASES = [(name, theta) for name in LAWS for theta in THETAS]

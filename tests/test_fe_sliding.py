@@ -13,6 +13,7 @@ import pytest
 from test_fe_support import ELLIPTIC, iterations_line, point_data, run
 
 from fefric.laws import point_rule
+from fefric.laws.closed_forms import superelliptic_elliptic_traction
 
 PRESS = -0.005  # top face displacement (block height 0.25: strain 2 %)
 SLIDE = 0.1  # sliding distance: ~20 elastic slip lengths, transient decayed to ~1e-6
@@ -63,6 +64,29 @@ def test_steady_sliding_reproduces_the_point_rule(tmp_path, beta, nu, dead_load)
     if dead_load:
         assert last["Fn"] == pytest.approx(0.02, rel=1e-12)
     assert iterations[-1] <= 4  # steady sliding: Newton from the last step converges fast
+
+
+@pytest.mark.parametrize("beta", [0.2, 1.3, 2.6, -0.3])
+def test_rhombic_limit_with_elliptic_potential_slides_by_eqn_65(tmp_path, beta):
+    """The superellipse at n = 1 (a rhombus, corners and all) with the elliptic potential:
+    the slip direction is the smooth ellipse's normal, so the return map has no corner to
+    find, and steady sliding gives the closed form (65) (law axes rotated by θ)."""
+    theta, c1, c2, p = 0.4, 0.4, 0.2, 0.5
+    rhombus = {
+        "limit": "superelliptic", "c1": c1, "c2": c2, "n": 1.0, "theta": theta,
+        "potential": "elliptic", "p": p,
+    }  # fmt: skip
+    block = _block(0.3, _sliding_loads(beta, False), rhombus)
+    scene, summary, h = run(block, tmp_path, write=False)
+    last = h[-1]
+    assert last["n_slip"] == last["n_contact"] == 49
+    tx, ty = superelliptic_elliptic_traction(c1, c2, 1.0, p, beta - theta)
+    rotation = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
+    traction = rotation @ [tx, ty]
+    friction_on_block = np.array([last["Ft1"], last["Ft2"]]) / last["Fn"]
+    for e in (np.array([np.cos(beta), np.sin(beta)]), np.array([-np.sin(beta), np.cos(beta)])):
+        assert -friction_on_block @ e == pytest.approx(traction @ e, abs=1e-5)
+    assert max(summary.newton_iterations) <= 8
 
 
 @pytest.mark.parametrize("theta", [0.5, 1.0, -0.4])

@@ -91,11 +91,16 @@ def test_thinnest_ellipse_allowed_converges(tmp_path):
 
 
 def test_sharpest_superellipse_allowed_converges(tmp_path):
+    """With the associated potential (the slip direction the normal of f) n is bounded;
+    with the elliptic potential any n ≥ 1 runs, the rhombus n = 1 too."""
     friction = {"limit": "superelliptic", "c1": 0.4, "c2": 0.2, "n": CONTACT_SUPERELLIPSE_N_MIN}
     assert run_scene(scene_from_dict(_sliding_3d(friction)), tmp_path, write=False).steps == 9
     with pytest.raises(InputError) as info:
         scene_from_dict(_sliding_3d(dict(friction, n=1.04)))
     assert info.value.key == "friction.n"
+    rhombus = dict(friction, n=1.0, potential="elliptic", p=0.5)
+    summary = run_scene(scene_from_dict(_sliding_3d(rhombus)), tmp_path / "rhombus", write=False)
+    assert summary.steps == 9 and max(summary.newton_iterations) <= 8
 
 
 def test_largest_step_count_is_scheduled_at_once():

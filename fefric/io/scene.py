@@ -229,13 +229,23 @@ def _scene(d, file, base_dir):
 
 def _check_contact_law(table, law):
     """The laws the contact return map converges on (validate.CONTACT_*): a limit curve
-    that is not too thin, and a superellipse whose corners are not too sharp."""
-    if table.get("limit") == "superelliptic" and law.limit.n < CONTACT_SUPERELLIPSE_N_MIN:
+    that is not too thin, and a superellipse whose corners are not too sharp where the
+    slip direction is the normal of f or of f^p (the associated and power potentials:
+    near a corner it turns by 45° within an arc of 2^(−1/(n − 1)), 1e-6 at n = 1.05 and
+    1e-30 at n = 1.01, where the return map's brackets miss it). The elliptic
+    potential's normal is smooth, and its return map converges on any n ≥ 1
+    (benchmarks/return_map_edges.py)."""
+    if (
+        table.get("limit") == "superelliptic"
+        and law.potential.name != "elliptic"
+        and law.limit.n < CONTACT_SUPERELLIPSE_N_MIN
+    ):
         raise InputError(
             "friction.n",
             table["n"],
-            f"must be >= {CONTACT_SUPERELLIPSE_N_MIN:g} in a scene (the contact return map "
-            "does not converge at the sharp corners of n closer to 1)",
+            f"must be >= {CONTACT_SUPERELLIPSE_N_MIN:g} in a scene with the "
+            f"{law.potential.name} potential (the contact return map does not converge at "
+            "the sharp corners of n closer to 1; the elliptic potential takes any n >= 1)",
         )
     f = law.f_local(np.linspace(0.0, np.pi, 721))  # the law's axes: its extremes on the grid
     if f.min() < CONTACT_ANISOTROPY_MIN * f.max():
