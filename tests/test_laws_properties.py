@@ -5,7 +5,7 @@ import pytest
 
 from fefric.errors import InputError
 from fefric.laws import admissible_p, law_from_table, point_rule
-from fefric.laws.limits import Elliptic, Fourier
+from fefric.laws.limits import Elliptic, Fourier, Superelliptic
 
 BETA = np.linspace(0.0, 2.0 * np.pi, 181)
 
@@ -149,6 +149,18 @@ def test_convexity_interval_of_errata_2(m):
     mid = 0.5 * (bad[0] + bad[1])
     with pytest.raises(InputError, match="admissible p"):
         law_from_table({"limit": "elliptic", "c1": 1.0, "c2": m, "potential": "power", "p": mid})
+
+
+@pytest.mark.parametrize("n", [1.0, 1.3, 1.9])
+def test_admissible_p_of_a_superellipse_with_tips(n):
+    """n < 2: f″ = −∞ at the tips. The scan stays finite there (no 0 · ∞ at p = 0) and
+    admits both ends, g = 1 (the circle) and g = f (the convex superellipse itself)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        intervals = admissible_p(Superelliptic(0.4, 0.2, n))
+    assert intervals[0][0] == 0.0 and intervals[-1][1] == 1.0
 
 
 def test_non_empty_iff_m_below_3_minus_2_sqrt2():

@@ -121,6 +121,8 @@ def admissible_p(limit, n_grid=201):
             f, df, d2f = on_grid
         else:
             f, df, d2f = limit.f(alpha), limit.df(alpha), limit.d2f(alpha)
+        if p == 0.0:  # g = 1, the circle (p f^(p−1) f″ would be 0 · (−∞) at a tip)
+            return convexity_margin(np.ones_like(f), np.zeros_like(f), np.zeros_like(f))
         g = f**p
         dg = p * f ** (p - 1) * df
         d2g = p * (p - 1) * f ** (p - 2) * df**2 + p * f ** (p - 1) * d2f
