@@ -45,6 +45,17 @@ def _cases():
     for potential in ({"potential": "associated"}, {"potential": "elliptic", "p": 0.5}):
         for n in (1.05, 1.02, 1.01, 1.001, 1.0):
             yield {"limit": "superelliptic", "c1": 0.4, "c2": 0.2, "n": n, **potential}
+    # g = f^p: the associated law at p = 1; blunt corners at the p ≤ 1/4 a rhombus admits
+    for p, ns in ((1.0, (1.01, 1.0)), (0.25, (1.05, 1.01, 1.0))):
+        for n in ns:
+            yield {
+                "limit": "superelliptic",
+                "c1": 0.4,
+                "c2": 0.2,
+                "n": n,
+                "potential": "power",
+                "p": p,
+            }
     for potential in ({"potential": "associated"}, {"potential": "elliptic", "p": 0.5}):
         for m in (0.01, 0.003, 0.001, 1e-4):
             yield {"limit": "elliptic", "c1": 0.4, "c2": 0.4 * m, **potential}

@@ -230,11 +230,11 @@ def _scene(d, file, base_dir):
 def _check_contact_law(table, law):
     """The laws the contact return map converges on (validate.CONTACT_*): a limit curve
     that is not too thin, and a superellipse whose corners are not too sharp where the
-    slip direction is the normal of f or of f^p (the associated and power potentials:
-    near a corner it turns by 45° within an arc of 2^(−1/(n − 1)), 1e-6 at n = 1.05 and
-    1e-30 at n = 1.01, where the return map's brackets miss it). The elliptic
-    potential's normal is smooth, and its return map converges on any n ≥ 1
-    (benchmarks/return_map_edges.py)."""
+    slip direction is the normal of f or of f^p (the associated potential: near a corner
+    it turns by 45° within an arc of 2^(−1/(n − 1)), 1e-6 at n = 1.05 and 1e-30 at
+    n = 1.01, where the return map's brackets miss it; the power potential is the same
+    law at p = 1, and is bounded for every p). The elliptic potential's normal is smooth,
+    and its return map converges on any n ≥ 1 (benchmarks/return_map_edges.py)."""
     if (
         table.get("limit") == "superelliptic"
         and law.potential.name != "elliptic"
