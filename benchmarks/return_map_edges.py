@@ -3,9 +3,9 @@
 For each law, ``contact.friction_response`` is called on trials in 3600 directions α at
 1.001, 1.01, 1.5, 10 and 1000 times the limit f(α), and at those multiples of max f (p = 1,
 law axes at θ = 0.5); a trial fails when no admissible slip direction is bracketed
-(``FloatingPointError``). The
-scene bounds of ``fefric/validate.py`` (the superellipse's n where the slip direction
-is the normal of f, the anisotropy min f / max f) are set from this table.
+(``FloatingPointError``). The scene bounds of ``fefric/validate.py`` (the
+superellipse's n where the slip direction is the normal of f, the anisotropy
+min f / max f) are set from this table.
 
     python benchmarks/return_map_edges.py
 """
@@ -41,21 +41,17 @@ def _failures(law):
     return tuple(sum(_count(law, scale * size * unit) for scale in SCALES) for size in (f, f.max()))
 
 
+SUPERELLIPSE = {"limit": "superelliptic", "c1": 0.4, "c2": 0.2}
+
+
 def _cases():
     for potential in ({"potential": "associated"}, {"potential": "elliptic", "p": 0.5}):
         for n in (1.05, 1.02, 1.01, 1.001, 1.0):
-            yield {"limit": "superelliptic", "c1": 0.4, "c2": 0.2, "n": n, **potential}
+            yield {**SUPERELLIPSE, "n": n, **potential}
     # g = f^p: the associated law at p = 1; blunt corners at the p ≤ 1/4 a rhombus admits
     for p, ns in ((1.0, (1.01, 1.0)), (0.25, (1.05, 1.01, 1.0))):
         for n in ns:
-            yield {
-                "limit": "superelliptic",
-                "c1": 0.4,
-                "c2": 0.2,
-                "n": n,
-                "potential": "power",
-                "p": p,
-            }
+            yield {**SUPERELLIPSE, "n": n, "potential": "power", "p": p}
     for potential in ({"potential": "associated"}, {"potential": "elliptic", "p": 0.5}):
         for m in (0.01, 0.003, 0.001, 1e-4):
             yield {"limit": "elliptic", "c1": 0.4, "c2": 0.4 * m, **potential}

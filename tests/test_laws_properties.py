@@ -1,5 +1,7 @@
 """Invariants over random admissible parameters (fixed seeds), extremes, convexity of g."""
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -155,8 +157,6 @@ def test_convexity_interval_of_errata_2(m):
 def test_admissible_p_of_a_superellipse_with_tips(n):
     """n < 2: f″ = −∞ at the tips. The scan stays finite there (no 0 · ∞ at p = 0) and
     admits both ends, g = 1 (the circle) and g = f (the convex superellipse itself)."""
-    import warnings
-
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         intervals = admissible_p(Superelliptic(0.4, 0.2, n))
