@@ -1,8 +1,11 @@
 """``python -m fefric`` and the ``fefric`` command: the command line (see :mod:`fefric.cli`).
 
-:func:`entry` makes Ctrl-C and SIGTERM interrupts before it imports the command line, so
-that a signal in the first tenth of a second ends as any other interrupt (one line, exit
-status 130) instead of a traceback or a silent exit 143.
+:func:`entry` records Ctrl-C and SIGTERM while it imports the command line
+(:func:`fefric.interrupts.recorded`; one raised inside an import can be lost), so that a
+signal in the first tenth of a second ends as any other interrupt (one line, exit status
+130) instead of a traceback or a silent exit 143. Once the command has its exit status
+they are ignored: the interpreter's shutdown would otherwise die of a SIGTERM (exit 143)
+after the command's work was done.
 """
 
 import os
@@ -18,19 +21,24 @@ def _interrupt(signum, frame):
 
 def entry():
     """Run the command line on ``sys.argv``; return its exit status."""
-    signal.signal(signal.SIGTERM, _interrupt)
-    try:
-        from fefric.cli import main
+    from fefric.interrupts import recorded
 
+    signal.signal(signal.SIGTERM, _interrupt)  # after the imports: as Ctrl-C
+    try:
+        with recorded():
+            from fefric.cli import main
         status = main()
     except KeyboardInterrupt:  # while importing the command line
         print("fefric: interrupted; nothing written", file=sys.stderr)
         status = EXIT_INTERRUPT
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, signal.SIG_IGN)
     if status == EXIT_INTERRUPT:
-        # An interrupt caught while the imports run can leave CPython's "unhandled
-        # KeyboardInterrupt" flag set although it was handled (about one signal in 15,
-        # 0.3 s after the start), and the interpreter then ends by killing itself with
-        # SIGINT instead of exiting with 130. Every file is written and closed by now.
+        # An interrupt raised where CPython cannot hand it on (a weakref callback, as in
+        # an import of the commands that do not record signals) leaves its "unhandled
+        # KeyboardInterrupt" flag set although the command handled it, and the
+        # interpreter then ends by killing itself with SIGINT instead of exiting with
+        # 130. Every file is written and closed by now.
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(status)

@@ -1,5 +1,17 @@
 """Signal handling shared by a run and a sweep: what Ctrl-C and SIGTERM do within a block.
 
+A run records them and stops at its next check (:func:`recorded`, :func:`check`): at
+each Newton iteration, each step, after the model is built. A handler that raises
+KeyboardInterrupt raises it wherever the main thread is, and inside an import CPython
+drops it (an exception in a module lock's weakref callback is only printed) or turns it
+into a RuntimeError (in a class's ``__set_name__``): 2 of 300 SIGTERMs sent while
+``fefric run`` started were lost (the run went on to exit 0) and 1 was a traceback
+(exit 1). A recorded signal is never lost, and a step's files, which contain no check,
+are written whole.
+
+A sweep waits on Dask's futures, not on a loop of its own, so there SIGTERM raises as
+Ctrl-C does (:func:`sigterm_as_interrupt`).
+
 Each context manager installs its handlers in the main thread only (Python delivers
 signals there; elsewhere ``signal.signal`` raises ValueError and the block runs with
 the handlers it has) and puts the previous ones back at the end.
@@ -8,7 +20,10 @@ the handlers it has) and puts the previous ones back at the end.
 import signal
 from contextlib import contextmanager
 
-__all__ = ["handlers", "sigterm_as_interrupt", "interrupts_deferred", "ignoring_interrupt"]
+__all__ = ["handlers", "recorded", "check", "sigterm_as_interrupt", "ignoring_interrupt"]
+
+#: the signals recorded and not yet acted on (by :func:`check`)
+_pending = []
 
 
 @contextmanager
@@ -26,26 +41,37 @@ def handlers(signums, handler):
             signal.signal(signum, old)
 
 
+def _record(signum, frame):
+    _pending.append(signum)
+
+
+@contextmanager
+def recorded():
+    """Within the block, Ctrl-C and SIGTERM are recorded, not raised: :func:`check`
+    raises KeyboardInterrupt for them, as does the end of the block. A signal the
+    process ignores stays ignored (a shell's background job ignores Ctrl-C)."""
+    signums = [s for s in (signal.SIGINT, signal.SIGTERM) if signal.getsignal(s) != signal.SIG_IGN]
+    with handlers(signums, _record):
+        yield
+    check()
+
+
+def check():
+    """KeyboardInterrupt if a Ctrl-C or SIGTERM was recorded since the last check."""
+    if _pending:
+        _pending.clear()
+        raise KeyboardInterrupt
+
+
 def _raise_interrupt(signum, frame):
     raise KeyboardInterrupt
 
 
 def sigterm_as_interrupt():
-    """SIGTERM raises KeyboardInterrupt, so a killed run or sweep ends like Ctrl-C."""
+    """SIGTERM raises KeyboardInterrupt, so a killed sweep ends like Ctrl-C."""
     return handlers((signal.SIGTERM,), _raise_interrupt)
 
 
 def ignoring_interrupt():
     """SIGINT ignored within the block (child processes started in it inherit that)."""
     return handlers((signal.SIGINT,), signal.SIG_IGN)
-
-
-@contextmanager
-def interrupts_deferred():
-    """Within the block, Ctrl-C and SIGTERM wait: they take effect (KeyboardInterrupt)
-    when it ends, so that a step's files are written whole."""
-    pending = []
-    with handlers((signal.SIGINT, signal.SIGTERM), lambda signum, frame: pending.append(signum)):
-        yield
-    if pending:
-        raise KeyboardInterrupt

@@ -4,7 +4,9 @@ Each converged step is written (its history.csv row first, then at output steps 
 + PVD entry and a checkpoint) before the next begins, so an interrupted or failed run
 keeps everything computed so far, the folder lists only steps that are in history.csv,
 and ``resume`` continues from the last checkpoint with identical results. A Ctrl-C or
-SIGTERM that arrives while a step is written takes effect once its files are complete.
+SIGTERM is recorded and takes effect at the run's next check (:mod:`fefric.interrupts`):
+before the folder is touched, at each Newton iteration and step, never within a step's
+files.
 
 :func:`run_scene` owns its results folder (:mod:`fefric.io.folder`): it holds a lock on
 it for the whole run, replaces only a run of the same scene unless told to overwrite,
@@ -25,7 +27,7 @@ import numpy as np
 from threadpoolctl import ThreadpoolController
 
 from .errors import InputError
-from .interrupts import sigterm_as_interrupt
+from .interrupts import check, recorded
 from .io.folder import check_owner, folder_lock, make_folder
 from .io.scene import saved_scene_matches
 from .run_stages import HISTORY_COLUMNS, SCENE_FILE, WEAR_COLUMNS, Run, RunSummary
@@ -80,7 +82,8 @@ def run_scene(
     wall_start = _time.perf_counter()
     out_dir = Path(out_dir)
     key = "--resume" if resume else "--out"
-    with _openblas_threads(blas_threads), sigterm_as_interrupt():
+    with _openblas_threads(blas_threads), recorded():
+        check()  # a signal that came before (while the command line read the scene)
         if resume and not out_dir.is_dir():
             what = (
                 "is a file, not a results folder" if out_dir.exists() else "no such results folder"
@@ -98,6 +101,7 @@ def run_scene(
                         key,
                     )
                 run = Run(scene, build_model(scene, solver), out_dir, progress, write)
+                check()  # the model can take minutes to build; nothing written yet
                 run.restore() if resume else run.start()
                 run.announce()
                 run.summary.setup_seconds = _time.perf_counter() - wall_start

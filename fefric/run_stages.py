@@ -3,8 +3,9 @@ restore (a resume, :mod:`fefric.run_resume`), then per load step: solve, write t
 history row, the fields and a checkpoint.
 
 Each converged step is written (its history.csv row first, then at output steps the VTU
-+ PVD entry and a checkpoint) before the next begins, with Ctrl-C and SIGTERM deferred
-to the end of the step's files (:func:`interrupts_deferred`).
++ PVD entry and a checkpoint) before the next begins. The run's Ctrl-C and SIGTERM take
+effect at the checks (:func:`fefric.interrupts.check`) between steps and in the Newton
+iterations, so never within a step's files.
 """
 
 import sys
@@ -18,7 +19,7 @@ import numpy as np
 from .contact.nodes import ContactState
 from .errors import ConvergenceError
 from .fem.mesh import vtk_cells
-from .interrupts import interrupts_deferred
+from .interrupts import check
 from .io.output import (
     HistoryWriter,
     SeriesWriter,
@@ -45,7 +46,6 @@ __all__ = [
     "HISTORY_COLUMNS",
     "WEAR_COLUMNS",
     "SCENE_FILE",
-    "interrupts_deferred",
 ]
 
 HISTORY_COLUMNS = (
@@ -197,21 +197,21 @@ class Run:
         """Solve, write and checkpoint the steps after ``first``."""
         every = self.scene.output.every
         for step in self.steps[first:]:
+            check()
             t_step = _time.perf_counter()
             # fields and checkpoints every ``output.every`` steps and at the last; the
             # steps between need the displacement on the contact DOFs only
             output = step.number % every == 0 or step.number == len(self.steps)
             result = self.step(step, output)
             row = self.history_row(step, result, _time.perf_counter() - t_step)
-            with interrupts_deferred():
-                # the row first: a kill between the files leaves no VTU without its row.
-                # Durable (fsynced) with each checkpoint: the steps after the last one
-                # are recomputed on resume anyway
-                self.history.append(row, sync=output)
-                if self.write_fields and output:
-                    self.write(step, result)
-                if output:
-                    self.checkpoint(step)
+            # the row first: a kill between the files leaves no VTU without its row.
+            # Durable (fsynced) with each checkpoint: the steps after the last one are
+            # recomputed on resume anyway
+            self.history.append(row, sync=output)
+            if self.write_fields and output:
+                self.write(step, result)
+            if output:
+                self.checkpoint(step)
             self.summary.steps = step.number
             self.summary.ever_touched |= row["n_contact"] > 0
             self.summary.newton_iterations.append(result.iterations)

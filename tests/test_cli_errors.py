@@ -160,21 +160,20 @@ def test_plot_unknown_field_lists_fields(tmp_path, capsys):
 
 FAKE_RUN = textwrap.dedent(
     """
-    import signal, sys, time, types
+    import sys, time, types
     import numpy as np
+    from fefric.interrupts import check, recorded
     from fefric.io.output import HistoryWriter, write_checkpoint
 
     def run_scene(scene, out_dir, resume=False, progress=None, **options):
-        def interrupt(signum, frame):  # as the real run_scene does
-            raise KeyboardInterrupt
-
-        signal.signal(signal.SIGTERM, interrupt)
-        history = HistoryWriter(out_dir, ["step", "time"])
-        for step in range(1, scene.total_steps + 1):
-            history.append({"step": step, "time": 0.1 * step})
-            write_checkpoint(out_dir, {"u": np.zeros(2)}, {"step": step})
-            progress.update(step, time=0.1 * step, iterations=1)
-            time.sleep(0.1)
+        with recorded():  # as the real run_scene does: a check at each step
+            history = HistoryWriter(out_dir, ["step", "time"])
+            for step in range(1, scene.total_steps + 1):
+                check()
+                history.append({"step": step, "time": 0.1 * step})
+                write_checkpoint(out_dir, {"u": np.zeros(2)}, {"step": step})
+                progress.update(step, time=0.1 * step, iterations=1)
+                time.sleep(0.1)
 
     module = types.ModuleType("fefric.run")
     module.run_scene = run_scene

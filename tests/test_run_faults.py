@@ -17,6 +17,7 @@ import subprocess
 import sys
 import time
 import tomllib
+import weakref
 from pathlib import Path
 
 import meshio
@@ -27,11 +28,11 @@ from test_run_resume import SCENE, _numbers, _rows
 import fefric.io.output
 from fefric.cli import main
 from fefric.errors import InputError
+from fefric.interrupts import check, recorded
 from fefric.io.output import read_checkpoint, read_pvd
 from fefric.io.scene import scene_from_dict
 from fefric.io.toml_writer import dumps
 from fefric.run import HISTORY_COLUMNS, WEAR_COLUMNS, run_scene
-from fefric.run_stages import interrupts_deferred
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = {
@@ -431,16 +432,68 @@ def test_a_refused_run_leaves_no_folder(tmp_path):
 
 
 # --- signals ---------------------------------------------------------------------------
+def _send(signum):
+    os.kill(os.getpid(), signum)
+    time.sleep(0.05)  # Python runs its handler here, at the next bytecode
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-def test_signals_are_held_while_a_step_is_written(signum):
+def test_a_recorded_signal_takes_effect_at_the_check(signum):
+    """A signal within a run's block (a step's files) interrupts it at the next check,
+    not where it arrives; the previous handlers are back after the block."""
     reached = []
     with pytest.raises(KeyboardInterrupt):
-        with interrupts_deferred():
-            os.kill(os.getpid(), signum)
-            time.sleep(0.05)
-            reached.append("the step's files")  # not interrupted
+        with recorded():
+            _send(signum)
+            reached.append("the step's files")
+            check()
+            reached.append("the next step")
     assert reached == ["the step's files"]
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    check()  # acted on once: nothing left
+
+
+def test_an_ignored_ctrl_c_stays_ignored():
+    """A shell's background job starts with SIGINT ignored: a run there is not stopped by
+    a Ctrl-C at the terminal (and SIGTERM still stops it)."""
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with recorded():
+            _send(signal.SIGINT)
+            check()
+            assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+        with pytest.raises(KeyboardInterrupt), recorded():
+            _send(signal.SIGTERM)
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_a_signal_where_cpython_drops_exceptions_is_not_lost(signum):
+    """Inside an import, a signal can arrive in a weakref callback (a module lock's:
+    CPython prints an exception there and drops it) or in a class's ``__set_name__``
+    (3.11 turns it into a RuntimeError). Recorded, it raises KeyboardInterrupt at the
+    block's end, after the import completed."""
+
+    class Sends:
+        def __set_name__(self, owner, name):
+            _send(signum)
+
+    class Referent:
+        pass
+
+    reached = []
+    for arrive in ("set_name", "weakref"):
+        with pytest.raises(KeyboardInterrupt):
+            with recorded():
+                if arrive == "set_name":
+                    type("Owner", (), {"field": Sends()})
+                else:
+                    referent = Referent()
+                    ref = weakref.ref(referent, lambda r: _send(signum))  # noqa: F841
+                    del referent
+                reached.append(arrive)
+    assert reached == ["set_name", "weakref"]
 
 
 def _has_loaded(pid, library):
@@ -457,7 +510,8 @@ def test_signal_while_starting(tmp_path, signum, later):
     """A signal while fefric starts (its imports, once numpy's library is loaded, and
     0.3 s later, while the scene is read and scipy imported): exit 130 and one line, no
     traceback, no folder or a consistent one."""
-    scene = _write_scene(tmp_path, SMALL)
+    d = dict(SMALL, load=[SMALL["load"][0], dict(SMALL["load"][1], steps=60)])
+    scene = _write_scene(tmp_path, d)  # a run that lasts well past 0.3 s
     proc = _fefric("run", str(scene), "--out", str(tmp_path / "out"), "--quiet")
     deadline = time.monotonic() + 60
     while not _has_loaded(proc.pid, "_multiarray_umath"):

@@ -10,6 +10,7 @@ from pathlib import Path
 from fefric.cli.exits import EXIT_CONVERGENCE, EXIT_INPUT, EXIT_INTERRUPT, error, os_error
 from fefric.cli.options import add_debug, as_number
 from fefric.errors import ConvergenceError, InputError
+from fefric.interrupts import recorded
 from fefric.validate import MAX_BLAS_THREADS, integer
 
 __all__ = ["add_parser", "command"]
@@ -52,9 +53,6 @@ def add_parser(sub):
 
 def command(args):
     """Run the scene of ``args``; return the exit status."""
-    from fefric.io.output import last_step
-    from fefric.io.scene import default_scene, load_scene
-
     if args.print_default:
         from fefric.io.scene import DEFAULT_SCENE
         from fefric.io.toml_writer import dumps
@@ -64,24 +62,18 @@ def command(args):
     blas_threads = integer(
         as_number(args.blas_threads), "--blas-threads", low=1, high=MAX_BLAS_THREADS
     )
-    if args.resume:
-        out_dir = Path(args.resume)
-        if args.out and Path(args.out).resolve() != out_dir.resolve():
-            raise InputError(
-                "--out", args.out, f"must be the --resume folder {args.resume!r} (or left out)"
-            )
-        scene = load_scene(args.scene) if args.scene else _saved_scene(out_dir)
-    else:
-        scene = load_scene(args.scene) if args.scene else default_scene()
-        name = Path(args.scene).stem if args.scene else "default"
-        out_dir = Path(args.out) if args.out else Path("results") / name
-    from fefric.io.progress import Progress
-    from fefric.run import run_scene
+    # Ctrl-C and SIGTERM are recorded from here on, and take effect at the run's checks
+    # or the end of a block: one raised inside an import can be lost (fefric.interrupts)
+    with recorded():  # its end raises one (main: "interrupted; nothing written")
+        from fefric.io.output import last_step
+        from fefric.io.progress import Progress
+        from fefric.run import run_scene
 
-    start_step = (last_step(out_dir) or 0) if args.resume else 0
-    progress = Progress(scene.total_steps, quiet=args.quiet, start_step=start_step)
+        scene, out_dir = _scene_and_folder(args)
+        start_step = (last_step(out_dir) or 0) if args.resume else 0
+        progress = Progress(scene.total_steps, quiet=args.quiet, start_step=start_step)
     try:
-        with progress, warnings.catch_warnings():
+        with recorded(), progress, warnings.catch_warnings():
             # as in the tests: a RuntimeWarning (an overflow the solver did not expect)
             # is an error of the step, reported in one line
             warnings.simplefilter("error", RuntimeWarning)
@@ -106,6 +98,22 @@ def command(args):
         return EXIT_INPUT
     _report_end(summary, out_dir, progress)
     return 0
+
+
+def _scene_and_folder(args):
+    """The scene to run and its results folder."""
+    from fefric.io.scene import default_scene, load_scene
+
+    if args.resume:
+        out_dir = Path(args.resume)
+        if args.out and Path(args.out).resolve() != out_dir.resolve():
+            raise InputError(
+                "--out", args.out, f"must be the --resume folder {args.resume!r} (or left out)"
+            )
+        return (load_scene(args.scene) if args.scene else _saved_scene(out_dir)), out_dir
+    name = Path(args.scene).stem if args.scene else "default"
+    out_dir = Path(args.out) if args.out else Path("results") / name
+    return (load_scene(args.scene) if args.scene else default_scene()), out_dir
 
 
 def _saved_scene(out_dir):

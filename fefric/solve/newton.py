@@ -35,6 +35,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..interrupts import check as check_interrupt
+
 __all__ = ["NewtonResult", "newton"]
 
 
@@ -127,6 +129,7 @@ def newton(path, contact, load, z0, tol, max_iter, interior=True):
     iterate = None
     evaluated = None  # (x, forces, response, elastic, residual) of an accepted trial
     for it in range(max_iter + 1):
+        check_interrupt()  # a Ctrl-C or SIGTERM of the run (fefric.interrupts)
         if evaluated is not None:
             _, forces, response, elastic, residual = evaluated
         else:

@@ -1,0 +1,97 @@
+"""What a Ctrl-C or SIGTERM does to ``fefric run`` while it starts: the exit statuses of
+many real processes, each signalled a given time after numpy's library is loaded (the
+imports of the solver, the scene, the model, the first steps).
+
+A signal is right when the process ends with exit status 130 and the one line
+"fefric: interrupted; ...". Anything else is counted: 0 (the signal was lost and the
+run went on to its end), 1 (a traceback), −15 (killed by the signal's default action).
+
+    python benchmarks/signals_at_start.py [--trials N] [--signal SIGTERM] [--parallel 2]
+"""
+
+import argparse
+import collections
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+from _common import table, write_csv
+
+from fefric.io.toml_writer import dumps
+
+DELAYS = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5)
+#: 2D Coulomb, a press and 60 sliding steps: running for seconds after the signals
+SCENE = {
+    "mesh": {"box": [1.0, 0.5], "cells": [8, 4]},
+    "friction": {"limit": "coulomb", "mu": 0.3},
+    "load": [
+        {"steps": 3, "displacement": [0.0, -0.001]},
+        {"steps": 60, "displacement": [0.02, -0.001]},
+    ],
+    "output": {"every": 2},
+}
+
+
+def _loaded(pid, library="_multiarray_umath"):
+    try:
+        return library in Path(f"/proc/{pid}/maps").read_text()
+    except OSError:
+        return False
+
+
+def _one(delay, signum):
+    """The exit status of one run signalled ``delay`` s after numpy loaded, and whether
+    its stderr was the one line of an interrupt."""
+    with tempfile.TemporaryDirectory() as folder:
+        scene = Path(folder) / "scene.toml"
+        scene.write_text(dumps(SCENE), encoding="utf-8")
+        command = [sys.executable, "-m", "fefric", "run", str(scene)]
+        command += ["--out", str(Path(folder) / "out"), "--quiet"]
+        proc = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        while not _loaded(proc.pid):
+            time.sleep(0.001)
+        time.sleep(delay)
+        proc.send_signal(signum)
+        _, err = proc.communicate(timeout=300)
+    one_line = err.count("\n") == 1 and err.startswith("fefric: interrupted; ")
+    return proc.returncode, one_line
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--trials", type=int, default=50, help="runs per delay")
+    parser.add_argument("--signal", default="SIGTERM", choices=["SIGTERM", "SIGINT"])
+    parser.add_argument("--parallel", type=int, default=2, help="runs at a time")
+    args = parser.parse_args()
+    signum = getattr(signal, args.signal)
+    jobs = [d for d in DELAYS for _ in range(args.trials)]
+    with ThreadPoolExecutor(args.parallel) as pool:
+        outcomes = list(pool.map(lambda d: _one(d, signum), jobs))
+    rows = []
+    for delay in DELAYS:
+        counts = collections.Counter(o for d, o in zip(jobs, outcomes, strict=True) if d == delay)
+        right = counts.pop((130, True), 0)
+        other = [
+            f"{status}{'' if line else ' (not one line)'}: {n}"
+            for (status, line), n in counts.items()
+        ]
+        rows.append(
+            {
+                "delay s": delay,
+                "signal": args.signal,
+                "runs": args.trials,
+                "130, one line": right,
+                "other (exit status: runs)": ", ".join(sorted(other)) or "none",
+            }
+        )
+    columns = ["delay s", "signal", "runs", "130, one line", "other (exit status: runs)"]
+    table(rows, columns, f"fefric run signalled while it starts ({args.parallel} at a time)")
+    write_csv(f"signals_at_start_{args.signal}.csv", rows, columns)
+
+
+if __name__ == "__main__":
+    main()
