@@ -23,7 +23,7 @@ def entry():
     """Run the command line on ``sys.argv``; return its exit status."""
     from fefric.interrupts import recorded
 
-    signal.signal(signal.SIGTERM, _interrupt)  # after the imports: as Ctrl-C
+    signal.signal(signal.SIGTERM, _interrupt)  # once the imports are done, as Ctrl-C
     try:
         with recorded():
             from fefric.cli import main
@@ -34,11 +34,11 @@ def entry():
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, signal.SIG_IGN)
     if status == EXIT_INTERRUPT:
-        # An interrupt raised where CPython cannot hand it on (a weakref callback, as in
-        # an import of the commands that do not record signals) leaves its "unhandled
-        # KeyboardInterrupt" flag set although the command handled it, and the
-        # interpreter then ends by killing itself with SIGINT instead of exiting with
-        # 130. Every file is written and closed by now.
+        # An interrupt caught while the imports run (those of a command that does not
+        # record signals) can leave CPython's "unhandled KeyboardInterrupt" flag set
+        # although it was handled (about one signal in 15, 0.3 s after the start, before
+        # fefric recorded them), and the interpreter then ends by killing itself with
+        # SIGINT instead of exiting with 130. Every file is written and closed by now.
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(status)
