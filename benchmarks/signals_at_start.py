@@ -1,12 +1,15 @@
-"""What a Ctrl-C or SIGTERM does to ``fefric run`` while it starts: the exit statuses of
-many real processes, each signalled a given time after numpy's library is loaded (the
-imports of the solver, the scene, the model, the first steps).
+"""What a Ctrl-C or SIGTERM does to ``fefric run`` (or ``fefric sweep``) while it starts:
+the exit statuses of many real processes, each signalled a given time after numpy's
+library is loaded (the imports of the solver, the scene, the model, the first steps).
 
 A signal is right when the process ends with exit status 130 and the one line
-"fefric: interrupted; ...". Anything else is counted: 0 (the signal was lost and the
-run went on to its end), 1 (a traceback), −15 (killed by the signal's default action).
+"fefric: interrupted; ...". Anything else is counted, by exit status and what stderr
+held (one line, more lines, a traceback): 0 (the signal was lost and the run went on to
+its end), 1 (an error), −15 (killed by the signal's default action).
 
     python benchmarks/signals_at_start.py [--trials N] [--signal SIGTERM] [--parallel 2]
+        [--command sweep]   (a sweep of 2 variants of the scene, on 1 local worker)
+        [--delays 0,0.1,0.2,0.3,0.4,0.5]
 """
 
 import argparse
@@ -36,6 +39,18 @@ SCENE = {
 }
 
 
+def _write_input(folder, command):
+    """The scene file, or a sweep file of two variants of it."""
+    if command == "run":
+        path = Path(folder) / "scene.toml"
+        path.write_text(dumps(SCENE), encoding="utf-8")
+        return [str(path)]
+    path = Path(folder) / "sweep.toml"
+    sweep = {"mode": "grid", "scene": SCENE, "parameters": {"friction": {"mu": [0.2, 0.3]}}}
+    path.write_text(dumps(sweep), encoding="utf-8")
+    return [str(path), "--workers", "1"]
+
+
 def _loaded(pid, library="_multiarray_umath"):
     try:
         return library in Path(f"/proc/{pid}/maps").read_text()
@@ -43,22 +58,24 @@ def _loaded(pid, library="_multiarray_umath"):
         return False
 
 
-def _one(delay, signum):
+def _one(delay, signum, command):
     """The exit status of one run signalled ``delay`` s after numpy loaded, and whether
     its stderr was the one line of an interrupt."""
     with tempfile.TemporaryDirectory() as folder:
-        scene = Path(folder) / "scene.toml"
-        scene.write_text(dumps(SCENE), encoding="utf-8")
-        command = [sys.executable, "-m", "fefric", "run", str(scene)]
-        command += ["--out", str(Path(folder) / "out"), "--quiet"]
-        proc = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        arguments = _write_input(folder, command)
+        argv = [sys.executable, "-m", "fefric", command, *arguments]
+        argv += ["--out", str(Path(folder) / "out"), "--quiet"]
+        proc = subprocess.Popen(argv, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
         while not _loaded(proc.pid):
             time.sleep(0.001)
         time.sleep(delay)
         proc.send_signal(signum)
         _, err = proc.communicate(timeout=300)
-    one_line = err.count("\n") == 1 and err.startswith("fefric: interrupted; ")
-    return proc.returncode, one_line
+    if "Traceback" in err:
+        return proc.returncode, "traceback"
+    if err.count("\n") == 1 and err.startswith("fefric: interrupted; "):
+        return proc.returncode, "one line"
+    return proc.returncode, "more lines"
 
 
 def main():
@@ -66,19 +83,21 @@ def main():
     parser.add_argument("--trials", type=int, default=50, help="runs per delay")
     parser.add_argument("--signal", default="SIGTERM", choices=["SIGTERM", "SIGINT"])
     parser.add_argument("--parallel", type=int, default=2, help="runs at a time")
+    parser.add_argument("--command", default="run", choices=["run", "sweep"])
+    parser.add_argument(
+        "--delays", default=",".join(f"{d:g}" for d in DELAYS), help="seconds, comma-separated"
+    )
     args = parser.parse_args()
     signum = getattr(signal, args.signal)
-    jobs = [d for d in DELAYS for _ in range(args.trials)]
+    delays = [float(d) for d in args.delays.split(",")]
+    jobs = [d for d in delays for _ in range(args.trials)]
     with ThreadPoolExecutor(args.parallel) as pool:
-        outcomes = list(pool.map(lambda d: _one(d, signum), jobs))
+        outcomes = list(pool.map(lambda d: _one(d, signum, args.command), jobs))
     rows = []
-    for delay in DELAYS:
+    for delay in delays:
         counts = collections.Counter(o for d, o in zip(jobs, outcomes, strict=True) if d == delay)
-        right = counts.pop((130, True), 0)
-        other = [
-            f"{status}{'' if line else ' (not one line)'}: {n}"
-            for (status, line), n in counts.items()
-        ]
+        right = counts.pop((130, "one line"), 0)
+        other = [f"{status} ({kind}): {n}" for (status, kind), n in counts.items()]
         rows.append(
             {
                 "delay s": delay,
@@ -89,8 +108,9 @@ def main():
             }
         )
     columns = ["delay s", "signal", "runs", "130, one line", "other (exit status: runs)"]
-    table(rows, columns, f"fefric run signalled while it starts ({args.parallel} at a time)")
-    write_csv(f"signals_at_start_{args.signal}.csv", rows, columns)
+    title = f"fefric {args.command} signalled while it starts ({args.parallel} at a time)"
+    table(rows, columns, title)
+    write_csv(f"signals_at_start_{args.command}_{args.signal}.csv", rows, columns)
 
 
 if __name__ == "__main__":

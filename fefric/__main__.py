@@ -8,7 +8,6 @@ they are ignored: the interpreter's shutdown would otherwise die of a SIGTERM (e
 after the command's work was done.
 """
 
-import os
 import signal
 import sys
 
@@ -33,15 +32,6 @@ def entry():
         status = EXIT_INTERRUPT
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, signal.SIG_IGN)
-    if status == EXIT_INTERRUPT:
-        # An interrupt caught while the imports run (those of a command that does not
-        # record signals) can leave CPython's "unhandled KeyboardInterrupt" flag set
-        # although it was handled (about one signal in 15, 0.3 s after the start, before
-        # fefric recorded them), and the interpreter then ends by killing itself with
-        # SIGINT instead of exiting with 130. Every file is written and closed by now.
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os._exit(status)
     return status
 
 

@@ -1,6 +1,7 @@
 """Sweeps on Dask: the same histories as ``fefric run`` one by one, failures recorded,
 a killed worker's variant rerun, ``--resume`` after an interrupt, the Python API."""
 
+import contextlib
 import csv
 import json
 import math
@@ -315,6 +316,35 @@ def test_local_cluster_workers_are_single_threaded_and_ignore_ctrl_c():
         assert env == {"OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
                        "MALLOC_TRIM_THRESHOLD_": None, "FEFRIC_T": "kept"}  # fmt: skip
         assert ignores_interrupt and not profiling and tick == "500ms"
+
+
+def test_sigterm_while_the_local_cluster_starts_closes_it_whole(monkeypatch):
+    """A SIGTERM that arrives while the local cluster starts (here: once its workers are
+    up, before the client connects) lets the start finish and raises KeyboardInterrupt
+    then, and the cluster is closed. Raised where it arrived, within LocalCluster's
+    start, it left workers half started, which Dask's exit handler failed to close."""
+    import fefric.sweeps.cluster as cluster_module
+    from fefric.interrupts import sigterm_as_interrupt
+    from fefric.sweeps import local_client
+
+    reached, started = [], []
+    real = cluster_module._local_cluster
+
+    @contextlib.contextmanager
+    def signalled(*args):
+        with real(*args) as cluster:
+            started.append(cluster)
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.05)  # Python runs the handler here
+            reached.append("the rest of the start")
+            yield cluster
+
+    monkeypatch.setattr(cluster_module, "_local_cluster", signalled)
+    with pytest.raises(KeyboardInterrupt), sigterm_as_interrupt():  # as run_sweep
+        with local_client(1):
+            reached.append("the body")
+    assert reached == ["the rest of the start"]
+    assert len(started) == 1 and started[0].status.name == "closed"
 
 
 def test_results_come_back_with_the_task_when_the_worker_cannot_see_the_folder(tmp_path):

@@ -2,6 +2,7 @@
 (:mod:`fefric.sweeps.command` runs it)."""
 
 from fefric.cli.options import add_debug
+from fefric.interrupts import recorded
 
 __all__ = ["add_parser", "command"]
 
@@ -24,6 +25,7 @@ def add_parser(sub):
 
 def command(args):
     """Run the sweep of ``args``; return the exit status."""
-    from fefric.sweeps.command import command
+    with recorded():  # the imports (fefric.interrupts); the block's end raises a signal
+        from fefric.sweeps.command import command as sweep_command
 
-    return command(args)
+    return sweep_command(args)

@@ -17,7 +17,7 @@ import contextlib
 import os
 
 from fefric.errors import InputError
-from fefric.interrupts import ignoring_interrupt
+from fefric.interrupts import ignoring_interrupt, recorded
 
 __all__ = ["local_client", "scheduler_client", "local_cores", "DaskUnavailable", "WORKER_SETTINGS"]
 
@@ -71,12 +71,16 @@ def local_client(workers=None):
     """A client of a new LocalCluster of ``workers`` (default: :func:`local_cores`)
     single-threaded worker processes; both are closed at the end of the block.
 
-    Its workers ignore Ctrl-C (the client stops them) and log only errors.
+    Its workers ignore Ctrl-C (the client stops them) and log only errors. A Ctrl-C or
+    SIGTERM while the cluster starts takes effect once it is up (an interrupt within
+    LocalCluster's constructor leaves workers half started, which Dask's exit handler
+    then fails to close, with a traceback), so that it is closed whole.
     """
-    distributed = _distributed()
-    import dask
+    with recorded():
+        distributed = _distributed()
+        import dask
 
-    from .worker_plugin import QuietWorker
+        from .worker_plugin import QuietWorker
 
     configured = dask.config.get("distributed.nanny.pre-spawn-environ", {})
     environ = {**{k: v for k, v in configured.items() if k != _TRIM}, **SINGLE_THREADED}
@@ -87,10 +91,12 @@ def local_client(workers=None):
     saved = {k: os.environ.get(k) for k in (*environ, "PYTHONHASHSEED", _TRIM)}
     os.environ.pop(_TRIM, None)
     try:
-        with _local_cluster(distributed, dask, environ, workers) as cluster:
-            with distributed.Client(cluster) as client:
+        with contextlib.ExitStack() as stack:
+            with recorded():  # its end raises a signal that came meanwhile
+                cluster = stack.enter_context(_local_cluster(distributed, dask, environ, workers))
+                client = stack.enter_context(distributed.Client(cluster))
                 client.register_plugin(QuietWorker())
-                yield client
+            yield client
     finally:
         for key, value in saved.items():
             if value is None:
