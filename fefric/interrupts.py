@@ -48,11 +48,17 @@ def _record(signum, frame):
 @contextmanager
 def recorded():
     """Within the block, Ctrl-C and SIGTERM are recorded, not raised: :func:`check`
-    raises KeyboardInterrupt for them, as does the end of the block. A signal the
-    process ignores stays ignored (a shell's background job ignores Ctrl-C)."""
+    raises KeyboardInterrupt for them, as does the end of the block. A block that ends
+    with an exception forgets them (what they would stop has ended), so that no later
+    check raises for them. A signal the process ignores stays ignored (a shell's
+    background job ignores Ctrl-C)."""
     signums = [s for s in (signal.SIGINT, signal.SIGTERM) if signal.getsignal(s) != signal.SIG_IGN]
     with handlers(signums, _record):
-        yield
+        try:
+            yield
+        except BaseException:
+            _pending.clear()
+            raise
     check()
 
 

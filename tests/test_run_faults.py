@@ -469,7 +469,8 @@ def test_an_ignored_ctrl_c_stays_ignored():
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-def test_a_signal_where_cpython_drops_exceptions_is_not_lost(signum):
+@pytest.mark.parametrize("arrive", ["set_name", "weakref"])
+def test_a_signal_where_cpython_drops_exceptions_is_not_lost(signum, arrive):
     """Inside an import, a signal can arrive in a weakref callback (a module lock's:
     CPython prints an exception there and drops it) or in a class's ``__set_name__``
     (3.11 turns it into a RuntimeError). Recorded, it raises KeyboardInterrupt at the
@@ -483,17 +484,29 @@ def test_a_signal_where_cpython_drops_exceptions_is_not_lost(signum):
         pass
 
     reached = []
-    for arrive in ("set_name", "weakref"):
-        with pytest.raises(KeyboardInterrupt):
-            with recorded():
-                if arrive == "set_name":
-                    type("Owner", (), {"field": Sends()})
-                else:
-                    referent = Referent()
-                    ref = weakref.ref(referent, lambda r: _send(signum))  # noqa: F841
-                    del referent
-                reached.append(arrive)
-    assert reached == ["set_name", "weakref"]
+    with pytest.raises(KeyboardInterrupt):
+        with recorded():
+            if arrive == "set_name":
+                type("Owner", (), {"field": Sends()})
+            else:
+                referent = Referent()
+                ref = weakref.ref(referent, lambda r: _send(signum))  # noqa: F841
+                del referent
+            reached.append(arrive)
+    assert reached == [arrive]
+
+
+def test_a_block_that_fails_forgets_its_signal():
+    """A signal recorded in a block that then fails (a step that cannot converge) is not
+    raised by a later check: a run after it is not stopped by that old signal."""
+    with pytest.raises(ValueError), recorded():
+        _send(signal.SIGTERM)
+        raise ValueError("the step failed")
+    try:
+        with recorded():
+            check()
+    except KeyboardInterrupt:  # pytest would end the session on it
+        pytest.fail("a later check raised for the failed block's signal")
 
 
 def _has_loaded(pid, library):

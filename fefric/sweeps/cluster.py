@@ -49,8 +49,11 @@ class DaskUnavailable(RuntimeError):
 
 
 def _distributed():
+    """``distributed`` (and dask), imported with Ctrl-C and SIGTERM recorded: one raised
+    inside an import can be lost (:mod:`fefric.interrupts`); the block's end raises it."""
     try:
-        import distributed
+        with recorded():
+            import distributed
     except ImportError as err:
         raise DaskUnavailable(
             f"fefric sweep needs dask.distributed: pip install 'fefric[cluster]' ({err})"
@@ -76,11 +79,10 @@ def local_client(workers=None):
     LocalCluster's constructor leaves workers half started, which Dask's exit handler
     then fails to close, with a traceback), so that it is closed whole.
     """
-    with recorded():
-        distributed = _distributed()
-        import dask
+    distributed = _distributed()
+    import dask
 
-        from .worker_plugin import QuietWorker
+    from .worker_plugin import QuietWorker
 
     configured = dask.config.get("distributed.nanny.pre-spawn-environ", {})
     environ = {**{k: v for k, v in configured.items() if k != _TRIM}, **SINGLE_THREADED}

@@ -5,11 +5,8 @@ started), 3 when some variants failed (the others finished), 130 after an interr
 (the finished variants are kept; ``--resume`` continues).
 """
 
-import contextlib
 import shlex
 import sys
-
-from fefric.interrupts import recorded
 
 from .cluster import DaskUnavailable
 from .execute import run_sweep
@@ -30,13 +27,7 @@ def _resume_command(args):
 
 def command(args):
     """Run ``fefric sweep`` with the parsed ``args``; return the exit status."""
-    # Dask loads and the sweep file is read with Ctrl-C and SIGTERM recorded: one raised
-    # inside an import can be lost (fefric.interrupts); the block's end raises it
-    with recorded():
-        with contextlib.suppress(ImportError):  # if missing, run_sweep says so
-            import distributed  # noqa: F401
-
-        spec = read_sweep(args.sweep)
+    spec = read_sweep(args.sweep)
     try:
         outcome = run_sweep(
             spec,
