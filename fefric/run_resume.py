@@ -95,8 +95,8 @@ def checked_checkpoint(out_dir, n_steps, expected):
 
 
 def remove_temporaries(out_dir):
-    """Remove the temporary files a killed run left (block and counterface)."""
-    for folder in (out_dir, out_dir / "counterface"):
+    """Remove the temporary files a killed run left (block, counterface, contact face)."""
+    for folder in (out_dir, out_dir / "counterface", out_dir / "contact_face"):
         if folder.is_dir():
             remove_stale_temporaries(folder)
 

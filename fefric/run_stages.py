@@ -20,6 +20,7 @@ from .contact.nodes import ContactState
 from .errors import ConvergenceError
 from .fem.mesh import vtk_cells
 from .interrupts import check
+from .io.contact_face import FACE_FOLDER, ContactFaceWriter
 from .io.output import (
     HistoryWriter,
     SeriesWriter,
@@ -127,6 +128,10 @@ class Run:
         compression = self.scene.output.compression
         points = self.model.block.points
         self.series = SeriesWriter(self.out_dir, points, cells, cell_type, compression)
+        try:
+            self.face = ContactFaceWriter(self.out_dir, self.model.block, compression)
+        except ET.ParseError as err:
+            raise damaged(self.out_dir, f"{FACE_FOLDER}/results.pvd", err) from None
         columns = HISTORY_COLUMNS + (WEAR_COLUMNS if self.scene.wear_law is not None else ())
         self.history = HistoryWriter(self.out_dir, columns)
 
@@ -164,6 +169,7 @@ class Run:
         except ValueError as err:  # the header of history.csv
             raise damaged(self.out_dir, "history.csv", err) from None
         drop_steps_after(self.out_dir, self.history, self.series, self.first)
+        self.face.truncate_after(self.first)
 
     def announce(self):
         """Say where the results go (to the progress display, when there is one)."""
@@ -243,8 +249,11 @@ class Run:
         return result
 
     def write(self, step, result):
-        """The step's fields (and the counterface's wear track) as VTU files."""
-        self.series.write_step(step.number, step.time, point_fields(self.model, result))
+        """The step's fields, on the block and on its contact face, and the counterface's
+        wear track, as VTU files."""
+        fields = point_fields(self.model, result)
+        self.series.write_step(step.number, step.time, fields)
+        self.face.write_step(step.number, step.time, fields)
         if self.state.counterface_keys is None:
             return
         points, cells, kind, depth = counterface_mesh(

@@ -16,7 +16,7 @@ import warnings
 import numpy as np
 import pytest
 import scipy.linalg
-from test_fe_support import iterations_line, point_data, run
+from test_fe_support import iterations_line, point_data, run, stress_tensors
 
 from fefric.solve.model import build_model
 
@@ -74,11 +74,11 @@ def test_uniform_pressure_patch_is_exact(tmp_path, dim, element, nu, lateral, so
     assert h[-1]["Fn"] == pytest.approx(p_exact * area, rel=1e-10)
     assert h[-1]["n_contact"] == bottom.sum()
     # uniaxial stress: σ_nn = −p at every node, shear and lateral stresses vanish
-    stress = data["stress"].reshape(len(points), -1)
-    size = int(round(np.sqrt(stress.shape[1])))
-    stress = stress.reshape(len(points), size, size)[:, :dim, :dim]
-    expected = np.zeros((dim, dim))
+    stress = stress_tensors(data["stress"])
+    expected = np.zeros((3, 3))
     expected[dim - 1, dim - 1] = -p_exact
+    if dim == 2:  # plane strain: σzz = ν(σxx + σyy), out of the plane
+        expected[2, 2] = -nu * p_exact
     np.testing.assert_allclose(
         stress, np.broadcast_to(expected, stress.shape), atol=1e-10 * p_exact
     )

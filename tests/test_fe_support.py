@@ -43,6 +43,13 @@ def point_data(out_dir, step):
     return mesh.points, mesh.point_data
 
 
+def stress_tensors(components):
+    """(n, 3, 3) stresses from the six components of a VTU's ``stress`` (XX, YY, ZZ, XY,
+    YZ, XZ: the order ParaView names)."""
+    xx, yy, zz, xy, yz, xz = np.asarray(components).T
+    return np.stack([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]).transpose(2, 0, 1)
+
+
 def iterations_line(name, summary):
     """A one-line report of the Newton iterations per step (printed by the tests)."""
     its = np.asarray(summary.newton_iterations)

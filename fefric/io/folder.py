@@ -32,6 +32,7 @@ RESULT_PATTERNS = (
     "checkpoint_*.npz",
     "scene.toml",
     "counterface",
+    "contact_face",
 )
 
 

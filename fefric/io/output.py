@@ -114,12 +114,13 @@ def remove_stale_temporaries(out_dir):
 
 def clear_results(out_dir):
     """Delete the files of an earlier run in ``out_dir`` (only fefric's own names:
-    ``step_*.vtu``, ``results.pvd``, ``history.csv``, ``checkpoint*``, temporaries)."""
+    ``step_*.vtu``, ``results.pvd``, ``history.csv``, ``checkpoint*``, temporaries; also
+    in ``counterface/`` and ``contact_face/``)."""
     out_dir = Path(out_dir)
     if not out_dir.is_dir():
         return
     patterns = ("step_*.vtu", PVD_NAME, HISTORY_NAME, "checkpoint*.npz", CHECKPOINT_NAME)
-    for folder in (out_dir, out_dir / "counterface"):
+    for folder in (out_dir, out_dir / "counterface", out_dir / "contact_face"):
         for pattern in (*patterns, _TMP_PREFIX + "*"):
             for p in folder.glob(pattern):
                 p.unlink(missing_ok=True)

@@ -30,6 +30,7 @@ from fefric.io.folder import output_file
 from fefric.io.output import read_pvd
 from fefric.io.plot_curves import contact_curves, curves_figure
 from fefric.io.plot_views import RenderingUnavailable, check_rendering, quiet_vtk, render_views
+from fefric.solve.fields import STRESS_COMPONENTS
 
 __all__ = [
     "plot_field",
@@ -91,6 +92,8 @@ def _components(values):
     if values.ndim == 1:
         return ()
     width = values.reshape(len(values), -1).shape[1]
+    if width == 6:
+        return STRESS_COMPONENTS
     if width == 9:
         return _TENSOR_COMPONENTS
     return _VECTOR_COMPONENTS[:width] if width <= 3 else tuple(str(i) for i in range(width))

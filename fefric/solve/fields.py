@@ -5,7 +5,18 @@ import numpy as np
 from ..contact.return_map import SLIP
 from ..fem import von_mises
 
-__all__ = ["point_fields", "resultants", "counterface_mesh"]
+__all__ = [
+    "point_fields",
+    "resultants",
+    "counterface_mesh",
+    "STRESS_COMPONENTS",
+    "symmetric_components",
+]
+
+#: the order of the six components of a symmetric tensor in the VTU files: VTK's, so that
+#: ParaView names them (XX, YY, ZZ, XY, YZ, XZ) instead of numbering nine
+STRESS_COMPONENTS = ("xx", "yy", "zz", "xy", "yz", "xz")
+_INDEX = {"x": 0, "y": 1, "z": 2}
 
 
 def _on_contact(model, values, width=None):
@@ -16,11 +27,25 @@ def _on_contact(model, values, width=None):
     return out
 
 
+def symmetric_components(tensor):
+    """The six components of symmetric (..., 3, 3) tensors, in :data:`STRESS_COMPONENTS`
+    order (shape (..., 6)).
+
+    >>> symmetric_components(np.arange(9.0).reshape(3, 3) + np.arange(9.0).reshape(3, 3).T)
+    array([ 0.,  8., 16.,  4., 12.,  8.])
+    """
+    tensor = np.asarray(tensor)
+    rows = [_INDEX[c[0]] for c in STRESS_COMPONENTS]
+    columns = [_INDEX[c[1]] for c in STRESS_COMPONENTS]
+    return tensor[..., rows, columns]
+
+
 def point_fields(model, step_result):
     """Point data of a step (arrays over all nodes); only what the scene has.
 
     A frictionless scene has no slip, dissipation or stick/slip state; wear fields
-    appear only with wear.
+    appear only with wear. The Cauchy stress is symmetric: its six components, in the
+    order of :data:`STRESS_COMPONENTS` (plane strain has σzz = ν(σxx + σyy)).
     """
     dim = model.dim
     u = step_result.displacement.reshape(-1, dim)
@@ -33,7 +58,7 @@ def point_fields(model, step_result):
     )
     fields = {
         "displacement": u,
-        "stress": stress,
+        "stress": symmetric_components(stress),
         "von_mises": von_mises(stress),
         "contact_pressure": _on_contact(model, pressure),
         "contact_traction": _on_contact(model, traction, dim),
