@@ -35,8 +35,9 @@ import numpy as np
 from _common import A_HERTZ, block_scene, hertz_scene, machine, scene, table, write_csv
 
 import fefric.run as fefric_run
-import fefric.solve.newton as fefric_newton
 from fefric.contact.return_map import SLIP
+from fefric.solve.model import build_model
+from fefric.solve.stepping import StepOptions
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "meshes"))
 from make_meshes import half_cylinder_2d  # noqa: E402
@@ -44,50 +45,37 @@ from make_meshes import half_cylinder_2d  # noqa: E402
 H_MIN = 0.01  # the node spacing of make_meshes.half_cylinder_2d at the apex, at scale 1
 
 
-class Recorder:
-    """The model of the run and the contact status of every Newton iterate, taken by
-    wrapping ``build_model`` and ``newton._record`` (the iterate's evaluation)."""
+def _statuses(d):
+    """The run's Newton iterations per step, its model and the contact status of every
+    Newton iterate (through the Newton loop's observer)."""
+    statuses = []
 
-    def __init__(self):
-        self.model, self.statuses = None, []
+    def record(iteration):
+        if iteration.response is not None:
+            statuses.append(iteration.response.status.copy())
 
-    def __enter__(self):
-        self._build, self._record = fefric_run.build_model, fefric_newton._record
-
-        def build(*args, **kwargs):
-            self.model = self._build(*args, **kwargs)
-            return self.model
-
-        def record(result, it, residual, load, forces, response, *rest):
-            if response is not None:
-                self.statuses.append(response.status.copy())
-            return self._record(result, it, residual, load, forces, response, *rest)
-
-        fefric_run.build_model, fefric_newton._record = build, record
-        return self
-
-    def __exit__(self, *exc):
-        fefric_run.build_model, fefric_newton._record = self._build, self._record
+    s = scene(d)
+    with tempfile.TemporaryDirectory() as tmp:
+        options = StepOptions(observer=record)
+        summary = fefric_run.run_scene(s, Path(tmp) / "out", write=False, options=options)
+    return summary.newton_iterations, build_model(s), statuses
 
 
 def press(mesh, penalty, segments):
     """Iterations per step and the half-width b at every iterate of the press of
     ``segments`` (steps, fraction of the Hertz load)."""
-    with Recorder() as rec, tempfile.TemporaryDirectory() as tmp:
-        d = hertz_scene(mesh, penalty, segments)
-        summary = fefric_run.run_scene(scene(d), Path(tmp) / "out", write=False)
-    x = np.abs(rec.model.block.points[rec.model.block.contact_nodes, 0])
-    widths = [x[status != 0].max(initial=0.0) for status in rec.statuses]
-    return summary.newton_iterations, widths
+    iterations, model, statuses = _statuses(hertz_scene(mesh, penalty, segments))
+    x = np.abs(model.block.points[model.block.contact_nodes, 0])
+    widths = [x[status != 0].max(initial=0.0) for status in statuses]
+    return iterations, widths
 
 
 def block_press(n):
     d = block_scene((n, n, n // 2), 1, 1)
     d["load"] = d["load"][:1]
-    with Recorder() as rec, tempfile.TemporaryDirectory() as tmp:
-        summary = fefric_run.run_scene(scene(d), Path(tmp) / "out", write=False)
-    slipping = [int(np.count_nonzero(status == SLIP)) for status in rec.statuses]
-    return summary.newton_iterations[0], slipping, len(rec.model.block.contact_nodes)
+    iterations, model, statuses = _statuses(d)
+    slipping = [int(np.count_nonzero(status == SLIP)) for status in statuses]
+    return iterations[0], slipping, len(model.block.contact_nodes)
 
 
 def refinement_table(scales, penalties):

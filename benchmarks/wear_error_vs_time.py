@@ -49,7 +49,7 @@ def timed(sc):
         start = time.perf_counter()
         run_scene(sc, d, write=False)
         wall = time.perf_counter() - start
-        return read_checkpoint(d)[0]["wear"], wall
+        return read_checkpoint(d)[0]["contact.wear"], wall
 
 
 def main():

@@ -69,8 +69,8 @@ def main(size="small", out_dir=None):
         "per_cycle": per_cycle,
         "expected_per_cycle": expected,
         "d_tilde": d_tilde,
-        "wear": arrays["wear"],
-        "position": arrays["tangential_position"],
+        "wear": arrays["contact.wear"],
+        "position": arrays["contact.tangential_position"],
         "mean_Fy": drift,
         "out_dir": out_dir,
     }

@@ -1,39 +1,57 @@
-"""Run a scene: load steps, outputs after every converged step, checkpoints, resume.
+"""Run a scene: the march of its load steps, recorded step by step in its results folder.
 
-Each converged step is written (its history.csv row first, then at output steps the VTU
-+ PVD entry and a checkpoint) before the next begins, so an interrupted or failed run
-keeps everything computed so far, the folder lists only steps that are in history.csv,
-and ``resume`` continues from the last checkpoint with identical results. A Ctrl-C or
-SIGTERM is recorded and takes effect at the run's next check (:mod:`fefric.interrupts`):
-before the folder is touched, at each Newton iteration and step, never within a step's
-files.
-
-:func:`run_scene` owns its results folder (:mod:`fefric.io.folder`): it holds a lock on
-it for the whole run, replaces only a run of the same scene unless told to overwrite,
-clears a new run's folder (after the model is built, so a scene that cannot be meshed
-touches no file), writes the validated scene as ``scene.toml``, and removes the
-temporary files a killed run left. Damaged files of a folder to resume are reported as
-one :class:`~fefric.errors.InputError` naming the file.
-
-The stages of the run (start or restore, then step, write, checkpoint) are those of
-:class:`fefric.run_stages.Run`; the checks of a resume are in :mod:`fefric.run_resume`.
+:func:`run_scene` joins the three parts of a run: the march (:mod:`fefric.solve.march`: a
+frozen state, advanced one step at a time by a pure function, its steps asked from a
+plan), the folder (:class:`fefric.io.run_folder.RunFolder`: the one owner of the files)
+and the history's columns (:mod:`fefric.run_history`). Each converged step is recorded
+(its history row first, then at output steps the fields and a checkpoint) before the
+next begins, so an interrupted or failed run keeps everything computed so far, the
+folder lists only steps that are in history.csv, and ``resume`` continues from the last
+checkpoint with identical results. A Ctrl-C or SIGTERM is recorded and takes effect at
+the run's next check (:mod:`fefric.interrupts`): before the folder is touched, at each
+Newton iteration and step, never within a step's files.
 """
 
+import sys
 import time as _time
 from contextlib import nullcontext
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from threadpoolctl import ThreadpoolController
 
-from .errors import InputError
+from .errors import ConvergenceError
 from .interrupts import check, recorded
-from .io.folder import check_owner, folder_lock, make_folder
-from .io.scene import saved_scene_matches
-from .run_stages import HISTORY_COLUMNS, SCENE_FILE, WEAR_COLUMNS, Run, RunSummary
+from .io.codec import encode
+from .io.run_folder import RunFolder
+from .io.scene import saved_scene_matches, scene_to_dict
+from .io.toml_writer import dumps
+from .run_history import HISTORY_COLUMNS, WEAR_COLUMNS, columns, history_row
+from .run_resume import restore
+from .solve.fields import counterface_mesh, point_fields
+from .solve.march import initial_state, march
 from .solve.model import build_model
+from .solve.plan import scene_plan
+from .solve.stepping import StepSolver
 
-__all__ = ["run_scene", "RunSummary", "HISTORY_COLUMNS", "WEAR_COLUMNS", "SCENE_FILE"]
+__all__ = ["run_scene", "RunSummary", "HISTORY_COLUMNS", "WEAR_COLUMNS"]
+
+
+@dataclass
+class RunSummary:
+    """What a run did."""
+
+    out_dir: Path
+    steps: int
+    solver: str
+    newton_iterations: list = field(default_factory=list)
+    residual_histories: list = field(default_factory=list)
+    wall_seconds: float = 0.0
+    setup_seconds: float = 0.0
+    ever_touched: bool = False
+    first_step: int = 0  # the step a resumed run started after (0: a new run)
+    total_steps: int = 0
 
 
 def run_scene(
@@ -46,6 +64,7 @@ def run_scene(
     *,
     blas_threads=1,
     overwrite=False,
+    options=None,
 ):
     """Run ``scene``, writing into ``out_dir``.
 
@@ -66,6 +85,8 @@ def run_scene(
     blas_threads : threads of OpenBLAS during the run (None: leave them as they are).
         The contact Newton solves many small dense systems, for which one thread is
         fastest (BENCHMARKS.md); the command line uses the same default.
+    options : a :class:`fefric.solve.stepping.StepOptions` (the predictor, Newton's line
+        search, an observer of the Newton iterations), default the solver's
 
     Raises
     ------
@@ -80,42 +101,119 @@ def run_scene(
         On Ctrl-C or SIGTERM; the steps before are kept.
     """
     wall_start = _time.perf_counter()
-    out_dir = Path(out_dir)
-    key = "--resume" if resume else "--out"
+    folder = RunFolder(out_dir, resume)
+    notify = (progress.message if progress is not None else None) or _warn
     with _openblas_threads(blas_threads), recorded():
         check()  # a signal that came before (while the command line read the scene)
-        if resume and not out_dir.is_dir():
-            what = (
-                "is a file, not a results folder" if out_dir.exists() else "no such results folder"
+        with folder.held():
+            if not resume:
+                same = lambda saved: saved_scene_matches(saved, scene)  # noqa: E731
+                folder.check_owner(same, overwrite, scene.file)
+            model = build_model(scene, solver)
+            check()  # the model can take minutes to build; nothing written yet
+            message = progress.message if progress is not None else None
+            stepper = StepSolver(
+                model, scene.solver, scene.contact, scene.wear_law, message, options
             )
-            raise InputError(key, str(out_dir), what)
-        created = make_folder(out_dir, key)
-        try:
-            with folder_lock(out_dir, key):
-                if not resume:
-                    check_owner(
-                        out_dir,
-                        lambda saved: saved_scene_matches(saved, scene),
-                        overwrite,
-                        scene.file,
-                        key,
-                    )
-                run = Run(scene, build_model(scene, solver), out_dir, progress, write)
-                check()  # the model can take minutes to build; nothing written yet
-                run.restore() if resume else run.start()
-                run.announce()
-                run.summary.setup_seconds = _time.perf_counter() - wall_start
-                try:
-                    with np.errstate(over="raise", divide="raise", invalid="raise"):
-                        run.steps_from(run.first)
-                finally:
-                    run.summary.wall_seconds = _time.perf_counter() - wall_start
-        except BaseException:
-            if created and not any(out_dir.iterdir()):
-                out_dir.rmdir()  # a folder made for a run that wrote nothing
-            raise
-    run.report_no_contact()
-    return run.summary
+            plan = scene_plan(scene, model.dim)
+            start = _begin(folder, scene, model, plan, notify)
+            total = plan.total_steps(start)
+            summary = RunSummary(folder.path, start.step, model.solver_kind, total_steps=total)
+            summary.first_step = start.step
+            _announce(progress, folder, start.step, total)
+            summary.setup_seconds = _time.perf_counter() - wall_start
+            try:
+                with np.errstate(over="raise", divide="raise", invalid="raise"):
+                    every = scene.output.every
+                    for state, report, output in march(model, stepper, plan, start, every):
+                        _record(folder, scene, model, stepper, state, report, output, write)
+                        _count(summary, plan, state, report, progress)
+            except ConvergenceError as err:
+                err.out_dir = folder.path
+                raise
+            finally:
+                summary.wall_seconds = _time.perf_counter() - wall_start
+    if not summary.ever_touched and summary.steps > summary.first_step:
+        notify(
+            "the block never touched the plane: no contact force at any step (check "
+            "plane.point, plane.normal and the loads)"
+        )
+    return summary
+
+
+def _warn(text):
+    print(f"fefric: warning: {text}", file=sys.stderr)
+
+
+def _begin(folder, scene, model, plan, notify):
+    """The state the march starts from: a new run's (its folder started) or the
+    checkpoint's of a resumed one (its folder reopened after it)."""
+    state = initial_state(model, scene.contact, scene.wear_law)
+    step = plan.next_step(state)
+    if step is not None:  # factorise before the clock of step 1
+        model.system_for(step.modes)
+    history, compression = columns(scene), scene.output.compression
+    if folder.resume:
+        state = restore(folder, scene, model, plan.total_steps(state), state)
+        folder.reopen(model.block, history, compression, state.step)
+    else:
+        folder.start(dumps(scene_to_dict(scene)), model.block, history, compression)
+        _report_initial_gap(model, notify)
+    return state
+
+
+def _announce(progress, folder, first, total):
+    """Say where the results go (to the progress display, when there is one)."""
+    if progress is None or first == total:  # complete: the caller says so
+        return
+    if first:
+        text = f"resuming {folder.path} after step {first} of {total}"
+    else:
+        text = f"writing {total} steps to {folder.path}"
+    progress.message(f"fefric: {text}")
+
+
+def _report_initial_gap(model, notify):
+    """Say so when the block starts penetrating the plane or away from it."""
+    node_to_plane = model.node_to_plane
+    gap = node_to_plane.plane.gap(node_to_plane.coordinates, 0.0)
+    h = model.block.h_contact
+    if gap.min() < -1e-9 * h:
+        notify(
+            f"the block starts penetrating the plane by {-gap.min():.4g} "
+            f"({np.count_nonzero(gap < 0)} contact nodes below it); the penalty pushes it "
+            "out in the first step"
+        )
+    elif gap.min() > 1e-9 * h:
+        notify(f"the block starts {gap.min():.4g} away from the plane (no initial contact)")
+
+
+def _record(folder, scene, model, stepper, state, report, output, write):
+    """A step's files: its row, then (at output steps) its fields and checkpoint."""
+    fields = track = checkpoint = None
+    if output and write:
+        fields = point_fields(model, report.result)
+        if state.contact.counterface_keys is not None:
+            spacing = stepper.counterface_spacing
+            track = counterface_mesh(model, state.contact, state.time, spacing)
+    if output:
+        arrays, tree = encode(state)
+        checkpoint = ({**arrays, **model.solver_arrays()}, tree)
+    row = history_row(model, scene, state, report)
+    folder.record(state.step, state.time, row, fields, track, checkpoint)
+
+
+def _count(summary, plan, state, report, progress):
+    """The summary and the progress display after a step (told the plan's estimate of
+    the total when it changes)."""
+    total = plan.total_steps(state)
+    changed = {"total": total} if total != summary.total_steps else {}
+    summary.steps, summary.total_steps = state.step, total
+    summary.ever_touched |= report.resultants["n_contact"] > 0
+    summary.newton_iterations.append(report.iterations)
+    summary.residual_histories.append(report.residuals)
+    if progress is not None:
+        progress.update(state.step, state.time, report.iterations, report.residuals[-1], **changed)
 
 
 def _openblas_threads(n):

@@ -23,6 +23,7 @@ from example_loader import EXAMPLES, load_example
 from fefric.io.scene import DEFAULT_SCENE, scene_from_dict
 from fefric.laws import point_rule
 from fefric.run import run_scene
+from fefric.solve.stepping import StepOptions
 
 MAX_ITERATIONS = 8
 
@@ -155,23 +156,17 @@ def test_normal_and_stick_penalties_far_apart(normal, tangential, tmp_path):
     assert friction @ e_beta == pytest.approx(float(rule.t_n), abs=1e-2)
 
 
-def test_strongly_curved_limit_surface(tmp_path, monkeypatch):
+def test_strongly_curved_limit_surface(tmp_path):
     """A superellipse with n = 1.1 (the default scene's law otherwise): near its tips the
     slip direction turns fast with the force direction, and full Newton steps alternate
     between two iterates in some sliding steps; a shorter step (only when a full
     step changes no node's branch and lowers the residual by less than half) converges
     every step within 8 iterations."""
-    import fefric.solve.newton as newton
-
     d = copy.deepcopy(DEFAULT_SCENE)
     d["friction"] = {"limit": "superelliptic", "c1": 0.4, "c2": 0.2, "n": 1.1}
     summary = run_scene(scene_from_dict(d), tmp_path / "backtracking", write=False)
     assert max(summary.newton_iterations) <= MAX_ITERATIONS, summary.newton_iterations
 
-    def full_steps(path, contact, x, step, norm, status, halvings=3):
-        return full_step(path, contact, x, step, norm, status, halvings=0)
-
-    full_step = newton._step_length
-    monkeypatch.setattr(newton, "_step_length", full_steps)
-    summary = run_scene(scene_from_dict(d), tmp_path / "full", write=False)
+    full_steps = StepOptions(line_search=False)
+    summary = run_scene(scene_from_dict(d), tmp_path / "full", write=False, options=full_steps)
     assert max(summary.newton_iterations) > 3 * MAX_ITERATIONS  # cycles, then step cuts

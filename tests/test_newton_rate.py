@@ -7,6 +7,8 @@ from test_fe_support import MESHES
 
 from fefric.io.scene import scene_from_dict
 from fefric.run import run_scene
+from fefric.solve.model import build_model
+from fefric.solve.stepping import StepOptions
 
 
 def test_sliding_steps_converge_quadratically(tmp_path):
@@ -53,18 +55,15 @@ def _sliding_scene(steps):
     )
 
 
-def test_extrapolated_start_of_steady_sliding(tmp_path, monkeypatch):
+def test_extrapolated_start_of_steady_sliding(tmp_path):
     """In steady sliding the displacement grows by the same increment every step, so the
     linear extrapolation of the last increment starts Newton near the solution: the
     first residual drops by orders of magnitude against the start from the last
     solution, and the converged steps are the same."""
     scene = _sliding_scene(8)
     with_trend = run_scene(scene, tmp_path / "trend", write=False)
-    from fefric.solve.stepping import StepSolver
-
-    step = StepSolver.step
-    monkeypatch.setattr(StepSolver, "step", lambda self, *a, **k: step(self, *a[:5]))
-    without = run_scene(scene, tmp_path / "plain", write=False)
+    plain_start = StepOptions(extrapolate=False)
+    without = run_scene(scene, tmp_path / "plain", write=False, options=plain_start)
     first = [h[0] for h in with_trend.residual_histories[6:]]
     plain = [h[0] for h in without.residual_histories[6:]]
     # the sliding transient dies out: the extrapolation gets better step by step
@@ -77,7 +76,7 @@ def test_extrapolated_start_of_steady_sliding(tmp_path, monkeypatch):
     assert sum(with_trend.newton_iterations[6:]) < sum(without.newton_iterations[6:])
 
 
-def test_extrapolated_start_of_steady_wear_steps(tmp_path, monkeypatch):
+def test_extrapolated_start_of_steady_wear_steps(tmp_path):
     """The trend leaves out the accommodation of the wear increment its step started
     from, and each start adds its own (``_predict``). Counting it twice would press every
     node in by one wear increment (a first residual near 1e-4, two Newton iterations per
@@ -97,11 +96,8 @@ def test_extrapolated_start_of_steady_wear_steps(tmp_path, monkeypatch):
     first = [h[0] for h in trend.residual_histories[-10:]]
     assert max(first) < 1e-5, first
     assert max(trend.newton_iterations[-10:]) <= 1
-    from fefric.solve.stepping import StepSolver
-
-    step = StepSolver.step
-    monkeypatch.setattr(StepSolver, "step", lambda self, *a, **k: step(self, *a[:5]))
-    plain = run_scene(scene_from_dict(d), tmp_path / "plain", write=False)
+    plain_start = StepOptions(extrapolate=False)
+    plain = run_scene(scene_from_dict(d), tmp_path / "plain", write=False, options=plain_start)
     assert sum(plain.newton_iterations[-10:]) > 10
     volumes = []
     for folder in ("trend", "plain"):
@@ -122,32 +118,22 @@ def test_moving_wear_patch_and_reversals_keep_newton_short(tmp_path):
     assert its.max() <= 8 and its.mean() <= 5.0, its
 
 
-def test_one_step_hertz_press_halves_the_excess_width_per_iteration(tmp_path, monkeypatch):
+def test_one_step_hertz_press_halves_the_excess_width_per_iteration(tmp_path):
     """The contact-set search of a one-step Hertz press (BENCHMARKS.md, set_search.py):
     on a strip of half-width b > a the Hertz pressure is ∝ (a² + b² − 2x²)/√(b² − x²),
     zero at x² = (a² + b²)/2, so each iteration that opens the nodes that pull halves
     b² − a²; a search that cut its steps (as an exact line search does) would not."""
-    import fefric.run
-    import fefric.solve.newton as newton
-
     a = A_HERTZ
-    models, statuses = [], []
-    build, record = fefric.run.build_model, newton._record
+    statuses = []
 
-    def building(*args, **kwargs):
-        models.append(build(*args, **kwargs))
-        return models[-1]
+    def recording(iteration):
+        statuses.append(iteration.response.status.copy())
 
-    def recording(result, it, residual, load, forces, response, *rest):
-        statuses.append(response.status.copy())
-        return record(result, it, residual, load, forces, response, *rest)
-
-    monkeypatch.setattr(fefric.run, "build_model", building)
-    monkeypatch.setattr(newton, "_record", recording)
     d = hertz_scene(str(MESHES / "half_cylinder_2d.msh"))
     d["load"][0]["steps"] = 1
-    run_scene(scene_from_dict(d), tmp_path, write=False)
-    block = models[0].block
+    scene = scene_from_dict(d)
+    run_scene(scene, tmp_path, write=False, options=StepOptions(observer=recording))
+    block = build_model(scene).block
     x = np.abs(block.points[block.contact_nodes, 0])
     widths = np.array([x[status != 0].max() for status in statuses[1:]])
     spacing = np.diff(np.unique(x))[np.searchsorted(np.unique(x), a)]  # node spacing at a

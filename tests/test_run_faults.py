@@ -78,7 +78,7 @@ def consistent(folder, columns=None):
     if (folder / "checkpoint.json").exists():
         arrays, meta = read_checkpoint(folder)
         checkpoint = meta["step"]
-        assert checkpoint <= n and arrays["block_displacement"].size > 0
+        assert checkpoint <= n and arrays["displacement"].size > 0
     return n, checkpoint
 
 

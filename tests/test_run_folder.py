@@ -19,7 +19,7 @@ from fefric.io.scene import load_scene, scene_from_dict, scene_to_dict
 from fefric.io.toml_writer import dumps
 from fefric.solve.factorization import pardiso_available
 from fefric.solve.model import build_model
-from fefric.solve.stepping import StepSolver
+from fefric.solve.stepping import StepOptions, StepSolver
 from fefric.validate import read_toml
 
 EARLIER = ("step_00099.vtu", "results.pvd", "history.csv", "checkpoint_00099.npz")
@@ -179,10 +179,10 @@ def test_convergence_failure_names_the_kept_steps(tmp_path, capsys, monkeypatch)
     the folder (data, not text); the command line says so in one line, exit 3."""
     step = StepSolver.step
 
-    def failing_third_step(self, u, time_old, values_old, load_step, *args, **kwargs):
+    def failing_third_step(self, march, load_step, *args, **kwargs):
         if load_step.number == 3:
             raise ConvergenceError("step 3: Newton did not converge after 6 step cuts")
-        return step(self, u, time_old, values_old, load_step, *args, **kwargs)
+        return step(self, march, load_step, *args, **kwargs)
 
     monkeypatch.setattr(StepSolver, "step", failing_third_step)
     d = _scene(steps=4)
@@ -228,22 +228,22 @@ def test_solver_backend_validated(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("threads", [1, 2])
-def test_blas_threads_hold_during_the_run_only(tmp_path, monkeypatch, threads):
+def test_blas_threads_hold_during_the_run_only(tmp_path, threads):
     """run_scene's blas_threads (the CLI's --blas-threads) is the OpenBLAS thread count
     while the steps are solved, and the caller's afterwards."""
     seen = []
-    step = StepSolver.step
 
-    def recording(self, *args, **kwargs):
+    def recording(iteration):
         seen.extend(i["num_threads"] for i in threadpool_info() if i["internal_api"] == "openblas")
-        return step(self, *args, **kwargs)
 
-    monkeypatch.setattr(StepSolver, "step", recording)
     controller = ThreadpoolController().select(internal_api="openblas")
     if not controller.lib_controllers:
         pytest.skip("numpy and scipy do not use OpenBLAS here")
     with controller.limit(limits=3):
-        fefric.run.run_scene(scene_from_dict(_scene()), tmp_path, blas_threads=threads)
+        options = StepOptions(observer=recording)
+        fefric.run.run_scene(
+            scene_from_dict(_scene()), tmp_path, blas_threads=threads, options=options
+        )
         after = {i["num_threads"] for i in threadpool_info() if i["internal_api"] == "openblas"}
     assert seen and set(seen) == {threads}
     assert after == {3}

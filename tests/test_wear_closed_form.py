@@ -87,7 +87,7 @@ def test_uniform_pressure_wear_is_gamma_p_s_d_to_the_q(out_dir, beta, d_exact, q
     run_scene(block_scene(beta, stroke, gamma, q, scale=SCALE), out_dir, write=False)
     arrays, _ = read_checkpoint(out_dir)
     expected = gamma * FORCE * stroke * d**q
-    np.testing.assert_allclose(arrays["wear"], expected, rtol=1e-8, atol=0.0)
+    np.testing.assert_allclose(arrays["contact.wear"], expected, rtol=1e-8, atol=0.0)
 
 
 def test_uniform_pressure_wear_in_2d_both_directions(out_dir):
@@ -113,7 +113,7 @@ def test_uniform_pressure_wear_in_2d_both_directions(out_dir):
         )
         folder = out_dir / f"run{sign:+.0f}"
         run_scene(scene, folder, write=False)
-        wear[sign] = read_checkpoint(folder)[0]["wear"]
+        wear[sign] = read_checkpoint(folder)[0]["contact.wear"]
     expected = 1e5 * (force / length) * stroke * (0.3 * SCALE) ** 2
     np.testing.assert_allclose(wear[1.0], expected, rtol=1e-8, atol=0.0)
     np.testing.assert_allclose(wear[-1.0], expected, rtol=1e-8, atol=0.0)
@@ -141,9 +141,9 @@ def test_archard_worn_volume_is_gamma_times_dissipated_energy(out_dir, fraction)
         h["wear_volume"], gamma * h["dissipated_energy"], rtol=1e-9, atol=1e-18
     )
     arrays, _ = read_checkpoint(out_dir)
-    areas = lumped_areas_of_grid(arrays["tangential_position"])
+    areas = lumped_areas_of_grid(arrays["contact.tangential_position"])
     assert areas.sum() == pytest.approx(1.0, rel=1e-14)
-    block_volume = areas @ arrays["wear"]
+    block_volume = areas @ arrays["contact.wear"]
     assert block_volume == pytest.approx((1.0 - fraction) * h["wear_volume"][-1], rel=1e-9)
 
 

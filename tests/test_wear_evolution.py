@@ -63,7 +63,7 @@ def block_2d(
 
 def final_wear(scene, folder):
     run_scene(scene, folder, write=False)
-    return read_checkpoint(folder)[0]["wear"]
+    return read_checkpoint(folder)[0]["contact.wear"]
 
 
 def series(folder, name):
@@ -196,7 +196,7 @@ def test_no_wear_table_means_no_wear_output(out_dir):
         assert "wear_depth" not in mesh.point_data
         assert "contact_pressure" in mesh.point_data
     arrays, meta = read_checkpoint(out_dir)
-    assert "wear" not in arrays and "gap_offset" not in arrays
+    assert "contact.wear" not in arrays and "contact.gap_offset" not in arrays
     assert not (out_dir / "counterface").exists()
     # the same scene with γ = 0 has the columns and zero wear
     run_scene(block_2d(0.0, 3, 0.05, cells=(4, 2)), out_dir / "zero", write=True)

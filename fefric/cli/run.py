@@ -118,8 +118,8 @@ def _scene_and_folder(args):
 
 def _saved_scene(out_dir):
     """The scene of the run in ``out_dir`` (its ``scene.toml``), to resume it."""
+    from fefric.io.folder import SCENE_FILE
     from fefric.io.scene import load_scene
-    from fefric.run import SCENE_FILE
 
     if not out_dir.is_dir():
         what = "is a file, not a results folder" if out_dir.exists() else "no such results folder"

@@ -13,11 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
-from fefric.io.output import PVD_NAME, SeriesWriter
+from fefric.io.folder import CONTACT_FACE_FOLDER, SERIES_FILE
+from fefric.io.output import SeriesWriter
 
-__all__ = ["FACE_FOLDER", "face_cells", "ContactFaceWriter"]
+__all__ = ["face_cells", "ContactFaceWriter"]
 
-FACE_FOLDER = "contact_face"
 _CELL_TYPES = {2: "line", 3: "triangle", 4: "quad"}
 
 
@@ -44,12 +44,12 @@ class ContactFaceWriter:
     the face's nodes (:func:`face_cells`), and their block node numbers."""
 
     def __init__(self, out_dir, block, compression="zlib"):
-        self.folder = Path(out_dir) / FACE_FOLDER
+        self.folder = Path(out_dir) / CONTACT_FACE_FOLDER
         self.nodes, self._cells, self._kind = face_cells(block)
         self._points, self._compression = block.points[self.nodes], compression
         # made at the first written step (a run without fields has no face folder), or now
         # when an earlier run's series is there to continue
-        self.series = self._series() if (self.folder / PVD_NAME).exists() else None
+        self.series = self._series() if (self.folder / SERIES_FILE).exists() else None
 
     def _series(self):
         return SeriesWriter(self.folder, self._points, self._cells, self._kind, self._compression)

@@ -1,7 +1,9 @@
-"""The results folder of a run: a usable path, one run at a time, and whose it is.
+"""The results folder of a run: its file names, a usable path, one run at a time, and
+whose it is.
 
-:func:`fefric.run.run_scene` owns the folder (README, "Runs and folders"); this module
-holds its checks:
+The names of everything a run writes into its folder are given here and nowhere else
+(:data:`SCENE_FILE` ... :func:`step_file`). :class:`fefric.io.run_folder.RunFolder` owns
+the folder (README, "Runs and folders") with this module's checks:
 
 - :func:`make_folder`: the path is a folder that can be written (created if missing);
 - :func:`folder_lock`: a run holds an exclusive lock on the folder (``flock`` on the
@@ -16,24 +18,72 @@ Every refusal is an :class:`~fefric.errors.InputError` naming the option (``--ou
 
 import errno
 import os
+import re
 from contextlib import contextmanager
 from pathlib import Path
 
 from fefric.errors import InputError
 
-__all__ = ["make_folder", "folder_lock", "check_owner", "fefric_files", "output_file"]
+__all__ = [
+    "SCENE_FILE",
+    "HISTORY_FILE",
+    "SERIES_FILE",
+    "CHECKPOINT_FILE",
+    "COUNTERFACE_FOLDER",
+    "CONTACT_FACE_FOLDER",
+    "SERIES_FOLDERS",
+    "TEMPORARY_PREFIX",
+    "STEP_FILES",
+    "CHECKPOINT_ARRAYS",
+    "RESULT_PATTERNS",
+    "step_file",
+    "step_of",
+    "checkpoint_arrays_file",
+    "make_folder",
+    "folder_lock",
+    "check_owner",
+    "fefric_files",
+    "output_file",
+]
 
-#: The names a run writes in its folder (``clear_results`` removes them, nothing else).
-RESULT_PATTERNS = (
-    "step_*.vtu",
-    "results.pvd",
-    "history.csv",
-    "checkpoint.json",
-    "checkpoint_*.npz",
-    "scene.toml",
-    "counterface",
-    "contact_face",
-)
+#: the validated scene of the run
+SCENE_FILE = "scene.toml"
+#: one row per converged step
+HISTORY_FILE = "history.csv"
+#: the ParaView collection of the written steps
+SERIES_FILE = "results.pvd"
+#: the checkpoint's index, written last: it names the checkpoint's arrays
+CHECKPOINT_FILE = "checkpoint.json"
+#: the counterface's wear track: a series of its own
+COUNTERFACE_FOLDER = "counterface"
+#: the contact face alone: a series of its own (:mod:`fefric.io.contact_face`)
+CONTACT_FACE_FOLDER = "contact_face"
+#: the folders of series of their own beside the block's
+SERIES_FOLDERS = (COUNTERFACE_FOLDER, CONTACT_FACE_FOLDER)
+#: a file being written (atomically), ignored by every reader
+TEMPORARY_PREFIX = ".tmp-"
+#: the VTU files of the steps (:func:`step_file`)
+STEP_FILES = "step_*.vtu"
+#: the checkpoints' arrays (:func:`checkpoint_arrays_file`)
+CHECKPOINT_ARRAYS = "checkpoint_*.npz"
+#: the files of a run's results in a folder (clearing removes these, nothing else)
+RESULT_PATTERNS = (STEP_FILES, SERIES_FILE, HISTORY_FILE, CHECKPOINT_FILE, CHECKPOINT_ARRAYS)
+
+
+def step_file(step):
+    """The VTU file name of a step, e.g. ``step_00012.vtu``."""
+    return STEP_FILES.replace("*", f"{step:05d}")
+
+
+def step_of(name):
+    """The step of a VTU file name of :func:`step_file`, else None."""
+    match = re.fullmatch(r"step_(\d+)\.vtu", name)
+    return int(match.group(1)) if match else None
+
+
+def checkpoint_arrays_file(step):
+    """The npz file name of the checkpoint of a step, e.g. ``checkpoint_00012.npz``."""
+    return CHECKPOINT_ARRAYS.replace("*", f"{step:05d}")
 
 
 def _reason(err):
@@ -99,7 +149,8 @@ def fefric_files(path):
     path = Path(path)
     if not path.is_dir():
         return []
-    return sorted({p.name for pattern in RESULT_PATTERNS for p in path.glob(pattern)})
+    patterns = (*RESULT_PATTERNS, SCENE_FILE, *SERIES_FOLDERS)
+    return sorted({p.name for pattern in patterns for p in path.glob(pattern)})
 
 
 def check_owner(path, same_scene, overwrite, scene_file=None, key="--out"):
@@ -107,12 +158,12 @@ def check_owner(path, same_scene, overwrite, scene_file=None, key="--out"):
     scene (``same_scene(saved_scene_path)`` is true), or ``overwrite`` is set. The run's
     own scene file (``scene_file``) is never replaced, even with ``overwrite``."""
     path = Path(path)
-    saved = path / "scene.toml"
+    saved = path / SCENE_FILE
     if scene_file is not None and saved.exists() and saved.samefile(scene_file):
         raise InputError(
             key,
             str(path),
-            "holds the scene file being run (scene.toml), which the run would replace with "
+            f"holds the scene file being run ({SCENE_FILE}), which the run would replace with "
             "its validated copy; choose another folder, or give the scene file another name",
         )
     found = fefric_files(path)
@@ -121,9 +172,9 @@ def check_owner(path, same_scene, overwrite, scene_file=None, key="--out"):
     if saved.exists():
         if same_scene(saved):
             return
-        what = "the results of another scene (its scene.toml differs)"
+        what = f"the results of another scene (its {SCENE_FILE} differs)"
     else:
-        what = f"files of a fefric run without its scene.toml ({', '.join(found[:3])})"
+        what = f"files of a fefric run without its {SCENE_FILE} ({', '.join(found[:3])})"
     raise InputError(
         key,
         str(path),

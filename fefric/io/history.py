@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from fefric.errors import InputError
+from fefric.io.folder import HISTORY_FILE
 
 __all__ = ["read_history"]
 
@@ -16,7 +17,7 @@ def read_history(out_dir):
 
     A missing file raises :class:`~fefric.errors.InputError`.
     """
-    path = Path(out_dir) / "history.csv"
+    path = Path(out_dir) / HISTORY_FILE
     try:
         with path.open(newline="", encoding="utf-8") as fh:
             rows = list(csv.reader(fh))

@@ -15,12 +15,24 @@ import csv
 import io
 import json
 import os
-import re
 import secrets
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
+
+from .folder import (
+    CHECKPOINT_ARRAYS,
+    CHECKPOINT_FILE,
+    HISTORY_FILE,
+    RESULT_PATTERNS,
+    SERIES_FILE,
+    SERIES_FOLDERS,
+    TEMPORARY_PREFIX,
+    checkpoint_arrays_file,
+    step_file,
+    step_of,
+)
 
 __all__ = [
     "COMPRESSIONS",
@@ -38,17 +50,8 @@ __all__ = [
     "step_file",
 ]
 
-PVD_NAME = "results.pvd"
-HISTORY_NAME = "history.csv"
-CHECKPOINT_NAME = "checkpoint.json"
 #: compression of the VTU data arrays (``output.compression``); "none" writes them raw
 COMPRESSIONS = ("zlib", "lzma", "none")
-_TMP_PREFIX = ".tmp-"
-
-
-def step_file(step):
-    """The VTU file name of a step, e.g. ``step_00012.vtu``."""
-    return f"step_{step:05d}.vtu"
 
 
 def _fsync_dir(folder):
@@ -90,7 +93,7 @@ def _new_temporary(path):
     """A new empty file ``.tmp-<name>.<random>`` beside ``path``, with the permissions of
     an ordinary file (0666 less the umask, applied by the system), unlike mkstemp's 0600."""
     while True:
-        tmp = path.parent / f"{_TMP_PREFIX}{path.name}.{secrets.token_hex(4)}"
+        tmp = path.parent / f"{TEMPORARY_PREFIX}{path.name}.{secrets.token_hex(4)}"
         try:
             os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
             return str(tmp)
@@ -108,20 +111,19 @@ def _atomic_text(path, text):
 
 def remove_stale_temporaries(out_dir):
     """Delete temporary files left by a killed run."""
-    for p in Path(out_dir).glob(_TMP_PREFIX + "*"):
+    for p in Path(out_dir).glob(TEMPORARY_PREFIX + "*"):
         p.unlink(missing_ok=True)
 
 
 def clear_results(out_dir):
-    """Delete the files of an earlier run in ``out_dir`` (only fefric's own names:
-    ``step_*.vtu``, ``results.pvd``, ``history.csv``, ``checkpoint*``, temporaries; also
-    in ``counterface/`` and ``contact_face/``)."""
+    """Delete the files of an earlier run in ``out_dir`` and its series folders
+    (``counterface/``, ``contact_face/``): only fefric's own names,
+    :data:`fefric.io.folder.RESULT_PATTERNS`, and temporaries."""
     out_dir = Path(out_dir)
     if not out_dir.is_dir():
         return
-    patterns = ("step_*.vtu", PVD_NAME, HISTORY_NAME, "checkpoint*.npz", CHECKPOINT_NAME)
-    for folder in (out_dir, out_dir / "counterface", out_dir / "contact_face"):
-        for pattern in (*patterns, _TMP_PREFIX + "*"):
+    for folder in (out_dir, *(out_dir / name for name in SERIES_FOLDERS)):
+        for pattern in (*RESULT_PATTERNS, TEMPORARY_PREFIX + "*"):
             for p in folder.glob(pattern):
                 p.unlink(missing_ok=True)
 
@@ -149,7 +151,7 @@ def _pad_field(values, dim):
 
 def read_pvd(out_dir):
     """The entries ``[(time, file name), ...]`` of ``out_dir/results.pvd`` ([] if none)."""
-    path = Path(out_dir) / PVD_NAME
+    path = Path(out_dir) / SERIES_FILE
     if not path.exists():
         return []
     root = ET.parse(path).getroot()
@@ -166,11 +168,6 @@ def _pvd_text(entries):
         lines.append(f'    <DataSet timestep="{time!r}" group="" part="0" file="{name}"/>')
     lines += ["  </Collection>", "</VTKFile>", ""]
     return "\n".join(lines)
-
-
-def _step_of(name):
-    match = re.fullmatch(r"step_(\d+)\.vtu", name)
-    return int(match.group(1)) if match else None
 
 
 class SeriesWriter:
@@ -223,19 +220,19 @@ class SeriesWriter:
             ),
         )
         self.entries = [e for e in self.entries if e[1] != name] + [(float(time), name)]
-        _atomic_text(self.out_dir / PVD_NAME, _pvd_text(self.entries))
+        _atomic_text(self.out_dir / SERIES_FILE, _pvd_text(self.entries))
 
     def truncate_after(self, step):
         """Drop the entries of steps after ``step`` (on resume) and their files."""
         keep = []
         for time, name in self.entries:
-            s = _step_of(name)
+            s = step_of(name)
             if s is not None and s > step:
                 (self.out_dir / name).unlink(missing_ok=True)
             else:
                 keep.append((time, name))
         self.entries = keep
-        _atomic_text(self.out_dir / PVD_NAME, _pvd_text(self.entries))
+        _atomic_text(self.out_dir / SERIES_FILE, _pvd_text(self.entries))
 
 
 def read_series(out_dir):
@@ -262,7 +259,7 @@ class HistoryWriter:
     def __init__(self, out_dir, columns):
         self.out_dir = Path(out_dir)
         self.out_dir.mkdir(parents=True, exist_ok=True)
-        self.path = self.out_dir / HISTORY_NAME
+        self.path = self.out_dir / HISTORY_FILE
         self.columns = list(columns)
         if self.path.exists() and self.path.stat().st_size > 0:
             with open(self.path, newline="", encoding="utf-8") as f:
@@ -339,7 +336,7 @@ def write_checkpoint(out_dir, arrays, meta):
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     step = int(meta["step"])
-    name = f"checkpoint_{step:05d}.npz"
+    name = checkpoint_arrays_file(step)
     arrays = {k: np.asarray(v) for k, v in arrays.items()}
 
     def write_npz(tmp):
@@ -347,15 +344,15 @@ def write_checkpoint(out_dir, arrays, meta):
             np.savez(f, **arrays)
 
     atomic_write(out_dir / name, write_npz)
-    _atomic_text(out_dir / CHECKPOINT_NAME, json.dumps({"arrays": name, "meta": meta}, indent=1))
-    for old in out_dir.glob("checkpoint_*.npz"):
+    _atomic_text(out_dir / CHECKPOINT_FILE, json.dumps({"arrays": name, "meta": meta}, indent=1))
+    for old in out_dir.glob(CHECKPOINT_ARRAYS):
         if old.name != name:
             old.unlink(missing_ok=True)
 
 
 def read_checkpoint(out_dir):
     """``(arrays, meta)`` of the last checkpoint in ``out_dir``, or None if there is none."""
-    path = Path(out_dir) / CHECKPOINT_NAME
+    path = Path(out_dir) / CHECKPOINT_FILE
     if not path.exists():
         return None
     index = json.loads(path.read_text(encoding="utf-8"))
@@ -368,7 +365,7 @@ def last_step(out_dir):
     """The step a resume of ``out_dir`` starts after (its checkpoint, else the last row
     of history.csv), or None."""
     try:
-        checkpoint = Path(out_dir) / CHECKPOINT_NAME
+        checkpoint = Path(out_dir) / CHECKPOINT_FILE
         if checkpoint.exists():
             return int(json.loads(checkpoint.read_text(encoding="utf-8"))["meta"]["step"])
     except (OSError, ValueError, KeyError):
@@ -380,7 +377,7 @@ def last_history_step(out_dir):
     """The last step with a row in ``out_dir``'s history.csv, or None. It may be after
     the checkpoint: checkpoints are written with the output steps only."""
     try:
-        history = Path(out_dir) / HISTORY_NAME
+        history = Path(out_dir) / HISTORY_FILE
         if history.exists():
             lines = history.read_text(encoding="utf-8").splitlines(keepends=True)
             if lines and not lines[-1].endswith("\n"):

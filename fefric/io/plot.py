@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from fefric.errors import InputError
-from fefric.io.folder import output_file
+from fefric.io.folder import SCENE_FILE, SERIES_FILE, output_file, step_of
 from fefric.io.output import read_pvd
 from fefric.io.plot_curves import contact_curves, curves_figure
 from fefric.io.plot_views import RenderingUnavailable, check_rendering, quiet_vtk, render_views
@@ -74,12 +74,8 @@ class Plotted:
 def _step_entries(out_dir):
     entries = read_pvd(out_dir)
     if not entries:
-        raise InputError("DIR", str(out_dir), "has no results.pvd with written steps")
-    steps = []
-    for time, name in entries:
-        stem = Path(name).stem
-        steps.append((int(stem.split("_")[-1]) if stem.startswith("step_") else None, time, name))
-    return steps
+        raise InputError("DIR", str(out_dir), f"has no {SERIES_FILE} with written steps")
+    return [(step_of(Path(name).name), time, name) for time, name in entries]
 
 
 def available_fields(mesh):
@@ -135,7 +131,7 @@ def _plane_basis(out_dir, dim):
 
     normal = np.zeros(3)
     normal[dim - 1] = 1.0
-    scene_file = Path(out_dir) / "scene.toml"
+    scene_file = Path(out_dir) / SCENE_FILE
     if scene_file.exists():
         given = read_toml(scene_file).get("plane", {}).get("normal")
         if given is not None and np.linalg.norm(given) > 0:

@@ -112,9 +112,13 @@ class Progress(ProgressBar):
     def __init__(self, total_steps, quiet=False, stream=None, start_step=0, clock=None):
         super().__init__(total_steps, start_step, quiet, stream, clock)
 
-    def update(self, step, time, iterations, residual=None):
-        """A step converged: its number (1-based), time, Newton iterations, residual."""
+    def update(self, step, time, iterations, residual=None, total=None):
+        """A step converged: its number (1-based), time, Newton iterations, residual;
+        ``total``: the run's steps as now estimated (a plan that chooses its steps as it
+        goes), else unchanged."""
         self.done = int(step)
+        if total is not None:
+            self.total = int(total)
         if self.quiet:
             return
         eta = self.eta()

@@ -37,7 +37,16 @@ import numpy as np
 
 from ..interrupts import check as check_interrupt
 
-__all__ = ["NewtonResult", "newton"]
+__all__ = ["Iteration", "NewtonResult", "newton"]
+
+
+@dataclass(frozen=True)
+class Iteration:
+    """One recorded Newton iterate, as an observer of :func:`newton` sees it."""
+
+    number: int  # 0: the start
+    residual: float  # relative residual (the one compared with the tolerance)
+    response: object  # the contact response at the iterate
 
 
 @dataclass
@@ -103,7 +112,7 @@ def _record(result, it, residual, load, forces, response, tol, max_iter):
     return not np.isfinite(rel) or it == max_iter
 
 
-def newton(path, contact, load, z0, tol, max_iter, interior=True):
+def newton(path, contact, load, z0, tol, max_iter, interior=True, observer=None, line_search=True):
     """Newton from ``z0`` to the relative residual ``tol`` (see the module docstring).
 
     Parameters
@@ -119,6 +128,9 @@ def newton(path, contact, load, z0, tol, max_iter, interior=True):
     interior : False when only the contact DOFs of the result are needed (a step whose
         fields are not written); the condensed path then skips the back-substitution of
         the interior DOFs, which keep ``z0`` there
+    observer : called with an :class:`Iteration` for each iterate (the start included),
+        after it is recorded
+    line_search : False: always the full step (no shortening, :func:`_step_length`)
 
     Returns
     -------
@@ -134,7 +146,10 @@ def newton(path, contact, load, z0, tol, max_iter, interior=True):
             _, forces, response, elastic, residual = evaluated
         else:
             forces, response, elastic, residual = _evaluate(path, contact, x)
-        if _record(result, it, residual, load, forces, response, tol, max_iter):
+        stop = _record(result, it, residual, load, forces, response, tol, max_iter)
+        if observer is not None:
+            observer(Iteration(it, result.residuals[-1], response))
+        if stop:
             break
         uc = path.contact_displacement(x)
         if iterate is None:
@@ -147,7 +162,13 @@ def newton(path, contact, load, z0, tol, max_iter, interior=True):
             break
         target = linearization.after(-path.contact_displacement(step))
         length, evaluated = _step_length(
-            path, contact, x, step, np.linalg.norm(residual), _status(response)
+            path,
+            contact,
+            x,
+            step,
+            np.linalg.norm(residual),
+            _status(response),
+            halvings=3 if line_search else 0,
         )
         x = x - length * step
         iterate = iterate.toward(target, length)

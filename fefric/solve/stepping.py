@@ -16,7 +16,23 @@ from ..contact.wear import wear_increment, wear_stiffness
 from ..errors import ConvergenceError
 from .newton import NewtonResult, newton
 
-__all__ = ["Attempt", "ContactAtStep", "StepResult", "StepSolver", "Trend"]
+__all__ = ["Attempt", "ContactAtStep", "StepOptions", "StepResult", "StepSolver", "Trend"]
+
+
+@dataclass(frozen=True)
+class StepOptions:
+    """How a step is solved beyond the scene's settings (the defaults are the solver's).
+
+    extrapolate : start Newton from the extrapolation of the last increment (:class:`Trend`);
+        False: from the last solution
+    line_search : let Newton shorten a step that changes no branch and lowers the residual
+        by less than half (:func:`fefric.solve.newton.newton`); False: full steps only
+    observer : called with each Newton iteration (:class:`fefric.solve.newton.Iteration`)
+    """
+
+    extrapolate: bool = True
+    line_search: bool = True
+    observer: object = None
 
 
 @dataclass(frozen=True)
@@ -96,8 +112,11 @@ class ContactAtStep:
 class StepSolver:
     """Solves the load steps of a model: Newton, augmentations, wear, cutting."""
 
-    def __init__(self, model, settings, contact_settings, wear_law=None, on_message=None):
+    def __init__(
+        self, model, settings, contact_settings, wear_law=None, on_message=None, options=None
+    ):
         self.model = model
+        self.options = options or StepOptions()
         self.settings = settings
         self.augmented = contact_settings.method == "augmented"
         self.penetration_tol = contact_settings.tolerance * model.block.h_contact
@@ -133,7 +152,17 @@ class StepSolver:
         iterations = 0
         for _ in range(self.max_augmentations if self.augmented else 1):
             contact = ContactAtStep(model.node_to_plane, prescribed, time, state)
-            result = newton(mode_system.path, contact, load, z0, tol, cap, interior)
+            result = newton(
+                mode_system.path,
+                contact,
+                load,
+                z0,
+                tol,
+                cap,
+                interior,
+                observer=self.options.observer,
+                line_search=self.options.line_search,
+            )
             iterations += result.iterations
             if not result.converged:
                 return Attempt(False, iterations, "newton", result)
@@ -211,22 +240,25 @@ class StepSolver:
         u[self.model.contact_dofs] += sign * shift
         return u
 
-    def step(self, u, time_old, values_old, step, state, trend=None, interior=True):
-        """Advance from the converged (time_old, values_old, u, state) to ``step``.
+    def step(self, march, step, interior=True):
+        """Advance from the converged state ``march`` (a :class:`~fefric.solve.march.
+        MarchState`: its time, values, displacement u, contact state and trend) to ``step``.
 
-        ``trend`` (:class:`Trend`, from the last step's result) predicts the start of
-        Newton in the same load segment: u + (Δt/Δt_last) Δu_last; without it, or in a new
-        segment, Newton starts from u. A failed attempt halves the increment, up to
-        ``max_cuts`` times; sub-steps are solved and committed internally. Raises
-        ConvergenceError when cutting fails.
+        The trend (:class:`Trend`, from the last step's result) predicts the start of
+        Newton in the same load segment: u + (Δt/Δt_last) Δu_last; without it, in a new
+        segment or with ``options.extrapolate`` off, Newton starts from u. A failed attempt
+        halves the increment, up to ``max_cuts`` times; sub-steps are solved and committed
+        internally. Raises ConvergenceError when cutting fails.
 
         ``interior=False``: the displacement is needed on the contact DOFs only (a step
         whose fields are not written). The condensed path then skips the back-substitution
         of the interior DOFs, which keep the predicted start there; everything the next
         step, the history and the contact state use is exact.
         """
+        u, state = march.displacement, march.contact
+        trend = march.trend if self.options.extrapolate else None
         todo = [(step.time, np.asarray(step.values, dtype=float))]
-        t0, v0 = time_old, np.asarray(values_old, dtype=float)
+        t0, v0 = march.time, np.asarray(march.values, dtype=float)
         # a released component ("free" now) starts from its current value: NaN either way
         v0 = np.where(np.isnan(todo[0][1]), np.nan, v0)
         segment = (step.segment, step.cycle)

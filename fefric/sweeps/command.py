@@ -10,6 +10,7 @@ import sys
 
 from .cluster import DaskUnavailable
 from .execute import run_sweep
+from .folders import SUMMARY_NAME
 from .spec import read_sweep
 
 __all__ = ["command"]
@@ -41,7 +42,7 @@ def command(args):
         print(f"fefric: error: {err}", file=sys.stderr)
         return 1
     total = len(outcome.rows)
-    summary = outcome.out_dir / "summary.csv"
+    summary = outcome.out_dir / SUMMARY_NAME
     if outcome.interrupted:
         print(
             f"fefric: interrupted; {outcome.finished} of {total} variants finished in "

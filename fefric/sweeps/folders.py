@@ -17,6 +17,7 @@ import uuid
 from pathlib import Path
 
 from fefric.errors import InputError
+from fefric.io.folder import CHECKPOINT_FILE, SCENE_FILE
 from fefric.io.output import atomic_write, clear_results
 from fefric.io.scene import scene_from_dict, scene_to_dict
 from fefric.io.toml_writer import dumps
@@ -38,7 +39,6 @@ __all__ = [
 RECORD_NAME = "sweep.json"
 SUMMARY_NAME = "summary.csv"
 SPEC_NAME = "sweep.toml"
-SCENE_NAME = "scene.toml"
 
 
 def _write_text(path, text):
@@ -97,7 +97,7 @@ def is_finished(out_dir, variant):
     if record is None or record.get("row", {}).get("status") != "ok":
         return False
     try:
-        saved = scene_from_dict(read_toml(folder / SCENE_NAME))
+        saved = scene_from_dict(read_toml(folder / SCENE_FILE))
     except InputError:
         return False
     return saved == variant.scene
@@ -108,13 +108,13 @@ def start_variant(out_dir, variant):
     folder = Path(out_dir) / variant.id
     folder.mkdir(parents=True, exist_ok=True)
     (folder / RECORD_NAME).unlink(missing_ok=True)
-    _write_text(folder / SCENE_NAME, dumps(scene_to_dict(variant.scene)))
+    _write_text(folder / SCENE_FILE, dumps(scene_to_dict(variant.scene)))
     return folder
 
 
 def _commit_order(paths):
     """The checkpoint's JSON last: it is the commit point of a checkpoint."""
-    return sorted(paths, key=lambda p: Path(p).name == "checkpoint.json")
+    return sorted(paths, key=lambda p: Path(p).name == CHECKPOINT_FILE)
 
 
 def publish(out_dir, result):
@@ -133,14 +133,14 @@ def publish(out_dir, result):
         files = [
             p.relative_to(scratch)
             for p in scratch.rglob("*")
-            if p.is_file() and p.relative_to(scratch) != Path(SCENE_NAME)
+            if p.is_file() and p.relative_to(scratch) != Path(SCENE_FILE)
         ]
         for rel in _commit_order(files):
             (folder / rel).parent.mkdir(parents=True, exist_ok=True)
             os.replace(scratch / rel, folder / rel)
         shutil.rmtree(scratch, ignore_errors=True)
     elif result.files:
-        for rel in _commit_order(f for f in result.files if Path(f) != Path(SCENE_NAME)):
+        for rel in _commit_order(f for f in result.files if Path(f) != Path(SCENE_FILE)):
             data = result.files[rel]
             (folder / rel).parent.mkdir(parents=True, exist_ok=True)
 

@@ -14,7 +14,10 @@ import io
 import math
 from pathlib import Path
 
+from fefric.io.folder import HISTORY_FILE
 from fefric.io.output import atomic_write
+
+from .folders import SUMMARY_NAME
 
 __all__ = ["RESULT_COLUMNS", "columns", "run_row", "empty_row", "write_summary", "format_value"]
 
@@ -44,7 +47,7 @@ def columns(keys):
 
 def _history(folder):
     try:
-        with open(Path(folder) / "history.csv", newline="", encoding="utf-8") as f:
+        with open(Path(folder) / HISTORY_FILE, newline="", encoding="utf-8") as f:
             return list(csv.DictReader(f))
     except FileNotFoundError:
         return []
@@ -123,4 +126,4 @@ def write_summary(out_dir, keys, rows):
     def write(tmp):
         Path(tmp).write_text(text, encoding="utf-8")
 
-    atomic_write(Path(out_dir) / "summary.csv", write)
+    atomic_write(Path(out_dir) / SUMMARY_NAME, write)

@@ -1,0 +1,120 @@
+"""The march of a run through its load steps, apart from any file.
+
+A :class:`MarchState` is everything the march has after a converged step (and all a
+checkpoint holds of it): the step's number, time and loaded-boundary values, the full
+displacement, the committed :class:`~fefric.contact.nodes.ContactState`, the predictor
+of the next step (:class:`~fefric.solve.stepping.Trend`) and the accumulated wear volume.
+It is frozen: :func:`advance` returns a new one, so that a state handed to a writer or a
+checkpoint is never changed afterwards.
+
+The steps come from a plan (:mod:`fefric.solve.plan`), asked with the state for the next
+one; :func:`advance` solves it and touches no file.
+"""
+
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..contact.nodes import ContactState
+from ..errors import ConvergenceError
+from ..interrupts import check as check_interrupt
+from .fields import resultants
+from .stepping import StepResult, Trend
+
+__all__ = ["MarchState", "StepReport", "initial_state", "advance", "march"]
+
+
+@dataclass(frozen=True)
+class MarchState:
+    """The march after its last converged step (step 0: the start).
+
+    Every field is an array, a number, a string, a tuple, None or a frozen dataclass of
+    those, so that :mod:`fefric.io.codec` checkpoints a field added here without change.
+    """
+
+    step: int  # the last converged step's number (0 before the first)
+    time: float  # its time
+    values: np.ndarray  # (dim,) its loaded-boundary values (NaN: a free component)
+    displacement: np.ndarray  # (ndof,) the full displacement
+    contact: ContactState  # the committed contact history
+    trend: Trend | None = None  # the last increment: the predictor of the next step
+    wear_volume: float = 0.0  # worn volume of both bodies since the start
+
+
+@dataclass(frozen=True)
+class StepReport:
+    """What solving one step did (the march state holds what it left)."""
+
+    result: StepResult  # the converged step: forces, response, Newton's record
+    resultants: dict  # the plane's resultant force on the block and the node counts
+    wall_seconds: float  # the time the step took to solve
+
+    @property
+    def iterations(self):
+        """Newton iterations of the step (all sub-steps and augmentations)."""
+        return self.result.iterations
+
+    @property
+    def residuals(self):
+        """The relative residuals of the step's last Newton solve."""
+        return self.result.residuals
+
+
+def initial_state(model, contact_settings, wear_law):
+    """The state before the first step: no displacement, no contact history."""
+    node_to_plane = model.node_to_plane
+    counterface = wear_law is not None and wear_law.counterface_fraction > 0
+    contact = ContactState.initial(
+        node_to_plane.plane.tangential_position(node_to_plane.coordinates, 0.0),
+        augmented=contact_settings.method == "augmented",
+        wear=wear_law is not None,
+        counterface=counterface,
+    )
+    return MarchState(0, 0.0, np.zeros(model.dim), np.zeros(model.block.ndof), contact)
+
+
+def advance(model, stepper, state, step, interior=True):
+    """Solve ``step`` from ``state``: (the state after it, its :class:`StepReport`).
+
+    ``interior=False``: the displacement is needed on the contact DOFs only (a step whose
+    fields are not written; :meth:`fefric.solve.stepping.StepSolver.step`). Raises
+    ConvergenceError (``last_step``: ``state.step``) when the step cannot converge or its
+    solution leaves the floating-point range.
+    """
+    clock = _time.perf_counter()
+    try:
+        result = stepper.step(state, step, interior)
+    except ConvergenceError as err:
+        err.last_step = state.step
+        raise
+    except (FloatingPointError, RuntimeWarning) as err:
+        raise ConvergenceError(
+            f"step {step.number}: the solution left the floating-point range ({err}); "
+            "check the magnitudes of the loads, the modulus and the penalties",
+            state.step,
+        ) from None
+    after = MarchState(
+        step=step.number,
+        time=step.time,
+        values=np.asarray(step.values, dtype=float),
+        displacement=result.displacement,
+        contact=result.state,
+        trend=result.trend,
+        wear_volume=state.wear_volume + result.wear_volume_increment,
+    )
+    wall = _time.perf_counter() - clock
+    return after, StepReport(result, resultants(model, result), wall)
+
+
+def march(model, stepper, plan, state, every=1):
+    """The steps of ``plan`` after ``state``, solved one by one: yields (the state after
+    each step, its report, whether it is an output step). Output steps (every ``every``-th
+    and the plan's last) have the displacement everywhere; the others on the contact
+    DOFs only (``advance(interior=False)``). A Ctrl-C or SIGTERM of the run stops it
+    before a step (:mod:`fefric.interrupts`)."""
+    while (step := plan.next_step(state)) is not None:
+        check_interrupt()
+        output = step.number % every == 0 or plan.is_last(step)
+        state, report = advance(model, stepper, state, step, interior=output)
+        yield state, report, output
