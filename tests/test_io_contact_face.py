@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from test_fe_support import read_history, run
 
-from fefric.io.contact_face import FACE_FOLDER
+from fefric.io.folder import CONTACT_FACE_FOLDER as FACE_FOLDER
 from fefric.io.output import read_pvd, step_file
 
 pyvista = pytest.importorskip("pyvista")
