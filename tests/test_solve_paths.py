@@ -154,7 +154,8 @@ def test_auto_takes_the_fastest_path_that_fits(monkeypatch):
     index = contact.reshape(-1, 3)
     assert paths.auto_path(A, index, False) == "condensed"
     matrices = 3 * 12.0 * A.nnz
-    dense = 3 * 8.0 * contact.size**2
+    kept = min(paths.KEEP, paths.dense_capacity(contact.size))  # factorizations of J
+    dense = (2 + 7 / 6 * kept) * 8.0 * contact.size**2  # H, its copy, the kept ones
     cholesky, lu = 0.1 * dense, 0.2 * dense  # a large contact face: the dense arrays rule
     monkeypatch.setattr(paths, "factor_memory", lambda A, symmetric: cholesky if symmetric else lu)
 

@@ -1,159 +1,99 @@
-"""Solves with the Newton Jacobian J = A + P K_c Pᵀ, reusing one factorization.
+"""Solves with the Newton Jacobian J = A + P K_c Pᵀ, updating kept factorizations.
 
 A is constant: the dense elastic Schur complement H on the contact DOFs (the condensed
-path) or the sparse reduced stiffness K̄ (the sparse path). K_c, the contact tangent, is
-block diagonal (one dim × dim block per contact node, on the rows P picks) and changes
-from one Newton iteration to the next. A factorization costs many solves with it (a dense
-LU (2/3) n³ flops against 2 n² per solve), so the factorization of a reference
-J₀ = A + P K₀ Pᵀ is kept, across iterations and load steps, and J x = r is solved by
-GMRES right-preconditioned with it:
+path) or the sparse reduced stiffness K̄ (the sparse path),
+:mod:`fefric.solve.jacobian_bases`. K_c, the contact tangent, is block diagonal (one
+dim × dim block per contact node, on the rows P picks). From one Newton iteration to
+the next only some rows of K_c change, and by how much says what the node did:
 
-    J M⁻¹ y = r,   x = M⁻¹ y,   M = J₀,   J M⁻¹ = I + P (K_c − K₀) Pᵀ J₀⁻¹,
+* a node that opens or closes changes all its rows, from or to zero;
+* a node that starts or stops slipping changes its tangential rows by about the stick
+  stiffness; its normal row, ε_N A n nᵀ, stays (exactly so in the axes of a plane normal
+  to one of them: else its three global rows mix the normal and the tangential ones);
+* a slipping node changes its tangential rows a little at every iteration (its slip
+  direction and its distance from the limit surface move with the iterate).
 
-one solve with the factorization and a product with the block-diagonal change per
-Krylov iteration. In steady sliding the tangents barely change and GMRES needs one to
-three iterations; when many nodes change status it would need many, and J is factored
-anew at the current K_c instead (also when the kept factorization has paid for itself
-in Krylov iterations). Both rules are in units of the solves a factorization costs
-(``cost_ratio``), so they adapt to the size and kind of A. The tolerance is on
-‖r − J x‖ ≤ rtol ‖r‖ with the factorization taken as exact.
+So a factorization of J₀ = A + P K₀ Pᵀ is kept, across iterations and load steps. The
+rows of J that have moved by more than :data:`ROW_CHANGE` of their node's stiffness are
+put into it by a low-rank (Woodbury) update, :class:`fefric.solve.row_update.RowUpdate`
+(exact; a row costs one solve the first time it joins), and the small moves of the
+other rows are left to GMRES (:func:`fefric.solve.gmres.gmres`), right-preconditioned by
+the updated factorization M: J M⁻¹ = I + P (K_c − K_M) Pᵀ M⁻¹, close to I. A solve with
+a kept factorization is accepted when its residual, with J itself, is what a
+backward-stable solve leaves (:meth:`ContactJacobian._accurate`).
+
+Up to :data:`KEEP` factorizations are kept, and each solve takes the one that needs the
+fewest flops to update: the contact states of a run recur (every load step starts from
+all its closed nodes stuck; a reciprocating slide returns to the slip pattern of two
+strokes before). J is factored afresh, at its own blocks, when the update would cost
+more: when it alone would cost :data:`UPDATE_SHARE` of a factorization, or when what
+the kept factorization has cost since it was made (its updates, Krylov iterations and
+checks) would exceed one. Costs are counted in flops (the dense LU's (2/3) n³, PARDISO's
+own count), a solve of one right-hand side weighted by :data:`MEMORY_BOUND`.
+A new factorization replaces the kept one that served the fewest solves.
 """
 
 import numpy as np
 import scipy.linalg as sla
-import scipy.sparse as sp
 
-from .factorization import Refactorization
+from .gmres import gmres
+from .row_update import RowUpdate, capacitance_flops
 
-__all__ = ["ContactJacobian", "DenseBase", "SparseBase"]
+__all__ = ["KEEP", "MEMORY_BOUND", "ROUNDING", "ROW_CHANGE", "UPDATE_SHARE", "ContactJacobian"]
 
-
-def _iterations_needed(start, now, done, goal):
-    """Iterations to reach ``goal`` at the mean rate of the ``done`` so far."""
-    if now <= 0.0:
-        return done
-    rate = np.log(now / start) / done
-    return np.inf if rate >= 0.0 else np.log(goal / start) / rate
-
-
-class _DenseFactor:
-    """Cholesky of a symmetric positive definite J (frictionless: half the flops of an LU),
-    else an LU with partial pivoting (also for a symmetric J that is only semidefinite,
-    as a frictionless block whose tangential rigid motion nothing holds)."""
-
-    def __init__(self, matrix, symmetric):
-        self.cholesky = False
-        if symmetric:
-            try:
-                self._f = sla.cho_factor(matrix, check_finite=False)
-                self.cholesky = True
-            except np.linalg.LinAlgError:
-                pass
-        if not self.cholesky:
-            self._f = sla.lu_factor(matrix, overwrite_a=True, check_finite=False)
-        if not np.all(np.isfinite(np.diagonal(self._f[0]))):
-            raise sla.LinAlgError("non-finite pivot in the contact Jacobian")
-
-    def solve(self, b):
-        if self.cholesky:
-            return sla.cho_solve(self._f, b, check_finite=False)
-        return sla.lu_solve(self._f, b, check_finite=False)
+#: a row whose change exceeds this fraction of its node's stiffness joins the update
+ROW_CHANGE = 0.1
+#: an update that alone costs this share of a factorization is not made
+UPDATE_SHARE = 0.5
+#: factorizations kept at once, at most (a dense one is n² doubles: as many as fit in
+#: ``jacobian_bases.DENSE_KEPT_BYTES``; one sparse one)
+KEEP = 4
+#: a solve of one right-hand side streams the factor from memory: it takes this many
+#: times the time per flop of a factorization (many right-hand sides at once do not)
+MEMORY_BOUND = 3.0
+#: the relative residual of a backward-stable solve, per unit of ‖J‖ ‖x‖
+ROUNDING = 1e-14
 
 
-class DenseBase:
-    """A = H dense (n, n) on the contact DOFs, node-major (the condensed path)."""
+class _Kept:
+    """One kept factorization: J₀ = A + P K₀ Pᵀ, its row update and what it has cost
+    since it was made (in flops, as :meth:`ContactJacobian.solve` counts them)."""
 
-    def __init__(self, schur, dim, symmetric=False):
-        self.matrix = schur
-        self.n = schur.shape[0]
-        self.nc = self.n // dim
-        self.dim = dim
-        self.symmetric = symmetric
-        self.index = np.arange(self.n).reshape(self.nc, dim)
-        self.cost_ratio = self.n / 3.0  # (2/3) n³ against 2 n² flops
+    def __init__(self, base, blocks):
+        factor = base.factor(blocks)
+        self.update = RowUpdate(factor, base.index, base.n)
+        self.factor_flops, solve = base.flops(factor)
+        self.solve_flops = MEMORY_BOUND * solve
+        self.column_flops = solve  # many right-hand sides at once run at full speed
+        self.blocks = blocks.copy()
+        self.diagonal_inverse = np.linalg.inv(base.diagonal + blocks)
+        self.n, self.dim = base.n, base.dim
+        self.spent = 0.0
+        self.uses = 1  # the solves it served (its own first one included)
 
-    def factor(self, blocks):
-        jac = self.matrix.copy()
-        view = jac.reshape(self.nc, self.dim, self.nc, self.dim)
-        nodes = np.arange(self.nc)
-        view[nodes, :, nodes, :] += blocks
-        return _DenseFactor(jac, self.symmetric)
+    def plan(self, blocks, row_change):
+        """(change K_c − K₀, rows that changed, rows to add, their flops) for ``blocks``:
+        the rows that changed by more than ``row_change`` of their node's stiffness in
+        J₀, ‖(ΔK_i D_i⁻¹)_row‖ with D_i = A_ii + K₀_i (what a row does to the
+        preconditioned J M⁻¹ = I + P ΔK Pᵀ M⁻¹, with M⁻¹ ≈ D⁻¹ on its node)."""
+        change = blocks - self.blocks
+        changed = np.any(change.reshape(-1, self.dim) != 0.0, axis=1)
+        relative = np.linalg.norm(change @ self.diagonal_inverse, axis=2).ravel()
+        big = changed & (relative > row_change)
+        big[self.update.rows] = False
+        new = np.flatnonzero(big)
+        k = self.update.size + new.size
+        cost = new.size * self.column_flops + capacitance_flops(k, self.dim)
+        return change, changed, new, cost + self.apply_flops(k)
 
+    def apply_flops(self, k):
+        """Flops of one solve with the updated factorization (k rows)."""
+        solves = 1.0 if self.update.full_columns else 2.0
+        return solves * self.solve_flops + 2.0 * k * (self.dim + k + self.n)
 
-class SparseBase:
-    """A = K̄ sparse (n, n), contact DOFs at ``index`` (nc, dim) (the sparse path).
-
-    J keeps one pattern (K̄'s and the contact blocks'), so PARDISO analyses it once
-    (:class:`fefric.solve.factorization.Refactorization`); a symmetric J is stored as
-    PARDISO takes it, its upper triangle, and each factorization writes its values into
-    the one copy of that pattern."""
-
-    def __init__(self, stiffness, index, symmetric=False, backend="auto"):
-        index = np.asarray(index)
-        self.nc, self.dim = index.shape
-        self.index = index
-        self.n = stiffness.shape[0]
-        self.symmetric = symmetric
-        self.refactorization = Refactorization(symmetric, backend)
-        rows = np.broadcast_to(index[:, :, None], (self.nc, self.dim, self.dim)).ravel()
-        cols = np.broadcast_to(index[:, None, :], (self.nc, self.dim, self.dim)).ravel()
-        stiffness = sp.coo_matrix(stiffness)
-        keep_k = np.ones(stiffness.nnz, dtype=bool)
-        self._keep = np.ones(rows.size, dtype=bool)  # the block entries that are stored
-        if symmetric and self.refactorization.backend == "pardiso":
-            keep_k = stiffness.col >= stiffness.row
-            self._keep = cols >= rows
-        k_rows, k_cols, k_values = (
-            stiffness.row[keep_k],
-            stiffness.col[keep_k],
-            stiffness.data[keep_k],
-        )
-        rows, cols = rows[self._keep], cols[self._keep]
-        # the union of K̄'s pattern and the blocks', with K̄'s values (sums of sparse
-        # matrices would drop explicit zeros)
-        pattern = sp.csr_matrix(
-            (
-                np.ones(k_values.size + rows.size),
-                (np.concatenate([k_rows, rows]), np.concatenate([k_cols, cols])),
-            ),
-            shape=stiffness.shape,
-        )
-        pattern.sum_duplicates()
-        pattern.sort_indices()
-        self._indptr, self._indices = pattern.indptr, pattern.indices
-        self._values = np.zeros(pattern.nnz)
-        np.add.at(self._values, _positions(pattern, k_rows, k_cols), k_values)
-        self._positions = _positions(pattern, rows, cols)
-        self.cost_ratio = None  # set after the first factorization
-
-    def factor(self, blocks):
-        data = self._values.copy()
-        np.add.at(data, self._positions, np.asarray(blocks).ravel()[self._keep])
-        jac = sp.csr_matrix((data, self._indices, self._indptr), shape=(self.n, self.n))
-        try:
-            factor = self.refactorization.factor(jac)
-        except RuntimeError as err:  # PARDISO: singular or not positive definite
-            raise sla.LinAlgError(str(err)) from None
-        self.cost_ratio = _cost_ratio(factor, self.n, self.symmetric)
-        return factor
-
-
-def _cost_ratio(factor, n, symmetric):
-    """A factorization in solves: its flops against a solve's, 4 nnz(L) (Cholesky) or
-    2 nnz(L + U), as PARDISO reports them; nnz / n without the flops (SuperLU)."""
-    nonzeros = float(factor.factor_nonzeros)
-    flops = getattr(factor, "factor_flops", 0.0)
-    if flops > 0.0:
-        return max(16.0, flops / ((4.0 if symmetric else 2.0) * nonzeros))
-    return max(16.0, nonzeros / n)
-
-
-def _positions(matrix, rows, cols):
-    """Indices into ``matrix.data`` (CSR, sorted indices) of the entries (rows, cols),
-    all of which are in its pattern."""
-    keys = np.repeat(np.arange(matrix.shape[0], dtype=np.int64), np.diff(matrix.indptr))
-    keys = keys * matrix.shape[1] + matrix.indices
-    return np.searchsorted(keys, np.asarray(rows, np.int64) * matrix.shape[1] + cols)
+    def affordable(self, flops):
+        """Whether ``flops`` more keep what this factorization cost within a new one's."""
+        return self.spent + flops <= self.factor_flops
 
 
 class ContactJacobian:
@@ -163,137 +103,136 @@ class ContactJacobian:
     ----------
     base : DenseBase or SparseBase (A, the contact rows and how to factor J)
     reuse : bool
-        Keep the factorization of an earlier J as GMRES preconditioner (else factor every
-        call: the reference of the full path).
-    rtol : relative tolerance of the true residual of a preconditioned solve
-    max_krylov, refresh : GMRES iterations before the factorization is refreshed at the
-        current J, and Krylov iterations since the last factorization after which the
-        next solve refreshes it (a factorization that has paid for itself: a slowly
-        drifting Jacobian, as a long wear run's, keeps a fresh preconditioner). Default:
-        from ``base.cost_ratio`` (a factorization in solves), clipped so that they are 32
-        and n/16 at the 1,323 contact DOFs where they were measured (BENCHMARKS.md).
+        Keep and update the factorization of an earlier J (else factor every call: the
+        reference of the full path).
+    rtol : relative tolerance of the true residual of a solve with GMRES
+    row_change : the fraction of a node's stiffness by which a row must change to join
+        the update (default :data:`ROW_CHANGE`)
+    keep : how many factorizations are kept (default :data:`KEEP`)
 
-    ``stats`` counts ``factorizations``, ``solves`` and ``krylov`` iterations.
+    ``stats`` counts ``factorizations``, ``solves``, ``krylov`` iterations and the
+    ``rows`` put into updates.
     """
 
-    def __init__(self, base, reuse=True, rtol=1e-12, max_krylov=None, refresh=None):
+    def __init__(self, base, reuse=True, rtol=1e-12, row_change=None, keep=None):
         self.base = base
         self.reuse = reuse
         self.rtol = rtol
-        self._max_krylov = max_krylov
-        self._refresh = refresh
-        self._factor_of = None
-        self._blocks = None  # K₀, the contact blocks of the factorized J₀
-        self._krylov_since = 0  # Krylov iterations with the current factorization
-        self.stats = {"factorizations": 0, "solves": 0, "krylov": 0}
+        self.row_change = ROW_CHANGE if row_change is None else row_change
+        self.keep = KEEP if keep is None else keep
+        self._kept = []  # the kept factorizations, the most recently used last
+        self.stats = {"factorizations": 0, "solves": 0, "krylov": 0, "rows": 0}
 
-    @property
-    def max_krylov(self):
-        if self._max_krylov is not None:
-            return self._max_krylov
-        return int(np.clip((self.base.cost_ratio or 16.0) * 3.0 / 41.3, 32, 256))
+    def warm_state(self):
+        """The kept factorizations as arrays (``jacobian_blocks``: their K₀,
+        ``jacobian_rows``: the rows of their updates, padded with −1,
+        ``jacobian_spent``, ``jacobian_uses``), empty before the first solve; with
+        :meth:`restore` a resumed run takes the same corrections as the uninterrupted
+        one."""
+        if not self.reuse or not self._kept:
+            return {}
+        rows = np.full((len(self._kept), max(k.update.size for k in self._kept)), -1)
+        for i, kept in enumerate(self._kept):
+            rows[i, : kept.update.size] = kept.update.rows
+        return {
+            "jacobian_blocks": np.stack([kept.blocks for kept in self._kept]),
+            "jacobian_rows": rows,
+            "jacobian_spent": np.array([kept.spent for kept in self._kept]),
+            "jacobian_uses": np.array([kept.uses for kept in self._kept]),
+        }
 
-    @property
-    def refresh(self):
-        if self._refresh is not None:
-            return self._refresh
-        return max(16, int((self.base.cost_ratio or 16.0) * 3.0 / 16.0))
-
-    def reference(self):
-        """The contact blocks K₀ of the factorized J₀ and the Krylov iterations done with
-        it, or None before the first solve: with :meth:`restore` a resumed run takes the
-        same preconditioners, hence the same iterates, as the uninterrupted one."""
-        if self._blocks is None:
-            return None
-        return self._blocks.copy(), self._krylov_since
-
-    def restore(self, blocks, krylov_since=0):
-        """Factorize J₀ = A + P K₀ Pᵀ at the blocks of :meth:`reference`."""
-        self._factor(np.asarray(blocks, dtype=float))
-        self._krylov_since = int(krylov_since)
+    def restore(self, state):
+        """Factorize the J₀ of :meth:`warm_state` and update them by their rows (a
+        checkpoint of an earlier version holds one J₀'s blocks and no rows)."""
+        if "jacobian_blocks" not in state or not self.reuse:
+            return
+        blocks = np.asarray(state["jacobian_blocks"], dtype=float)
+        if blocks.ndim == 3:
+            blocks = blocks[None]
+        count = blocks.shape[0]
+        rows = state.get("jacobian_rows", np.full((count, 0), -1))
+        spent = state.get("jacobian_spent", np.zeros(count))
+        uses = state.get("jacobian_uses", np.ones(count, dtype=int))
+        self._kept = []
+        for i in range(count):
+            kept = self._factor(blocks[i].copy())
+            kept.update.extend(rows[i][rows[i] >= 0])
+            kept.spent, kept.uses = float(spent[i]), int(uses[i])
 
     def _factor(self, blocks):
-        self._factor_of = None
-        self._factor_of = self.base.factor(blocks)
-        self._blocks = blocks.copy()
-        self._krylov_since = 0
+        capacity = self.keep if self.reuse else 1
+        if len(self._kept) >= min(capacity, self.base.capacity):
+            # the one that served the fewest solves (an iterate of a contact-set search,
+            # seen once) goes first; of those, the oldest
+            self._kept.pop(int(np.argmin([kept.uses for kept in self._kept])))
+        self._kept.append(_Kept(self.base, blocks))
         self.stats["factorizations"] += 1
+        return self._kept[-1]
 
-    def _precondition(self, x):
-        return self._factor_of.solve(x)
+    def _fresh(self, blocks, residual):
+        return self._factor(blocks).update.solve(residual)
 
     def solve(self, blocks, residual, rtol=None):
         """x with ‖residual − J x‖ ≤ rtol ‖residual‖ (default ``self.rtol``), or exact."""
         self.stats["solves"] += 1
-        if not self.reuse or self._factor_of is None or self._krylov_since >= self.refresh:
-            self._factor(blocks)
-            return self._precondition(residual)
-        if np.array_equal(blocks, self._blocks):
-            return self._precondition(residual)
-        x = self._gmres(blocks, residual, self.rtol if rtol is None else rtol)
-        if x is None:  # too far from J₀: refactor at the current J
-            self._factor(blocks)
-            x = self._precondition(residual)
+        if not self.reuse or not self._kept:
+            return self._fresh(blocks, residual)
+        plans = [kept.plan(blocks, self.row_change) for kept in self._kept]
+        best = int(np.argmin([plan[3] for plan in plans]))
+        kept, (change, changed, new, cost) = self._kept[best], plans[best]
+        if not kept.affordable(cost) or cost > UPDATE_SHARE * kept.factor_flops:
+            return self._fresh(blocks, residual)
+        kept.uses += 1
+        kept.spent += cost
+        try:
+            kept.update.extend(new)
+            kept.update.set_rows(change)
+        except sla.LinAlgError:  # a singular capacitance: J₀ is too far from J
+            return self._fresh(blocks, residual)
+        self.stats["rows"] += new.size
+        rest = changed.copy()
+        rest[kept.update.rows] = False
+        rtol = self.rtol if rtol is None else rtol
+        if rest.any():
+            x = self._gmres(kept, change, rest, residual, rtol)
+        else:
+            x = kept.update.solve(residual)
+        if x is None or not self._accurate(kept, blocks, residual, x, rtol):
+            return self._fresh(blocks, residual)
         return x
 
-    def _gmres(self, blocks, b, rtol):
-        """Right-preconditioned GMRES (modified Gram–Schmidt, Givens rotations) from
-        x₀ = M⁻¹ b, with J M⁻¹ v = v + P ΔK Pᵀ M⁻¹ v (ΔK = K_c − K₀, block diagonal);
-        None if it needs more than ``max_krylov`` iterations."""
-        norm_b = np.linalg.norm(b)
-        if norm_b == 0.0:
-            return np.zeros_like(b)
-        change = blocks - self._blocks
-        changed = np.flatnonzero(np.any(change != 0.0, axis=(1, 2)))
-        change = change[changed]
-        rows = self.base.index[changed]
+    def _accurate(self, kept, blocks, residual, x, rtol):
+        """‖r − J x‖ ≤ rtol ‖r‖ + ROUNDING ‖J‖ ‖x‖, with J itself: what a backward-stable
+        solve leaves. An update that takes a stiff penalty out of J₀ (a node that opens or
+        starts slipping at ε ≫ the block's stiffness) subtracts nearly equal numbers, and
+        its solution is then only as good as that cancellation allows."""
+        kept.spent += MEMORY_BOUND * self.base.product_flops
+        sums = self.base.row_sums.copy()
+        sums[self.base.index.ravel()] += np.abs(blocks).sum(axis=2).ravel()
+        scale = np.max(sums)
+        error = np.linalg.norm(residual - self.base.product(blocks, x))
+        bound = rtol * np.linalg.norm(residual) + ROUNDING * scale * np.linalg.norm(x)
+        return bool(error <= bound)
 
-        def delta(z):  # P ΔK Pᵀ z, on the nodes whose block changed
+    def _gmres(self, kept, change, rest, b, rtol):
+        """GMRES right-preconditioned by the updated factorization M, from x₀ = M⁻¹ b;
+        J M⁻¹ v = v + E ΔK Eᵀ M⁻¹ v with ΔK the change of the ``rest`` rows (those M does
+        not have). None when the kept factorization would cost more than a new one."""
+        dim = self.base.dim
+        rows = np.flatnonzero(rest)
+        values = change.reshape(-1, dim)[rows]
+        at = dim * (rows // dim)[:, None] + np.arange(dim)
+        index = self.base.index.ravel()
+
+        def delta(z):  # E ΔK Eᵀ z on the rest rows
             out = np.zeros_like(z)
-            out[rows] = np.einsum("nij,nj->ni", change, z[rows])
+            out[index[rows]] = np.einsum("kd,kd->k", values, z[index[at]])
             return out
 
-        goal = rtol * norm_b
-        x0 = self._precondition(b)
-        r0 = -delta(x0)  # b − J x₀ = b − M x₀ − P ΔK Pᵀ x₀, M x₀ = b
-        beta = np.linalg.norm(r0)
-        if beta <= goal:
-            return x0
-        m = self.max_krylov
-        basis = np.empty((m + 1, b.size))
-        preconditioned = np.empty((m, b.size))  # M⁻¹ v_j: x = x₀ + Σ y_j M⁻¹ v_j
-        hess = np.zeros((m + 1, m))
-        cs, sn = np.zeros(m), np.zeros(m)
-        g = np.zeros(m + 1)
-        g[0] = beta
-        basis[0] = r0 / beta
-        for j in range(m):
+        def charge(j):  # one iteration: a solve with M, the products, Gram–Schmidt
+            cost = kept.apply_flops(kept.update.size) + 4.0 * MEMORY_BOUND * (j + 1) * b.size
+            kept.spent += cost
             self.stats["krylov"] += 1
-            self._krylov_since += 1
-            preconditioned[j] = self._precondition(basis[j])
-            w = basis[j] + delta(preconditioned[j])
-            for i in range(j + 1):
-                hess[i, j] = basis[i] @ w
-                w -= hess[i, j] * basis[i]
-            hess[j + 1, j] = np.linalg.norm(w)
-            if hess[j + 1, j] > 0.0:
-                basis[j + 1] = w / hess[j + 1, j]
-            for i in range(j):  # earlier rotations on the new column
-                a, c = hess[i, j], hess[i + 1, j]
-                hess[i, j], hess[i + 1, j] = cs[i] * a + sn[i] * c, -sn[i] * a + cs[i] * c
-            rho = np.hypot(hess[j, j], hess[j + 1, j])
-            if rho == 0.0:
-                return None
-            cs[j], sn[j] = hess[j, j] / rho, hess[j + 1, j] / rho
-            hess[j, j], hess[j + 1, j] = rho, 0.0
-            g[j + 1] = -sn[j] * g[j]
-            g[j] *= cs[j]
-            if abs(g[j + 1]) <= 0.5 * goal:
-                break
-            if j >= 2 and _iterations_needed(beta, abs(g[j + 1]), j + 1, 0.5 * goal) > m:
-                return None  # converging too slowly: a new factorization is cheaper
-        else:
-            return None
-        k = j + 1
-        y = sla.solve_triangular(hess[:k, :k], g[:k], check_finite=False)
-        return x0 + y @ preconditioned[:k]
+            return kept.affordable(0.0)
+
+        return gmres(kept.update.solve, delta, b, rtol, charge)

@@ -7,15 +7,19 @@ the condensed path (a dense factorization of n_c contact DOFs costs about a thir
 sparse Cholesky of a 3D block's stiffness, the sparse path's LU of J about 2.5 of them),
 then the sparse path, then the iterative one. Up to :data:`AUTO_CONDENSED_LIMIT` contact
 DOFs the condensed path always fits; above, PARDISO's analysis estimates the sparse
-factors, and the condensed path needs them (its Schur complement session) and three dense
-n_c × n_c arrays (H, the factorization of J and the session's own copy of H).
+factors, and the condensed path needs them (its Schur complement session) and dense
+n_c × n_c arrays: H, the session's own copy of H and the kept factorizations of J
+(``fefric.solve.jacobian_bases.dense_capacity``), each with the columns of its update (a
+sixth of its size at most).
 """
 
 import numpy as np
 import scipy.sparse as sp
 
 from .condensed import CondensedPath
+from .contact_jacobian import KEEP
 from .factorization import available_memory, factor_memory
+from .jacobian_bases import dense_capacity
 from .sparse import SparsePath
 
 __all__ = ["PATHS", "AUTO_CONDENSED_LIMIT", "make_path", "auto_path"]
@@ -42,7 +46,8 @@ def auto_path(
     if cholesky is None:  # SuperLU only: no estimate
         return "sparse"
     matrices = 3 * 12.0 * sp.csr_matrix(stiffness).nnz  # K, K̄ and J's values and pattern
-    if cholesky + 3 * 8.0 * n_c**2 + matrices <= budget:
+    dense = 2 + 7 / 6 * min(KEEP, dense_capacity(n_c))
+    if cholesky + dense * 8.0 * n_c**2 + matrices <= budget:
         return "condensed"
     jacobian = cholesky if symmetric else factor_memory(stiffness, symmetric=False)
     if jacobian + matrices <= budget:

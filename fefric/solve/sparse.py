@@ -20,7 +20,8 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from .contact_jacobian import ContactJacobian, SparseBase
+from .contact_jacobian import ContactJacobian
+from .jacobian_bases import SparseBase
 
 __all__ = ["SparsePath"]
 
@@ -73,15 +74,9 @@ class SparsePath:
 
     # --- the warm state of a resumed run -----------------------------------------------
     def warm_state(self):
-        """The contact blocks of the factorization that preconditions the next corrections
-        (none for the full path: every correction factors afresh)."""
-        reference = self.jacobian.reference() if self.jacobian.reuse else None
-        if reference is None:
-            return {}
-        blocks, krylov_since = reference
-        return {"jacobian_blocks": blocks, "jacobian_krylov": np.array(krylov_since)}
+        """The kept factorizations of the corrections (``ContactJacobian.warm_state``)."""
+        return self.jacobian.warm_state()
 
     def restore(self, state):
-        """Refactorize the preconditioner of :meth:`warm_state`."""
-        if "jacobian_blocks" in state and self.jacobian.reuse:
-            self.jacobian.restore(state["jacobian_blocks"], state.get("jacobian_krylov", 0))
+        """Refactorize the kept factorizations of :meth:`warm_state`."""
+        self.jacobian.restore(state)
