@@ -85,22 +85,27 @@ def plot(r):
 
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.5))
     deg = np.degrees
-    ax1.plot(r["time"], deg(r["force_angle"]), "o-", label="force direction α (FE)")
-    ax1.plot(r["time"], deg(r["slip_angle"]), "s-", label="slip direction (FE, nodes)")
+    # the slide (t > 1): during the press the tangential force is rounding (1e-18), and
+    # its direction, as that of the nodes' summed slip, means nothing
+    sliding = r["time"] > 1.0
+    time = r["time"][sliding]
+    ax1.plot(time, deg(r["force_angle"][sliding]), "o-", label="force direction α (FE)")
+    ax1.plot(time, deg(r["slip_angle"][sliding]), "s-", label="slip direction (FE, nodes)")
     ax1.axhline(deg(r["rule_alpha"]), color="k", ls="--", label="α(β) of the rule")
     ax1.axhline(deg(r["beta"]), color="gray", ls=":", label="β (drive)")
-    ax1.set_xlabel("time")
+    ax1.set_xlabel("time (the slide: t from 1 to 2)")
     ax1.set_ylabel("angle from x [°]")
     ax1.legend()
-    ax1.set_title("friction force is not parallel to the slip")
+    ax1.set_title("the friction force is not parallel to the slip", fontsize=10)
     bottom = np.isclose(r["points"][:, 2], 0.0)
     x, y = r["points"][bottom, 0], r["points"][bottom, 1]
     t = -r["contact_traction"][bottom]  # T per area (the block feels −T)
     q = ax2.quiver(x, y, t[:, 0], t[:, 1], np.hypot(t[:, 0], t[:, 1]), cmap="viridis")
-    fig.colorbar(q, ax=ax2, label="|T| per area")
+    fig.colorbar(q, ax=ax2, label="|T| per area [units of E]")
     ax2.quiver([0.5], [0.5], [np.cos(r["beta"])], [np.sin(r["beta"])], color="r", scale=5)
+    ax2.set(xlim=(-0.1, 1.25), ylim=(-0.1, 1.15), xlabel="x [length]", ylabel="y [length]")
     ax2.set_aspect("equal")
-    ax2.set_title("tangential traction T at the contact (red: slip)")
+    ax2.set_title("T per area over the contact face (red: the slip direction β)", fontsize=10)
     fig.tight_layout()
     path = r["out_dir"] / "force_vs_slip.png"
     fig.savefig(path, dpi=120)

@@ -294,9 +294,14 @@ def plot(r):
     ax.set_title("(c) the force per unit N on the limit curve", fontsize=9)
     ax.legend(fontsize=8)
     ax = axes[1, 1]
-    for distance, error in fmap["run_in_curves"][:: max(1, len(fmap["beta"]) // 6)]:
-        ax.semilogy(distance, np.abs(error) + 1e-16)
-    ax.axhline(RUN_IN_TOLERANCE, color="k", ls=":")
+    # β and β + 180° run in alike (the law is π-periodic): the half turn, at most 6
+    half = np.flatnonzero(fmap["beta"] < np.pi - 1e-9)
+    for k in half[:: max(1, len(half) // 6)]:
+        distance, error = fmap["run_in_curves"][k]
+        b = np.degrees(fmap["beta"][k])
+        ax.semilogy(distance, np.abs(error) + 1e-16, label=f"β = {b:.0f}° (and {b + 180:.0f}°)")
+    ax.axhline(RUN_IN_TOLERANCE, color="k", ls=":", label=f"run-in: {RUN_IN_TOLERANCE:g}")
+    ax.legend(fontsize=8, ncol=2)
     e = r["edge"]
     ax.set_xlabel("slide distance")
     ax.set_ylabel("|FE $t_n$ − rule|")

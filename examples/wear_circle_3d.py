@@ -104,13 +104,22 @@ def main(size="small", out_dir=None):
 def plot(r):
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(5.5, 4.5), layout="constrained")
+    fig = Figure(figsize=(5.5, 5.5), layout="constrained")
     ax = fig.subplots(subplot_kw={"projection": "polar"})
     ax.plot(r["beta"], r["rate"], "o", ms=3, label="FE: ΔV / (F |Δs|), per step")
     order = np.argsort(r["beta"])
     ax.plot(r["beta"][order], r["expected"][order], "-", label="γ j(β) = γ d̃(β)^q")
-    ax.set_title("wear rate against the slip direction β (polar, degrees)", fontsize=10)
-    ax.legend(loc="upper left", bbox_to_anchor=(0.75, 1.12), fontsize=8)
+    # three labels of the rate, on a white ground where they cross the curve
+    top = float(np.max(r["expected"]))
+    ax.set_rticks(np.round(top * np.array([1 / 3, 2 / 3, 1.0]), 5))
+    ax.set_rlabel_position(np.degrees(THETA) + 90.0)  # along axis 2, the curve's waist
+    ax.tick_params(axis="y", labelsize=7)
+    for label in ax.get_yticklabels():
+        label.set_bbox({"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1})
+    ax.set_title(
+        "wear rate (per unit N and slip) against the slip direction β [°]", fontsize=10, pad=14
+    )
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.06), ncol=2, fontsize=8)
     path = Path(r["out_dir"]) / "wear_rate.png"
     fig.savefig(path, dpi=110)
     return path

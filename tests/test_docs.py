@@ -8,7 +8,13 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-PICTURES = ("plot_3d.png", "plot_2d.png", "plot_2d_contact.png", "diagrams.png")
+PICTURES = (
+    "plot_3d.png",
+    "plot_2d.png",
+    "plot_2d_contact.png",
+    "plot_stick_slip.png",
+    "diagrams.png",
+)
 
 
 def _make_pictures_module():

@@ -15,8 +15,9 @@ def add_parser(sub):
     plot = sub.add_parser(
         "plot",
         help="pictures of a field of a written step",
-        description="3D: the contact face seen from the plane and an oblique view; 2D: the "
-        "block and the curves p, q, wear along the contact face.",
+        description="A field of the block colours the block, a contact field the contact "
+        "face alone (with its range). 3D: the contact face seen from the plane and an oblique "
+        "view; 2D: the block and the curves p, q, stick/slip, wear along the contact face.",
     )
     plot.add_argument("dir", metavar="DIR", help="results folder")
     plot.add_argument("--field", required=True, help="field name, e.g. wear_depth")
@@ -24,7 +25,7 @@ def add_parser(sub):
     plot.add_argument(
         "--component",
         default=None,
-        help="of a vector (x, y, z) or a tensor (xx, xy, ...); default: magnitude",
+        help="of a vector (x, y, z) or the stress (xx, yy, zz, xy, yz, xz); default: magnitude",
     )
     plot.add_argument(
         "--out",

@@ -1,23 +1,34 @@
 """``fefric plot``: pictures of one field of a written step, off screen (no display).
 
-3D: one picture with two views of the deformed block — the contact face seen from the
-plane (looking along the plane normal n into the block, parallel projection) and an
-oblique view from the plane's side — each with labelled axes in mesh length units and a
-triad, and the colour bar beside the views. Its title names the field, what is shown of
-a vector or tensor (``magnitude`` by default, or a component) and the unit.
+What is coloured: a field of the whole block (``displacement``, ``stress``,
+``von_mises``) on the deformed block; a contact field (``contact_pressure``,
+``contact_traction``, ``contact_status``, ``slip``, ``dissipation``, ``wear_depth``) on
+the contact face alone (the run's ``contact_face/`` series), with the colour range of
+the face's values, and the rest of the block grey: the contact fields are zero away from
+the face, and a range from 0 would hide the variation over the face.
 
-2D: the deformed block in its plane, and the curves along the contact face against the
-coordinate along t1 (matplotlib): the contact pressure p, the tangential traction q
-(the t1 component of the plane's traction on the block) and, with wear, the wear depth.
+3D: one picture with two views — the contact face seen from the plane (looking along
+the plane normal n into the block, parallel projection) and an oblique view from the
+plane's side — each with labelled axes in mesh length units and a triad, and the colour
+bar beside the views. Its title names the field, what is shown of a vector or tensor
+(``magnitude`` by default, or a component) and the unit. ``contact_status`` has a bar of
+three colours: open, stick (closed without friction), slip.
+
+2D: the deformed block in its plane (a contact field drawn along its contact line), and
+the curves along the contact face against the coordinate along t1 (matplotlib): the
+contact pressure p, the tangential traction q (the t1 component of the plane's traction
+on the block), with friction the stick and slip zones, with wear the wear depth.
+
+A counterface series (``DIR/counterface``) is drawn as the wear track in the plane.
 
 Where the pictures go (``out``): a name ending in ``.png`` is the picture of the block
 (in 2D the curves go beside it, ``NAME_contact.png``); anything else is a folder, made if
 needed, that gets ``FIELD_step_NNNNN.png`` (and in 2D ``contact_step_NNNNN.png``).
 Without ``out`` the folder is ``DIR/pictures/``.
 
-This module chooses the step, the field and what is shown of it; the views are drawn by
-:mod:`fefric.io.plot_views` (pyvista), the curves by :mod:`fefric.io.plot_curves`
-(matplotlib).
+This module chooses the step, the field and what is shown of it; the folder's files are
+read by :mod:`fefric.io.plot_folder`, the views drawn by :mod:`fefric.io.plot_views`
+(pyvista), the curves by :mod:`fefric.io.plot_curves` (matplotlib).
 """
 
 from dataclasses import dataclass, field
@@ -26,10 +37,16 @@ from pathlib import Path
 import numpy as np
 
 from fefric.errors import InputError
-from fefric.io.folder import SCENE_FILE, SERIES_FILE, output_file, step_of
-from fefric.io.output import read_pvd
+from fefric.io.folder import CONTACT_FACE_FOLDER, make_folder, output_file
 from fefric.io.plot_curves import contact_curves, curves_figure
-from fefric.io.plot_views import RenderingUnavailable, check_rendering, quiet_vtk, render_views
+from fefric.io.plot_folder import plane_basis, read_vtu, series_kind, written_steps
+from fefric.io.plot_views import (
+    Drawing,
+    RenderingUnavailable,
+    check_rendering,
+    quiet_vtk,
+    render_views,
+)
 from fefric.solve.fields import STRESS_COMPONENTS
 
 __all__ = [
@@ -41,6 +58,7 @@ __all__ = [
     "Plotted",
     "RenderingUnavailable",
     "check_rendering",
+    "CONTACT_FIELDS",
 ]
 
 #: the unit of each field written by ``fefric run`` (consistent units: lengths in mesh
@@ -57,30 +75,39 @@ UNITS = {
     "dissipation": "E × length",
     "contact_status": "0 open, 1 stick, 2 slip",
 }
+#: the fields that live on the contact face (zero elsewhere): drawn on the face alone
+CONTACT_FIELDS = (
+    "contact_pressure",
+    "contact_traction",
+    "contact_status",
+    "slip",
+    "dissipation",
+    "wear_depth",
+)
 _VECTOR_COMPONENTS = ("x", "y", "z")
 _TENSOR_COMPONENTS = tuple(a + b for a in "xyz" for b in "xyz")
+#: contact_status: the colour of each state (open, stick, slip)
+STATUS_COLOURS = ("#440154", "#21918c", "#fde725")
 
 
 @dataclass
 class Plotted:
-    """What :func:`plot_field` drew: the files, the colour bar's title, and in 2D the
-    curves along the contact face (see :func:`contact_curves`)."""
+    """What :func:`plot_field` drew: the files, the colour bar's title, the colour range,
+    what was coloured, the run's dimension, and in 2D the curves along the contact face
+    (see :func:`contact_curves`)."""
 
     files: list
     title: str
     curves: dict = field(default_factory=dict)
-
-
-def _step_entries(out_dir):
-    entries = read_pvd(out_dir)
-    if not entries:
-        raise InputError("DIR", str(out_dir), f"has no {SERIES_FILE} with written steps")
-    return [(step_of(Path(name).name), time, name) for time, name in entries]
+    clim: tuple = (0.0, 1.0)
+    coloured: str = "block"  # what the colours are on: "block", "face" or "counterface"
+    dim: int = 3
 
 
 def available_fields(mesh):
-    """Point and cell data names of a pyvista mesh."""
-    return sorted(set(mesh.point_data.keys()) | set(mesh.cell_data.keys()))
+    """Point and cell data names of a pyvista mesh (``block_node`` is bookkeeping)."""
+    names = set(mesh.point_data.keys()) | set(mesh.cell_data.keys())
+    return sorted(names - {"block_node"})
 
 
 def _components(values):
@@ -96,7 +123,10 @@ def _components(values):
 
 
 def _shown_values(name, values, component):
-    """The scalar that colours the mesh, and what it is ("magnitude", "z", "xy", "")."""
+    """The scalar that colours the mesh, and what it is ("magnitude", "z", "xy", "").
+
+    The magnitude of a symmetric tensor's six components counts each shear twice, as
+    the full tensor's Frobenius norm."""
     names = _components(values)
     if not names:
         if component not in (None, "magnitude"):
@@ -104,7 +134,8 @@ def _shown_values(name, values, component):
         return values, ""
     flat = values.reshape(len(values), -1)
     if component in (None, "magnitude"):
-        return np.linalg.norm(flat, axis=1), "magnitude"
+        weights = np.array([1.0, 1.0, 1.0, 2.0, 2.0, 2.0]) if names == STRESS_COMPONENTS else 1.0
+        return np.sqrt(np.sum(weights * flat**2, axis=1)), "magnitude"
     if component not in names:
         raise InputError("--component", component, "must be magnitude or " + ", ".join(names))
     return flat[:, names.index(component)], component
@@ -123,27 +154,6 @@ def scalar_title(name, shown):
     return f"{text} [{unit}]" if unit else text
 
 
-def _plane_basis(out_dir, dim):
-    """The plane's normal n and tangent t1 of the run's scene.toml (default: the last
-    axis), as in fefric.contact.plane: t1 = global x projected onto the plane (y if x is
-    normal to it). Three components each."""
-    from fefric.io.scene import read_toml
-
-    normal = np.zeros(3)
-    normal[dim - 1] = 1.0
-    scene_file = Path(out_dir) / SCENE_FILE
-    if scene_file.exists():
-        given = read_toml(scene_file).get("plane", {}).get("normal")
-        if given is not None and np.linalg.norm(given) > 0:
-            normal[: len(given)] = given
-    normal /= np.linalg.norm(normal)
-    axis = np.array([1.0, 0.0, 0.0])
-    if abs(axis @ normal) > 1.0 - 1e-12:
-        axis = np.array([0.0, 1.0, 0.0])
-    t1 = axis - (axis @ normal) * normal
-    return normal, t1 / np.linalg.norm(t1)
-
-
 def _check_out(out):
     """``out`` as a picture file (``.png``: not a folder, in a writable folder) or a
     folder (not a file), checked before any work."""
@@ -153,32 +163,33 @@ def _check_out(out):
         raise InputError("--out", str(out), "is a file; give a folder or a name ending in .png")
 
 
-def _targets(out, out_dir, field, step, dim):
+def _targets(out, out_dir, field, step, curves):
     """(picture of the block, picture of the curves or None) for ``out``."""
     out = Path(out) if out is not None else Path(out_dir) / "pictures"
     if out.suffix.lower() == ".png":
-        curves = out.with_name(f"{out.stem}_contact.png") if dim == 2 else None
-        return out, curves
-    curves = out / f"contact_step_{step:05d}.png" if dim == 2 else None
-    return out / f"{field}_step_{step:05d}.png", curves
+        return out, out.with_name(f"{out.stem}_contact.png") if curves else None
+    return (
+        out / f"{field}_step_{step:05d}.png",
+        out / f"contact_step_{step:05d}.png" if curves else None,
+    )
 
 
-def _written_step(entries, step):
-    """The (number, time, file) entry of ``step`` (None: the last written one)."""
-    if step is None:
-        return entries[-1]
-    match = [e for e in entries if e[0] == step]
+def _written_step(steps, number):
+    """The written step ``number`` (None: the last written one)."""
+    if number is None:
+        return steps[-1]
+    match = [s for s in steps if s.number == number]
     if not match:
-        shown = ", ".join(str(e[0]) for e in entries[:20])
-        more = ", ..." if len(entries) > 20 else ""
-        raise InputError("--step", step, f"no such written step; written: {shown}{more}")
+        shown = ", ".join(str(s.number) for s in steps[:20])
+        more = ", ..." if len(steps) > 20 else ""
+        raise InputError("--step", number, f"no such written step; written: {shown}{more}")
     return match[0]
 
 
 def _colours(field, values):
     """The colour bar's range (the finite values' extremes) and colour map."""
     if field == "contact_status":
-        return (0.0, 2.0), ["#440154", "#21918c", "#fde725"]  # open, stick, slip
+        return (-0.5, 2.5), list(STATUS_COLOURS)  # 0, 1, 2 at the middles of the colours
     finite = values[np.isfinite(values)]
     low, high = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
     if high <= low:
@@ -186,15 +197,76 @@ def _colours(field, values):
     return (low, high), "viridis"
 
 
+def _dimension(mesh, kind):
+    """The run's dimension from the cells (not the coordinates: a block 1e-8 thick is
+    still 3D): the block's cells are of its dimension, a face's or a track's one less."""
+    cell = int(mesh.get_cell(0).dimension)
+    return cell if kind == "block" else cell + 1
+
+
+def _warped(mesh, warp_factor):
+    if "displacement" in mesh.point_data and warp_factor:
+        return mesh.warp_by_vector("displacement", factor=warp_factor)
+    return mesh
+
+
+def _status_labels(mesh):
+    """The names of the three contact states (a frictionless run has no slip field:
+    its state 1 is "closed")."""
+    return ("open", "stick" if "slip" in mesh.point_data else "closed", "slip")
+
+
+def _drawing(out_dir, step, field, component, warp_factor):
+    """What to draw of ``field`` at ``step``: a :class:`~fefric.io.plot_views.Drawing`."""
+    kind = series_kind(out_dir)
+    mesh = read_vtu(Path(out_dir) / step.name)
+    fields = available_fields(mesh)
+    if field not in fields:
+        raise InputError("--field", field, "no such field; available: " + ", ".join(fields))
+    dim = _dimension(mesh, kind)
+    normal, t1 = plane_basis(out_dir, dim)
+    block, coloured = None, mesh
+    if kind == "block" and field in CONTACT_FIELDS:
+        block, coloured, kind = (
+            mesh,
+            read_vtu(Path(out_dir) / CONTACT_FACE_FOLDER / step.name),
+            "face",
+        )
+    values, shown = _shown_values(field, np.asarray(coloured[field]), component)
+    scalars = f"{field} ({shown})" if shown else field
+    coloured = _warped(coloured, warp_factor)
+    data = coloured.point_data if field in coloured.point_data else coloured.cell_data
+    data[scalars] = values
+    clim, cmap = _colours(field, values)
+    text = f"step {step.number}, t = {step.time:g}"
+    if warp_factor and "displacement" in mesh.point_data:
+        text += ", deformed" + (f" × {warp_factor:g}" if warp_factor != 1.0 else "")
+    return Drawing(
+        block=None if block is None else _warped(block, warp_factor),
+        coloured=coloured,
+        kind=kind,
+        scalars=scalars,
+        clim=clim,
+        cmap=cmap,
+        labels=_status_labels(mesh) if field == "contact_status" else None,
+        title=scalar_title(field, shown),
+        text=text,
+        dim=dim,
+        normal=normal,
+        t1=t1,
+    )
+
+
 def plot_field(
     out_dir, field, out=None, step=None, component=None, warp_factor=1.0, window_size=(1500, 600)
 ):
-    """Draw ``field`` of a written step on the deformed block; save PNG pictures.
+    """Draw ``field`` of a written step (module docstring); save PNG pictures.
 
     Parameters
     ----------
     out_dir : str or Path
-        A results folder (``results.pvd`` and ``step_*.vtu``).
+        A results folder (``results.pvd`` and ``step_*.vtu``), or its ``counterface/``
+        or ``contact_face/`` series.
     field : str
         Point or cell data name.
     out : str or Path, optional
@@ -202,8 +274,8 @@ def plot_field(
     step : int, optional
         Step number (as in history.csv); default the last written step.
     component : str, optional
-        Of a vector (``x``, ``y``, ``z``) or a tensor (``xx``, ``xy``, ...); default
-        (or ``"magnitude"``) the magnitude.
+        Of a vector (``x``, ``y``, ``z``) or a tensor (``xx``, ``yy``, ``zz``, ``xy``,
+        ``yz``, ``xz``); default (or ``"magnitude"``) the magnitude.
     warp_factor : float
         Scale of the displacement the mesh is warped by (if ``displacement`` exists).
     window_size : (int, int)
@@ -218,39 +290,22 @@ def plot_field(
     out_dir = Path(out_dir)
     if out is not None:
         _check_out(Path(out))
-    entries = _step_entries(out_dir)
+    steps = written_steps(out_dir)
+    written = _written_step(steps, step)
     check_rendering()
     pyvista.OFF_SCREEN = True
     quiet_vtk()
-    number, time, name = _written_step(entries, step)
-    mesh = pyvista.read(out_dir / name)
-    fields = available_fields(mesh)
-    if field not in fields:
-        raise InputError("--field", field, "no such field; available: " + ", ".join(fields))
-    dim = 2 if np.allclose(mesh.points[:, 2], 0.0) else 3
-    normal, t1 = _plane_basis(out_dir, dim)
-    reference = mesh.copy()
-    if "displacement" in mesh.point_data and warp_factor:
-        mesh = mesh.warp_by_vector("displacement", factor=warp_factor)
-    data = mesh.point_data if field in mesh.point_data else mesh.cell_data
-    values, shown = _shown_values(field, np.asarray(data[field]), component)
-    scalars = f"{field} ({shown})" if shown else field
-    data[scalars] = values
-    clim, cmap = _colours(field, values)
-    step_number = number if number is not None else len(entries)
-    picture, curves_path = _targets(out, out_dir, field, step_number, dim)
-    title = scalar_title(field, shown)
-    text = f"step {step_number}, t = {time:g}"
-    if warp_factor and "displacement" in mesh.point_data:
-        text += ", deformed" + (f" × {warp_factor:g}" if warp_factor != 1.0 else "")
-    render_views(mesh, scalars, clim, cmap, title, text, picture, dim, normal, t1, window_size)
-    plotted = Plotted([picture], title)
+    drawing = _drawing(out_dir, written, field, component, warp_factor)
+    with_curves = drawing.dim == 2 and series_kind(out_dir) != "counterface"
+    picture, curves_path = _targets(out, out_dir, field, written.number, with_curves)
+    render_views(drawing, picture, window_size)
+    plotted = Plotted(
+        [picture], drawing.title, clim=drawing.clim, coloured=drawing.kind, dim=drawing.dim
+    )
     if curves_path is not None:
-        plotted.curves = contact_curves(reference, t1)
-        if plotted.curves:
-            figure = curves_figure(
-                plotted.curves, f"contact face, step {step_number}, t = {time:g}"
-            )
-            figure.savefig(curves_path, dpi=100)
-            plotted.files.append(curves_path)
+        face = out_dir / CONTACT_FACE_FOLDER if series_kind(out_dir) == "block" else out_dir
+        plotted.curves = contact_curves(read_vtu(face / written.name), drawing.t1)
+        title = f"contact face, step {written.number}, t = {written.time:g}"
+        curves_figure(plotted.curves, title).savefig(curves_path, dpi=100)
+        plotted.files.append(curves_path)
     return plotted
