@@ -4,7 +4,7 @@ They carry their parts as data (``InputError.key``, ``ConvergenceError.last_step
 that the command line builds its messages from fields instead of parsing text.
 """
 
-__all__ = ["InputError", "ConvergenceError", "RunInterrupted"]
+__all__ = ["InputError", "ConvergenceError", "FitError", "RunInterrupted"]
 
 
 class InputError(ValueError):
@@ -40,6 +40,11 @@ class ConvergenceError(RuntimeError):
     def __init__(self, message, last_step=None, out_dir=None):
         super().__init__(message)
         self.last_step, self.out_dir = last_step, out_dir
+
+
+class FitError(RuntimeError):
+    """Measured data that no law fefric accepts fits (its best fit lies outside the
+    bounds of a law file, or of a scene): the command line's exit status 3."""
 
 
 class RunInterrupted(KeyboardInterrupt):

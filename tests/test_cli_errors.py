@@ -135,9 +135,14 @@ def _series(out):
 def test_plot_writes_png(tmp_path, capsys):
     pytest.importorskip("pyvista")
     _series(tmp_path / "res")
-    png = tmp_path / "wear.png"
-    assert main(["plot", str(tmp_path / "res"), "--field", "wear_depth", "--out", str(png)]) == 0
+    png = tmp_path / "u2.png"
+    assert main(["plot", str(tmp_path / "res"), "--field", "displacement", "--out", str(png)]) == 0
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 1000
+    # a contact field is drawn on the contact face: a series without one says so
+    args = ["plot", str(tmp_path / "res"), "--field", "wear_depth"]
+    assert main([*args, "--out", str(tmp_path / "w.png")]) == 2
+    err = capsys.readouterr().err
+    assert f"a contact field, drawn on the contact face, and {tmp_path / 'res'}/contact_face" in err
     png2 = tmp_path / "u.png"
     args = ["plot", str(tmp_path / "res"), "--field", "displacement", "--step", "1"]
     assert main([*args, "--out", str(png2)]) == 0 and png2.exists()
@@ -556,9 +561,10 @@ OPTION_CASES = [
      "data = '{t}/none.csv': no such file"),
     ("fit_out_a_folder", lambda t: ["fit", "limit", str(_csv(t, TN)), "--out", str(t)],
      "--out = '{t}': is a folder; give a file name"),
-    ("fit_out_missing_folder", lambda t: ["fit", "limit", str(_csv(t, TN)),
-                                          "--out", str(t / "no" / "law.toml")],
-     "--out = '{t}/no/law.toml': its folder {t}/no does not exist"),
+    ("fit_out_under_a_file", lambda t: ["fit", "limit", str(_csv(t, TN)),
+                                        "--out", str(_csv(t, TN) / "no" / "law.toml")],
+     "--out = '{t}/data.csv/no/law.toml': lies under the file {t}/data.csv, which is not a "
+     "folder"),
     ("fit_wear_negative_rate", lambda t: ["fit", "wear", str(_csv(t, WEAR.replace("0.03", "-3")))],
      "{t}/data.csv: line 3: wear_rate = '-3': must be in (0, 1e+30]"),
     ("plot_out_png_a_folder", lambda t: ["plot", str(t), "--field", "x",

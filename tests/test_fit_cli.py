@@ -93,14 +93,15 @@ def _subparser(*names):
 
 
 def test_columns_and_defaults_are_documented():
-    """The CSV columns in --help and the README; the README's --terms is the default."""
+    """The CSV columns in --help and the README; the README's --terms: searched."""
     limit, wear = _subparser("fit", "limit"), _subparser("fit", "wear")
     assert "columns beta,t_n" in limit.format_help().replace("\n", " ")
     assert "columns beta,t_n,wear_rate" in wear.format_help().replace("\n", " ")
     assert "`beta,t_n`" in README and "`beta,t_n,wear_rate`" in README
-    default = limit.get_default("terms")
-    assert f"[--terms {default}]" in README and f"(default {default}, at most 10" in README
-    assert f"(default {default}," in limit.format_help()
+    assert limit.get_default("terms") is None
+    readme = " ".join(README.split())
+    assert "[--terms N]" in readme and "default: searched, 1 to 10;" in readme
+    assert "(default: searched, 1 to 10)" in " ".join(limit.format_help().split())
 
 
 def test_diagrams_use_the_law_files_wear_exponent(tmp_path):

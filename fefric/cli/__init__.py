@@ -3,7 +3,8 @@
 Bad input ends with one line ``fefric: error: <file>: <key> = <value>: <allowed>`` and
 exit status 2 (a traceback only with ``--debug``), as does a results folder or file that
 cannot be written (a full disk: the folder stays consistent); a step that fails after
-all cuts with exit status 3, an interrupt (Ctrl-C, SIGTERM, from the start of the
+all cuts (or data that no law fefric accepts fits, ``fefric fit``) with exit status
+3, an interrupt (Ctrl-C, SIGTERM, from the start of the
 command on) with 130 — in both cases the results of the converged steps are kept.
 
 Each subcommand has its module here, with its arguments (``add_parser``) and its action
@@ -20,8 +21,8 @@ import traceback
 
 from fefric import __version__
 from fefric.cli import diagrams, fit, plot, run, sweep
-from fefric.cli.exits import EXIT_INPUT, EXIT_INTERRUPT, error, os_error
-from fefric.errors import InputError
+from fefric.cli.exits import EXIT_CONVERGENCE, EXIT_INPUT, EXIT_INTERRUPT, error, os_error
+from fefric.errors import FitError, InputError
 
 __all__ = ["main", "build_parser"]
 
@@ -62,6 +63,9 @@ def main(argv=None):
     except InputError as err:
         error(str(err), debug)
         return EXIT_INPUT
+    except FitError as err:  # data that no law fefric accepts fits
+        error(str(err), debug)
+        return EXIT_CONVERGENCE
     except tomllib.TOMLDecodeError as err:
         error(f"TOML syntax error: {err}", debug)
         return EXIT_INPUT

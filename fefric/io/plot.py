@@ -155,9 +155,13 @@ def scalar_title(name, shown):
 
 
 def _check_out(out):
-    """``out`` as a picture file (``.png``: not a folder, in a writable folder) or a
-    folder (not a file), checked before any work."""
+    """``out`` as a picture file (``.png``: not a folder, in a writable folder, made if
+    missing) or a folder (not a file), checked before any work."""
     if out.suffix.lower() == ".png":
+        try:  # its folder made if missing, as every --out
+            make_folder(out.parent, "--out")
+        except InputError as err:
+            raise InputError("--out", str(out), err.allowed) from None
         output_file(out, "--out")
     elif out.exists() and not out.is_dir():
         raise InputError("--out", str(out), "is a file; give a folder or a name ending in .png")
@@ -216,6 +220,19 @@ def _status_labels(mesh):
     return ("open", "stick" if "slip" in mesh.point_data else "closed", "slip")
 
 
+def _face(out_dir, step, field):
+    """The contact face of ``step`` (the run's ``contact_face/`` series)."""
+    folder = Path(out_dir) / CONTACT_FACE_FOLDER
+    if not folder.is_dir():
+        raise InputError(
+            "--field",
+            field,
+            f"a contact field, drawn on the contact face, and {folder} is missing (fefric "
+            "run writes it since 0.1.0: run the scene again, or plot a field of the block)",
+        )
+    return read_vtu(folder / step.name)
+
+
 def _drawing(out_dir, step, field, component, warp_factor):
     """What to draw of ``field`` at ``step``: a :class:`~fefric.io.plot_views.Drawing`."""
     kind = series_kind(out_dir)
@@ -227,11 +244,7 @@ def _drawing(out_dir, step, field, component, warp_factor):
     normal, t1 = plane_basis(out_dir, dim)
     block, coloured = None, mesh
     if kind == "block" and field in CONTACT_FIELDS:
-        block, coloured, kind = (
-            mesh,
-            read_vtu(Path(out_dir) / CONTACT_FACE_FOLDER / step.name),
-            "face",
-        )
+        block, coloured, kind = mesh, _face(out_dir, step, field), "face"
     values, shown = _shown_values(field, np.asarray(coloured[field]), component)
     scalars = f"{field} ({shown})" if shown else field
     coloured = _warped(coloured, warp_factor)

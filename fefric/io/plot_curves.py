@@ -44,9 +44,9 @@ def loaded_extent(curves, margin_nodes=2):
     """The range of s shown: where the face carries (or carried) load, widened by
     ``margin_nodes`` node spacings on each side; all of s if nothing is loaded.
 
-    >>> s = np.linspace(-1.0, 1.0, 21)
-    >>> loaded_extent({"s": s, "loaded": np.abs(s) < 0.25})
-    (-0.4, 0.4)
+    >>> s = np.arange(-5, 6) * 0.25
+    >>> loaded_extent({"s": s, "loaded": np.abs(s) < 0.3})
+    (-0.75, 0.75)
     """
     s, loaded = curves["s"], curves["loaded"]
     if not loaded.any():

@@ -20,7 +20,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..errors import InputError
-from ..validate import Shown
+from ..validate import FRICTION_RANGE, SUPERELLIPSE_N, Shown
 from .law import PotentialLaw
 from .limits import Elliptic, Fourier, Superelliptic
 from .potentials import Associated, EllipticPotential, PowerPotential
@@ -35,6 +35,7 @@ __all__ = [
     "equally_good",
     "fit_wear",
     "fit_jacobs_model",
+    "distinct_directions",
     "LIMITS",
 ]
 
@@ -116,7 +117,9 @@ def limit_law(limit, coefficients, p=None, terms=None):
 def _law_table(limit, law, p):
     lim = law.limit
     if limit == "fourier":
-        table = {"limit": "fourier", "a": [float(x) for x in lim.a]}
+        # a harmonic at the rounding of the largest is absent from the data: 0
+        largest = max(abs(float(x)) for x in lim.a)
+        table = {"limit": "fourier", "a": [_rounding_to_zero(float(x), largest) for x in lim.a]}
     elif limit == "elliptic":
         table = {"limit": "elliptic", "c1": lim.c1, "c2": lim.c2}
     else:
@@ -127,6 +130,15 @@ def _law_table(limit, law, p):
         table["potential"] = "power" if limit == "fourier" else "elliptic"
         table["p"] = float(p)
     return table
+
+
+def _rounding_to_zero(value, largest):
+    """0 for a coefficient below 1e-12 of the largest (the rounding of a fit).
+
+    >>> _rounding_to_zero(-5.8e-18, 0.1), _rounding_to_zero(0.035, 0.1)
+    (0.0, 0.035)
+    """
+    return 0.0 if abs(value) < 1e-12 * largest else value
 
 
 def _convexity_deficit(law):
@@ -152,7 +164,7 @@ def _check_data(beta, values, name):
     return beta, values
 
 
-def _distinct_directions(beta):
+def distinct_directions(beta):
     """The number of distinct slip directions, folded into [0, π/2] (f and t_n of an
     orthotropic law are even and π-periodic in β)."""
     folded = np.abs((beta + 0.5 * np.pi) % np.pi - 0.5 * np.pi)
@@ -163,7 +175,7 @@ def _check_identifiable(beta, t_n, n_parameters):
     """Enough distinct directions for the parameters, and t_n > 0 (eqn 31: |δ| < π/2)."""
     if np.any(t_n <= 0.0):
         raise InputError("t_n", float(t_n.min()), "must be > 0 (t_n = f(α) cos δ, |δ| < π/2)")
-    distinct = _distinct_directions(beta)
+    distinct = distinct_directions(beta)
     if distinct < n_parameters:
         raise InputError(
             "beta",
@@ -218,11 +230,13 @@ def _rms(law, beta, t_n):
 
 
 def _bounds(limit, size=None):
+    """The coefficients' bounds: those of a law file (:mod:`fefric.validate`)."""
+    low, high = FRICTION_RANGE
     if limit == "fourier":
-        return np.full(size, -np.inf), np.full(size, np.inf)
+        return np.full(size, -high), np.full(size, high)
     if limit == "elliptic":
-        return np.array([1e-12, 1e-12]), np.array([np.inf, np.inf])
-    return np.array([1e-12, 1e-12, 1.0]), np.array([np.inf, np.inf, 200.0])
+        return np.array([low, low]), np.array([high, high])
+    return np.array([low, low, SUPERELLIPSE_N[0]]), np.array([high, high, SUPERELLIPSE_N[1]])
 
 
 def _fit_fixed_p(limit, beta, t_n, harmonics, p, x0, max_nfev=None):
