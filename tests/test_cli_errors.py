@@ -563,8 +563,7 @@ OPTION_CASES = [
      "--out = '{t}': is a folder; give a file name"),
     ("fit_out_under_a_file", lambda t: ["fit", "limit", str(_csv(t, TN)),
                                         "--out", str(_csv(t, TN) / "no" / "law.toml")],
-     "--out = '{t}/data.csv/no/law.toml': lies under the file {t}/data.csv, which is not a "
-     "folder"),
+     "--out = '{t}/data.csv/no/law.toml': lies under the file {t}/data.csv, not a folder"),
     ("fit_wear_negative_rate", lambda t: ["fit", "wear", str(_csv(t, WEAR.replace("0.03", "-3")))],
      "{t}/data.csv: line 3: wear_rate = '-3': must be in (0, 1e+30]"),
     ("plot_out_png_a_folder", lambda t: ["plot", str(t), "--field", "x",

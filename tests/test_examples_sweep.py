@@ -40,6 +40,8 @@ def test_identify_law_3d(tmp_path, client):
     assert len(r["beta"]) == 6
     assert abs(r["errors"]["theta"]) < 1e-3 and abs(r["errors"]["p"]) < 1e-3
     assert abs(r["errors"]["c1"]) < 1e-4 and abs(r["errors"]["c2"]) < 1e-4
-    # the scan over θ points at the hidden orientation
+    # the scan over θ points at the hidden orientation, or at the same law turned by
+    # π/2 (c1 and c2 swapped): the two minima are equal to rounding
     theta, rms = np.array(r["scan"]).T
-    assert abs(theta[np.argmin(rms)] - module.HIDDEN["theta"]) <= np.pi / len(theta)
+    off = (theta[np.argmin(rms)] - module.HIDDEN["theta"] + np.pi / 4) % (np.pi / 2) - np.pi / 4
+    assert abs(off) <= np.pi / len(theta)

@@ -273,6 +273,7 @@ def test_a_3d_block_a_hundred_millionth_thick_is_3d(tmp_path):
     assert _image(tmp_path / "pic.png").shape[:2] == (300, 700)
 
 
-def test_out_may_end_in_png_in_any_case(run_3d, tmp_path):
-    assert main(["plot", str(run_3d), "--field", "slip", "--out", str(tmp_path / "p.PNG")]) == 0
-    assert (tmp_path / "p.PNG").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+def test_out_may_end_in_png_in_any_case_in_a_new_folder(run_3d, tmp_path):
+    picture = tmp_path / "new" / "p.PNG"
+    assert main(["plot", str(run_3d), "--field", "slip", "--out", str(picture)]) == 0
+    assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -54,15 +54,11 @@ def command(args):
     """``fefric fit limit DATA.csv`` (Fig. 11) or ``fefric fit wear DATA.csv`` (eqn 37):
     prints the fitted table as TOML (and writes it to ``--out``). Exit status 3 (a
     :class:`~fefric.errors.FitError`) when the best fit is not a law fefric accepts."""
-    from fefric.io.folder import make_folder, output_file
+    from fefric.io.folder import output_file
     from fefric.io.output import atomic_write
 
     out = None
     if args.out:
-        try:  # its folder made if missing, as every --out
-            make_folder(Path(args.out).parent, "--out")
-        except InputError as err:
-            raise InputError("--out", args.out, err.allowed) from None
         out = output_file(args.out, "--out")
     fit = _limit if args.what == "limit" else _wear
     try:

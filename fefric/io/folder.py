@@ -184,8 +184,8 @@ def check_owner(path, same_scene, overwrite, scene_file=None, key="--out"):
 
 
 def output_file(path, key):
-    """``path`` as a file to write: not a folder, in an existing, writable folder
-    (checked before the work that produces it)."""
+    """``path`` as a file to write: not a folder, in a writable folder, made if missing
+    as every ``--out`` folder (checked before the work that produces it)."""
     path = Path(path)
     if path.is_dir():
         raise InputError(key, str(path), "is a folder; give a file name")
@@ -194,7 +194,7 @@ def output_file(path, key):
         blocker = _first_file_above(path)
         if blocker is not None:
             raise InputError(key, str(path), f"lies under the file {blocker}, not a folder")
-        raise InputError(key, str(path), f"its folder {parent} does not exist")
+        make_folder(parent, key)
     if not os.access(parent, os.W_OK | os.X_OK):
         raise InputError(key, str(path), f"its folder {parent} is not writable")
     return path

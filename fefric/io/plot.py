@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from fefric.errors import InputError
-from fefric.io.folder import CONTACT_FACE_FOLDER, make_folder, output_file
+from fefric.io.folder import CONTACT_FACE_FOLDER, output_file
 from fefric.io.plot_curves import contact_curves, curves_figure
 from fefric.io.plot_folder import plane_basis, read_vtu, series_kind, written_steps
 from fefric.io.plot_views import (
@@ -158,10 +158,6 @@ def _check_out(out):
     """``out`` as a picture file (``.png``: not a folder, in a writable folder, made if
     missing) or a folder (not a file), checked before any work."""
     if out.suffix.lower() == ".png":
-        try:  # its folder made if missing, as every --out
-            make_folder(out.parent, "--out")
-        except InputError as err:
-            raise InputError("--out", str(out), err.allowed) from None
         output_file(out, "--out")
     elif out.exists() and not out.is_dir():
         raise InputError("--out", str(out), "is a file; give a folder or a name ending in .png")
