@@ -107,13 +107,9 @@ def child(series, cells, path):
     wall = time.perf_counter() - t
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     stats = {"factorizations": 0, "krylov": 0}
-    for p in spy.solvers:
-        if hasattr(p, "krylov_iterations"):  # the iterative path: AMG rebuilds, FGMRES
-            stats["factorizations"] += p.rebuilds
-            stats["krylov"] += p.krylov_iterations
-        else:
-            stats["factorizations"] += p.jacobian.stats["factorizations"]
-            stats["krylov"] += p.jacobian.stats["krylov"]
+    for p in spy.solvers:  # the iterative path counts its AMG hierarchies as factorizations
+        stats["factorizations"] += p.statistics().factorizations
+        stats["krylov"] += p.statistics().krylov_iterations
     paths = sorted({p.name for p in spy.solvers})
     del spy, s
     A, idx, _ = condensed_matrix(d)

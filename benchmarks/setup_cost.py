@@ -48,7 +48,7 @@ def _direct_order(A, idx):
 
 def orderings(A, idx, t_f):
     """SuperLUSchurFactor with other interior orderings (one run each)."""
-    groups, order = schur._node_groups, schur._interior_order
+    groups, order = schur.node_groups, schur._interior_order
     variants = {
         "A^2 node groups (library)": (groups, order),
         "equal rows of A": (_rows_of_a_groups, order),
@@ -57,13 +57,13 @@ def orderings(A, idx, t_f):
     }
     rows = []
     for name, (g, o) in variants.items():
-        schur._node_groups, schur._interior_order = g, o
+        schur.node_groups, schur._interior_order = g, o
         try:
             t = time.perf_counter()
             f = SuperLUSchurFactor(A, idx)
             t = time.perf_counter() - t
         finally:
-            schur._node_groups, schur._interior_order = groups, order
+            schur.node_groups, schur._interior_order = groups, order
         rows.append(
             {
                 "backend": "superlu",

@@ -76,7 +76,7 @@ def main(argv=None):
     t_factor, ndof, ncdof = factor_seconds(d, backend)
     with SolverSpy() as spy, tempfile.TemporaryDirectory() as out:
         t_run, summary = timed(run_scene, scene(d), out, write=True)
-        newton_timings = dict(spy.solvers[0].timings) if hasattr(spy.solvers[0], "timings") else {}
+        newton_timings = spy.solvers[0].statistics().seconds
     wear = {}
     for every, compression in ((1, "zlib"), (1, "none"), (10, "zlib")):
         d_long["output"] = {"every": every, "compression": compression}

@@ -52,6 +52,8 @@ class RunSummary:
     ever_touched: bool = False
     first_step: int = 0  # the step a resumed run started after (0: a new run)
     total_steps: int = 0
+    # load modes → PathStatistics of the Newton path of those modes
+    path_statistics: dict = field(default_factory=dict)
 
 
 def run_scene(
@@ -133,6 +135,7 @@ def run_scene(
                 raise
             finally:
                 summary.wall_seconds = _time.perf_counter() - wall_start
+                summary.path_statistics = model.path_statistics()
     if not summary.ever_touched and summary.steps > summary.first_step:
         notify(
             "the block never touched the plane: no contact force at any step (check "

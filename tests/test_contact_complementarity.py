@@ -60,7 +60,7 @@ def test_weight_one_is_the_penalty_law(name, dim):
     consistent tangent's, whatever the traction iterate."""
     contact, state, u, rng = nodes(make_law(name), dim, augmented=True)
     contact = NodeToPlane(**{**contact.__dict__, "trial_weight": np.ones(len(u))})
-    forces, stiffness, resp = contact.evaluate(u, 0.0, state)
+    forces, stiffness, resp = contact.return_map_tangent(u, 0.0, state)
     iterate = NodalTractions(rng.uniform(0, 1, len(u)), rng.normal(size=resp.traction.shape))
     predicted, blocks, _ = contact.linearize(u, 0.0, state, iterate)
     scale = np.abs(forces).max()

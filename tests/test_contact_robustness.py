@@ -143,9 +143,9 @@ def test_nodal_evaluate_is_pure_and_commit_resets_open_nodes():
     n, rt = contact.plane.normal, contact.plane.tangents
     press = -1e-3 * n + np.array([2e-3, 1e-3]) @ rt
     u = np.tile(press, (6, 1))
-    forces, stiffness, resp = contact.evaluate(u, 0.0, state)
+    forces, stiffness, resp = contact.return_map_tangent(u, 0.0, state)
     assert np.all(resp.status == SLIP)
-    again = contact.evaluate(u.copy(), 0.0, state)
+    again = contact.return_map_tangent(u.copy(), 0.0, state)
     np.testing.assert_array_equal(forces, again[0])
     np.testing.assert_array_equal(stiffness, again[1])
     state = contact.commit(u, 0.0, state, resp)
@@ -154,7 +154,7 @@ def test_nodal_evaluate_is_pure_and_commit_resets_open_nodes():
     # lift nodes 0..2 off the plane: zero force and tangent, traction reset on commit
     u2 = u.copy()
     u2[:3] += 5e-3 * n
-    forces, stiffness, resp = contact.evaluate(u2, 0.5, state)
+    forces, stiffness, resp = contact.return_map_tangent(u2, 0.5, state)
     assert list(resp.status[:3]) == [OPEN] * 3
     np.testing.assert_array_equal(forces[:3], 0.0)
     np.testing.assert_array_equal(stiffness[:3], 0.0)
@@ -165,7 +165,7 @@ def test_nodal_evaluate_is_pure_and_commit_resets_open_nodes():
     # re-contact: starts from zero traction (stick) at the new position
     u3 = u2.copy()
     u3[:3] -= 5e-3 * n
-    _, _, resp = contact.evaluate(u3, 0.5, state)
+    _, _, resp = contact.return_map_tangent(u3, 0.5, state)
     assert np.all(resp.status[:3] == STICK)
     np.testing.assert_allclose(resp.traction[:3], 0.0, atol=1e-9)
 
@@ -215,11 +215,11 @@ def test_separation_and_recontact_in_2d(name):
     u = np.zeros((6, 2))
     for step in range(8):
         u = u + (-1e-3 * n if step == 0 else 0.0) + step_size * rt[0]
-        _, _, resp = contact.evaluate(u, 0.0, state)
+        _, _, resp = contact.return_map_tangent(u, 0.0, state)
         state = contact.commit(u, 0.0, state, resp)
     np.testing.assert_allclose(state.traction[:, 0], mu_f * resp.pressure, rtol=1e-12)
     u = u + 2e-3 * n  # separate
-    forces, stiffness, resp = contact.evaluate(u, 0.0, state)
+    forces, stiffness, resp = contact.return_map_tangent(u, 0.0, state)
     assert np.all(resp.status == OPEN)
     np.testing.assert_array_equal(forces, 0.0)
     np.testing.assert_array_equal(stiffness, 0.0)
@@ -228,7 +228,7 @@ def test_separation_and_recontact_in_2d(name):
     u = u - 2e-3 * n  # re-contact and slide backwards
     for _ in range(8):
         u = u - step_size * rt[0]
-        _, _, resp = contact.evaluate(u, 0.0, state)
+        _, _, resp = contact.return_map_tangent(u, 0.0, state)
         state = contact.commit(u, 0.0, state, resp)
     np.testing.assert_allclose(state.traction[:, 0], -mu_b * resp.pressure, rtol=1e-12)
 
@@ -285,7 +285,7 @@ def test_augmented_lagrangian_through_nodes():
         g = 0.0
         for _ in range(5):
             u = (g * n)[None, :]
-            forces, k_contact, resp = contact.evaluate(u, 0.0, state)
+            forces, k_contact, resp = contact.return_map_tangent(u, 0.0, state)
             residual = stiffness * g + force - forces[0] @ n
             g -= residual / (stiffness + n @ k_contact[0] @ n)
         state = replace(state, multiplier=resp.pressure.copy())

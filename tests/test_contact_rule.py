@@ -130,7 +130,7 @@ def test_many_small_increments_through_nodes(name):
     u = -(PRESSURE / PENALTY_N) * normal[None, :] + np.zeros((nc, 3))
     for _ in range(1000):
         u = u + (step * e_beta) @ rt
-        forces, _, resp = contact.evaluate(u, 0.0, state)
+        forces, _, resp = contact.return_map_tangent(u, 0.0, state)
         old = state.traction
         state = contact.commit(u, 0.0, state, resp)
         if np.max(np.abs(state.traction - old)) <= 1e-13:
@@ -145,7 +145,7 @@ def test_many_small_increments_through_nodes(name):
     # per step, dissipation p t_n |Δs| once sliding is steady
     before = state.dissipation.copy()
     u = u + (step * e_beta) @ rt
-    _, _, resp = contact.evaluate(u, 0.0, state)
+    _, _, resp = contact.return_map_tangent(u, 0.0, state)
     state = contact.commit(u, 0.0, state, resp)
     rule = point_rule(law, beta)
     np.testing.assert_allclose(state.dissipation - before, pressure * rule.t_n * step, rtol=1e-9)

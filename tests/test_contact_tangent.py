@@ -239,14 +239,14 @@ def fd_nodal(contact, u, time, state, h):
     for j in range(dim):
         e = np.zeros(dim)
         e[j] = h
-        plus, _, _ = contact.evaluate(u + e, time, state)
-        minus, _, _ = contact.evaluate(u - e, time, state)
+        plus, _, _ = contact.return_map_tangent(u + e, time, state)
+        minus, _, _ = contact.return_map_tangent(u - e, time, state)
         stiffness[:, :, j] = -(plus - minus) / (2 * h)
     return stiffness
 
 
 def check_nodal(contact, u, time, state, n_open, status):
-    forces, stiffness, resp = contact.evaluate(u, time, state)
+    forces, stiffness, resp = contact.return_map_tangent(u, time, state)
     assert np.all(resp.status[:n_open] == OPEN)
     assert np.all(resp.status[n_open:] == status)
     fd = fd_nodal(contact, u, time, state, 1e-9)

@@ -74,11 +74,13 @@ class Assembled:
         return (self.P.T @ z + self.up).reshape(self.dofs.shape)
 
     def residual(self, z):
-        forces, _, _ = self.contact.evaluate(self.contact_displacement(z), 0.0, self.state)
+        uc = self.contact_displacement(z)
+        forces, _, _ = self.contact.return_map_tangent(uc, 0.0, self.state)
         return self.system.reduced_stiffness @ z - self.load - self.P @ forces.ravel()
 
     def jacobian(self, z):
-        _, blocks, resp = self.contact.evaluate(self.contact_displacement(z), 0.0, self.state)
+        uc = self.contact_displacement(z)
+        _, blocks, resp = self.contact.return_map_tangent(uc, 0.0, self.state)
         return self.system.reduced_stiffness + self.P @ sp.block_diag(blocks) @ self.P.T, resp
 
     def point(self, approach, tangential, opening, rng):

@@ -182,7 +182,8 @@ def test_without_offscreen_rendering_plot_ends_with_one_line_naming_the_packages
     a test picture in a child process first. Here that child crashes as VTK would."""
     import fefric.io.plot_views as plot
 
-    monkeypatch.setattr(plot, "_PROBE", "import os, signal; os.kill(os.getpid(), signal.SIGSEGV)")
+    crash = "import os, signal; os.kill(os.getpid(), signal.SIGSEGV)"
+    monkeypatch.setattr(plot, "RENDERING_PROBE", crash)
     plot.check_rendering.cache_clear()
     try:
         assert main(["plot", str(run_2d), "--field", "contact_pressure"]) == 1

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 from test_solve_paths import _anisotropic_3d, _dead_load_3d, _frictionless_2d, _history
 
-import fefric.solve.model as model
 from fefric.io.scene import scene_from_dict
 from fefric.run import run_scene
 
@@ -38,24 +37,17 @@ def test_iterative_and_full_paths_agree(make_scene, tmp_path):
     np.testing.assert_array_equal(it["n_slip"], ref["n_slip"])
 
 
-def test_rotated_preconditioner_keeps_krylov_short(tmp_path, monkeypatch):
+def test_rotated_preconditioner_keeps_krylov_short(tmp_path):
     """Sliding with friction: the slip tangent couples tangential rows to the normal gap
     with μ k_n; the polar rotation of the contact rows takes that coupling out of the
     preconditioned operator, so GMRES needs a few iterations per solve, and the
     hierarchy is not rebuilt at every solve."""
-    solvers = []
-    make = model.make_path
-
-    def spy(*args, **kwargs):
-        solvers.append(make(*args, **kwargs))
-        return solvers[-1]
-
-    monkeypatch.setattr(model, "make_path", spy)
-    run_scene(scene_from_dict(_anisotropic_3d()), tmp_path, solver="iterative", write=False)
-    (solver,) = solvers
-    assert solver.krylov_solves > 0
-    assert solver.krylov_iterations / solver.krylov_solves <= 30
-    assert solver.rebuilds < solver.krylov_solves
+    scene = scene_from_dict(_anisotropic_3d())
+    summary = run_scene(scene, tmp_path, solver="iterative", write=False)
+    (solver,) = summary.path_statistics.values()
+    assert solver.solves > 0
+    assert solver.krylov_iterations / solver.solves <= 30
+    assert solver.factorizations < solver.solves
 
 
 def test_polar_rotation_is_a_rotation_times_spd():

@@ -1,32 +1,28 @@
 """Newton's stopping rule and the tolerance of its inexact corrections (newton.py), at
 single points, and their effect on a run."""
 
-import numpy as np
 import pytest
 
 from fefric.io.scene import scene_from_dict
 from fefric.run import run_scene
-from fefric.solve.newton import _START_MARGIN, NewtonResult, _linear_rtol, _record
+from fefric.solve.newton import START_MARGIN, converged, linear_rtol
 
 TOL = 1e-10
 
 
 def _stops(it, rel):
-    """Does _record stop at iteration ``it`` with relative residual ``rel``?"""
-    result = NewtonResult(False, None, 0)
-    load = np.array([1.0, 0.0])
-    stopped = _record(result, it, np.array([rel, 0.0]), load, np.zeros((1, 2)), None, TOL, 50)
-    return stopped and result.converged
+    """Does Newton stop, converged, at iteration ``it`` with relative residual ``rel``?"""
+    return converged([rel], it, TOL)
 
 
 @pytest.mark.parametrize("factor", [0.5, 0.05])
 def test_a_start_needs_a_margin_an_iterate_does_not(factor):
     """Within the tolerance but not within the margin: converged after an iteration, not
     as a start (a start accepted there would pass its error on to the extrapolation)."""
-    assert factor * TOL > _START_MARGIN * TOL
+    assert factor * TOL > START_MARGIN * TOL
     assert not _stops(0, factor * TOL)
     assert _stops(1, factor * TOL)
-    assert _stops(0, 0.5 * _START_MARGIN * TOL)
+    assert _stops(0, 0.5 * START_MARGIN * TOL)
     assert not _stops(1, 2.0 * TOL)
 
 
@@ -34,11 +30,11 @@ def test_correction_tolerance_follows_the_distance_to_convergence():
     """Far from the solution the corrections are solved to the floor (a direct solve to
     rounding); near it to 1e-4 of the tolerance on the residual's relative scale; never
     looser than the ceiling."""
-    assert _linear_rtol(0.2, TOL) == 1e-12  # far
+    assert linear_rtol(0.2, TOL) == 1e-12  # far
     near = 2e-10  # relative residual
-    assert _linear_rtol(near, TOL) * near == pytest.approx(1e-4 * TOL)
-    assert _linear_rtol(2e-15, TOL) == 1e-2
-    assert _linear_rtol(0.0, TOL) == 1e-2
+    assert linear_rtol(near, TOL) * near == pytest.approx(1e-4 * TOL)
+    assert linear_rtol(2e-15, TOL) == 1e-2
+    assert linear_rtol(0.0, TOL) == 1e-2
 
 
 def test_accepted_starts_lie_within_the_margin(tmp_path):
@@ -55,4 +51,4 @@ def test_accepted_starts_lie_within_the_margin(tmp_path):
     summary = run_scene(scene, tmp_path, write=False)
     assert 0 in summary.newton_iterations[1:]
     for its, history in zip(summary.newton_iterations, summary.residual_histories, strict=True):
-        assert history[-1] <= (TOL if its else _START_MARGIN * TOL)
+        assert history[-1] <= (TOL if its else START_MARGIN * TOL)

@@ -1,13 +1,11 @@
 """The return map's search by distance bands gives the whole-grid answer (3D, k = 2).
 
-``_solve_slip`` tries the coarse grid's cells nearest to α_trial first: the centre cell
+``solve_slip`` tries the coarse grid's cells nearest to α_trial first: the centre cell
 and two neighbours on each side (r at their ends only), then the rest; the whole grid
 at once stays reachable as ``nearest_cells_first=False``. Both must agree to rounding in
 traction, tangent, status and slip, for every law, with extreme anisotropy, trials on
 the axes and on the limit surface, p = 0 nodes and mixed stick / slip / open nodes.
 """
-
-from functools import partial
 
 import numpy as np
 import pytest
@@ -63,13 +61,10 @@ def make_law(name, theta):
     return law_from_table({**LAWS[name], "theta": theta})
 
 
-def both_paths(monkeypatch, *args, **kwargs):
+def both_paths(*args, **kwargs):
     """contact_response with the fast path, and with the full grid only."""
     fast = contact_response(*args, **kwargs)
-    with monkeypatch.context() as m:
-        full_grid = partial(return_map._solve_slip, nearest_cells_first=False)
-        m.setattr(return_map, "_solve_slip", full_grid)
-        full = contact_response(*args, **kwargs)
+    full = contact_response(*args, **kwargs, nearest_cells_first=False)
     return fast, full
 
 
@@ -99,18 +94,18 @@ def trials(law, rng, nc=200):
 
 @pytest.mark.parametrize("theta", [0.0, 0.7])
 @pytest.mark.parametrize("name", LAWS)
-def test_fast_path_agrees_with_full_grid(monkeypatch, name, theta):
+def test_fast_path_agrees_with_full_grid(name, theta):
     law = make_law(name, theta)
     rng = np.random.default_rng(11)
     gap, slip, old = trials(law, rng)
-    fast, full = both_paths(monkeypatch, gap, slip, old, law, EPS, EPS)
+    fast, full = both_paths(gap, slip, old, law, EPS, EPS)
     assert_same(fast, full)
     counts = np.bincount(fast.status, minlength=3)
     assert counts[OPEN] == 20 and counts[STICK] > 10 and counts[SLIP] > 100
 
 
 @pytest.mark.parametrize("name", LAWS)
-def test_fast_path_on_the_limit_surface(monkeypatch, name):
+def test_fast_path_on_the_limit_surface(name):
     """Trials on the limit (to rounding): slip branch where the node slipped before, stick
     branch elsewhere (the tie-break of ``slipping_before``), same on both paths."""
     law = make_law(name, 0.3)
@@ -124,7 +119,7 @@ def test_fast_path_on_the_limit_surface(monkeypatch, name):
     traction = size[:, None] * np.stack([np.cos(alpha), np.sin(alpha)], -1)
     before = np.arange(nc) % 2 == 0
     args = (gap, np.zeros((nc, 2)), traction, law, EPS, EPS)
-    fast, full = both_paths(monkeypatch, *args, slipping_before=before)
+    fast, full = both_paths(*args, slipping_before=before)
     assert_same(fast, full)
     np.testing.assert_array_equal(fast.status, np.where(before, SLIP, STICK))
     np.testing.assert_allclose(fast.traction, traction, rtol=1e-9, atol=1e-12)
@@ -144,7 +139,7 @@ def on_return(law, trial, traction, p):
 
 
 @pytest.mark.parametrize("name", ["thin-associated", "thin-p1", "thin-power-0.98"])
-def test_fallback_to_the_far_cells_is_taken_and_right(monkeypatch, name):
+def test_fallback_to_the_far_cells_is_taken_and_right(name):
     """Far outside a thin ellipse near 45°, the return lies near the tip α ≈ 0, many
     cells away from α_trial: those nodes must reach the far band and still return."""
     law = make_law(name, 0.0)
@@ -152,9 +147,9 @@ def test_fallback_to_the_far_cells_is_taken_and_right(monkeypatch, name):
     alpha = np.linspace(0.6, 1.0, nc)
     p = np.full(nc, 0.5)
     trial = 50.0 * (p * law.f(alpha))[:, None] * np.stack([np.cos(alpha), np.sin(alpha)], -1)
-    _, todo = return_map._solve_on_grid(law, trial, p, 32, return_map._COARSE_BANDS[0])
+    _, todo = return_map.solve_on_grid(law, trial, p, 32, return_map.COARSE_BANDS[0])
     assert todo.all()  # not in the cells near α_trial: the far band is searched
-    fast, full = both_paths(monkeypatch, -p / EPS, trial / EPS, np.zeros((nc, 2)), law, EPS, EPS)
+    fast, full = both_paths(-p / EPS, trial / EPS, np.zeros((nc, 2)), law, EPS, EPS)
     assert_same(fast, full)
     assert np.all(fast.status == SLIP)
     on_return(law, trial, fast.traction, p)
@@ -176,26 +171,26 @@ def test_fast_path_is_taken_in_sliding():
         [[np.cos(law.theta), -np.sin(law.theta)], [np.sin(law.theta), np.cos(law.theta)]]
     )
     trial_law = trial @ rot
-    s_fast, todo = return_map._solve_on_grid(law, trial_law, p, 32, (0, 0))
+    s_fast, todo = return_map.solve_on_grid(law, trial_law, p, 32, (0, 0))
     assert not todo.any()
-    s_full = return_map._solve_slip(law, trial_law, p, nearest_cells_first=False)
+    s_full = return_map.solve_slip(law, trial_law, p, nearest_cells_first=False)
     np.testing.assert_allclose(s_fast, s_full, rtol=0.0, atol=1e-14)
     # a whole sliding step (slip of 4 times the limit force along β from the limit):
     # the return is within the first band
     beta = law.slip_direction(alpha)
     step = 4.0 * (p * law.f(alpha))[:, None] * np.stack([np.cos(beta), np.sin(beta)], -1)
     trial_law = (trial / 1.1 + step) @ rot
-    s_fast, todo = return_map._solve_on_grid(law, trial_law, p, 32, return_map._COARSE_BANDS[0])
+    s_fast, todo = return_map.solve_on_grid(law, trial_law, p, 32, return_map.COARSE_BANDS[0])
     assert not todo.any()
-    s_full = return_map._solve_slip(law, trial_law, p, nearest_cells_first=False)
+    s_full = return_map.solve_slip(law, trial_law, p, nearest_cells_first=False)
     np.testing.assert_allclose(s_fast, s_full, rtol=0.0, atol=1e-14)
 
 
-def test_no_nan_at_extreme_sizes(monkeypatch):
+def test_no_nan_at_extreme_sizes():
     """Tiny and huge slip increments on a thin ellipse: finite on both paths."""
     law = make_law("thin-power-0.02", 0.4)
     rng = np.random.default_rng(14)
     for scale in (1e-12, 1.0, 1e9):
         gap, slip, old = trials(law, rng, 80)
-        fast, full = both_paths(monkeypatch, gap, scale * slip, old, law, EPS, EPS)
+        fast, full = both_paths(gap, scale * slip, old, law, EPS, EPS)
         assert_same(fast, full)

@@ -20,7 +20,7 @@ import scipy.sparse as sp
 from test_solve_factorization import BACKEND_PARAMS, needs_pardiso
 
 from fefric.fem import box_mesh
-from fefric.fem.elasticity import _nodal_stress_reference, nodal_stress
+from fefric.fem.elasticity import averaged_nodal_stress, nodal_stress
 from fefric.io.output import step_file
 from fefric.io.scene import DEFAULT_SCENE, scene_from_dict
 from fefric.run import run_scene
@@ -97,8 +97,8 @@ def test_the_three_paths_agree(make_scene, backend, tmp_path, monkeypatch):
         assert summary.solver == kind
         runs[kind] = summary
     for m in built:
-        seg = next(iter(m._systems.values()))
-        assert seg.path.name == m.solver_kind
+        path = next(iter(m.paths.values()))
+        assert path.name == m.solver_kind
     ref = _history(tmp_path / "full")
     force_scale = max(np.abs(ref[c]).max() for c in FORCES)  # a zero column compares to it
     assert abs(ref["Fn"][-1]) > 0.0  # the block is in contact: the test compares something
@@ -183,5 +183,5 @@ def test_fast_stress_recovery_equals_the_direct_average(element):
     block = box_mesh([1.0] * dim, [3] * dim, element, np.eye(dim)[-1])
     u = np.random.default_rng(1).normal(size=block.points.size)
     fast = nodal_stress(block, u, 2.0, 0.3)
-    assert _close(fast, _nodal_stress_reference(block, u, 2.0, 0.3))
+    assert _close(fast, averaged_nodal_stress(block, u, 2.0, 0.3))
     assert _close(nodal_stress(block, u, 2.0, 0.3), fast)  # the cached operators again

@@ -113,11 +113,11 @@ def test_node_groups_are_the_nodes():
     path = sp.diags([1.0, 1.0, 1.0], [-1, 0, 1], shape=(5, 5))
     A = sp.kron(path, np.ones((3, 3)), format="lil")
     nodes = np.repeat(np.arange(5), 3).tolist()
-    assert schur._node_groups(A.tocsr()).tolist() == nodes
+    assert schur.node_groups(A.tocsr()).tolist() == nodes
     A[4, 0] = A[0, 4] = 0.0  # a coupling that cancelled: dropped from A
     A = A.tocsr()
     assert np.diff(A.indptr)[:6].tolist() == [5, 6, 6, 9, 8, 9]  # A alone splits nodes
-    assert schur._node_groups(A).tolist() == nodes
+    assert schur.node_groups(A).tolist() == nodes
 
 
 def test_superlu_schur_order_error_and_fallback(monkeypatch):

@@ -341,7 +341,7 @@ def test_sigterm_while_the_local_cluster_starts_closes_it_whole(monkeypatch):
     from fefric.sweeps import local_client
 
     reached, started = [], []
-    real = cluster_module._local_cluster
+    real = cluster_module.local_cluster
 
     @contextlib.contextmanager
     def signalled(*args):
@@ -352,7 +352,7 @@ def test_sigterm_while_the_local_cluster_starts_closes_it_whole(monkeypatch):
             reached.append("the rest of the start")
             yield cluster
 
-    monkeypatch.setattr(cluster_module, "_local_cluster", signalled)
+    monkeypatch.setattr(cluster_module, "local_cluster", signalled)
     with pytest.raises(KeyboardInterrupt), sigterm_as_interrupt():  # as run_sweep
         with local_client(1):
             reached.append("the body")

@@ -94,8 +94,10 @@ class NodeToPlane:
         du = np.asarray(displacement) - state.displacement
         return du @ rt.T - (time - state.time) * (rt @ self.plane.velocity)
 
-    def response(self, displacement, time, state):
-        """Forces (nc, dim) on the block and the contact response (the return map)."""
+    def response(self, displacement, time, state, tangent=False):
+        """Forces (nc, dim) on the block and the contact response (the return map), with
+        the return map's consistent tangent only if ``tangent`` (Newton's residual
+        evaluations need none: it linearizes with :meth:`linearize`)."""
         n, rt = self.plane.normal, self.plane.tangents
         gap = self.gap(displacement, time, state)
         slip_increment = self.slip_increment(displacement, time, state)
@@ -108,14 +110,20 @@ class NodeToPlane:
             self.penalty_tangential,
             state.multiplier,
             slipping_before=state.status == SLIP,
+            tangent=tangent,
         )
         forces = self.areas[:, None] * (resp.pressure[:, None] * n - resp.traction @ rt)
         return forces, resp
 
-    def evaluate(self, displacement, time, state):
-        """Forces (nc, dim), tangent blocks K = −∂f/∂u (nc, dim, dim) and the response."""
+    def return_map_tangent(self, displacement, time, state):
+        """Forces (nc, dim), the return map's consistent tangent blocks K = −∂f/∂u
+        (nc, dim, dim) and the response.
+
+        Newton does not use this tangent (it linearizes the complementarity functions,
+        :meth:`linearize`, which gives the same K at ``trial_weight`` 1); it is the
+        derivative of the forces the tests check by finite differences."""
         n, rt = self.plane.normal, self.plane.tangents
-        forces, resp = self.response(displacement, time, state)
+        forces, resp = self.response(displacement, time, state, tangent=True)
         stiffness = -resp.dp_dgap[:, None, None] * np.outer(n, n)
         if self.law is not None:
             # Rᵀ (dT/dΔs) R + Rᵀ (dT/dg) ⊗ n, by batched matmul (BLAS) rather than a
@@ -130,7 +138,7 @@ class NodeToPlane:
         traction iterate ``iterate`` (:class:`NodalTractions`), for a Newton step.
 
         The forces are f = A (p n − R_Tᵀ T) with the predicted tractions (p̂, T̂); at
-        ``trial_weight`` 1 they and K are those of :meth:`evaluate`."""
+        ``trial_weight`` 1 they and K are those of :meth:`return_map_tangent`."""
         n, rt = self.plane.normal, self.plane.tangents
         gap = self.gap(displacement, time, state)
         p_trial = -self.penalty_normal * gap

@@ -30,16 +30,21 @@ __all__ = [
     "normal_pressure",
     "contact_response",
     "friction_response",
+    "solve_slip",
+    "solve_on_grid",
+    "N_BRACKET",
+    "COARSE_BANDS",
     "OPEN",
     "STICK",
     "SLIP",
 ]
 
 OPEN, STICK, SLIP = 0, 1, 2
-_N_BRACKET = 32
-# distances from the centre cell searched one after the other on the coarse grid: the
-# return of a sliding step is mostly within two cells of the radial return
-_COARSE_BANDS = ((0, 2), (3, _N_BRACKET))
+#: cells of the coarse grid of slip directions (:func:`solve_slip`)
+N_BRACKET = 32
+#: distances from the centre cell searched one after the other on the coarse grid: the
+#: return of a sliding step is mostly within two cells of the radial return
+COARSE_BANDS = ((0, 2), (3, N_BRACKET))
 
 
 @dataclass(frozen=True)
@@ -49,8 +54,8 @@ class ContactResponse:
     pressure: np.ndarray  # (nc,) p ≥ 0
     dp_dgap: np.ndarray  # (nc,)
     traction: np.ndarray  # (nc, k) T (the block feels −T)
-    dT_dslip: np.ndarray  # (nc, k, k)
-    dT_dgap: np.ndarray  # (nc, k)
+    dT_dslip: np.ndarray | None  # (nc, k, k); None: not asked for (``tangent=False``)
+    dT_dgap: np.ndarray | None  # (nc, k); None: not asked for
     status: np.ndarray  # (nc,) OPEN / STICK / SLIP
     slip_increment: np.ndarray  # (nc, k) irreversible slip Δγ m of this step
 
@@ -99,7 +104,7 @@ def _cell_offsets(n_cells):
     return np.linspace(0.0, 2 * np.pi, n_cells + 1) - np.pi / n_cells
 
 
-def _solve_slip(law, trial, p, nearest_cells_first=True):
+def solve_slip(law, trial, p, nearest_cells_first=True):
     """Parameter s of the returned force for slipping nodes (law axes).
 
     r(s) has at least two roots on the circle: the return (ε_T Δγ = a·m > 0) and a
@@ -118,12 +123,12 @@ def _solve_slip(law, trial, p, nearest_cells_first=True):
     """
     s = np.full(len(p), np.nan)
     todo = np.ones(len(p), dtype=bool)
-    bands = _COARSE_BANDS if nearest_cells_first else ((0, _N_BRACKET),)
-    grids = [(_N_BRACKET, band) for band in bands]
-    grids += [(n_cells, (0, n_cells)) for n_cells in (32 * _N_BRACKET, 512 * _N_BRACKET)]
+    bands = COARSE_BANDS if nearest_cells_first else ((0, N_BRACKET),)
+    grids = [(N_BRACKET, band) for band in bands]
+    grids += [(n_cells, (0, n_cells)) for n_cells in (32 * N_BRACKET, 512 * N_BRACKET)]
     for n_cells, band in grids:
         i = np.nonzero(todo)[0]
-        s[i], todo[i] = _solve_on_grid(law, trial[i], p[i], n_cells, band)
+        s[i], todo[i] = solve_on_grid(law, trial[i], p[i], n_cells, band)
         if not todo.any():
             return s
     raise FloatingPointError("return map: no admissible slip direction bracketed")
@@ -149,7 +154,7 @@ def _band(n_cells, band):
     return arrays
 
 
-def _solve_on_grid(law, trial, p, n_cells, band):
+def solve_on_grid(law, trial, p, n_cells, band):
     """(s, todo) with brackets from the cells of a grid of ``n_cells`` around the circle
     whose distance to the centre cell is in ``band`` = (nearest, farthest)."""
     alpha_trial = np.arctan2(trial[:, 1], trial[:, 0])
@@ -240,6 +245,8 @@ def contact_response(
     penalty_tangential,
     multiplier=None,
     slipping_before=None,
+    tangent=True,
+    nearest_cells_first=True,
 ):
     """The contact response of all nodes (see module docstring).
 
@@ -256,39 +263,54 @@ def contact_response(
         force on the limit surface (to rounding) is stick or slip with the same traction;
         such nodes are reported as slipping (with zero slip), the others as sticking, so
         that a node held exactly at its limit keeps its status.
+    tangent : compute the consistent tangent (``dT_dslip``, ``dT_dgap``); without it
+        they are None (a residual evaluation needs none)
+    nearest_cells_first : the search of the return (:func:`solve_slip`)
     """
     gap = np.asarray(gap, dtype=float)
     nc = gap.size
     k = np.shape(slip_increment)[1]
     p, dp_dg, active = normal_pressure(gap, penalty_normal, multiplier)
+    dT_dslip = dT_dgap = None
     if law is None:
         traction = np.zeros((nc, k))
-        dT_dslip = np.zeros((nc, k, k))
-        dT_dp = np.zeros((nc, k))
+        if tangent:
+            dT_dslip, dT_dp = np.zeros((nc, k, k)), np.zeros((nc, k))
         status = np.where(active, STICK, OPEN)
         dslip = np.zeros((nc, k))
     else:
         closed = active & (p > 0.0)
         trial = np.where(closed[:, None], traction_old + penalty_tangential * slip_increment, 0.0)
         traction, dT_dtrial, dT_dp, status = friction_response(
-            trial, p, active, law, slipping_before
+            trial,
+            p,
+            active,
+            law,
+            slipping_before,
+            tangent=tangent,
+            nearest_cells_first=nearest_cells_first,
         )
-        dT_dslip = penalty_tangential * dT_dtrial
+        if tangent:
+            dT_dslip = penalty_tangential * dT_dtrial
         slipping = status == SLIP
         dslip = np.zeros((nc, k))
         dslip[slipping] = (trial[slipping] - traction[slipping]) / penalty_tangential
+    if tangent:
+        dT_dgap = dT_dp * dp_dg[:, None]
     return ContactResponse(
         pressure=p,
         dp_dgap=dp_dg,
         traction=traction,
         dT_dslip=dT_dslip,
-        dT_dgap=dT_dp * dp_dg[:, None],
+        dT_dgap=dT_dgap,
         status=status,
         slip_increment=dslip,
     )
 
 
-def friction_response(trial, pressure, active, law, on_limit=None, above=1.0):
+def friction_response(
+    trial, pressure, active, law, on_limit=None, above=1.0, tangent=True, nearest_cells_first=True
+):
     """The return map of trial tractions at given pressures, with its derivatives.
 
     Parameters
@@ -303,6 +325,8 @@ def friction_response(trial, pressure, active, law, on_limit=None, above=1.0):
         counts as slip (see :func:`contact_response`)
     above : a trial slips where it exceeds ``above`` times the limit (1 + 1e-12 makes a
         trial on the limit surface stick whatever its rounding)
+    tangent : compute the derivatives (else None)
+    nearest_cells_first : the search of the return (:func:`solve_slip`)
 
     Returns
     -------
@@ -314,13 +338,18 @@ def friction_response(trial, pressure, active, law, on_limit=None, above=1.0):
     nc, k = np.shape(trial)
     closed = active & (pressure > 0.0)
     traction = np.where(closed[:, None], trial, 0.0)
-    dT_dtrial = np.zeros((nc, k, k))
-    dT_dtrial[active] = np.eye(k)
-    dT_dp = np.zeros((nc, k))
+    dT_dtrial = dT_dp = None
+    if tangent:
+        dT_dtrial = np.zeros((nc, k, k))
+        dT_dtrial[active] = np.eye(k)
+        dT_dp = np.zeros((nc, k))
     status = np.where(active, STICK, OPEN)
     on_limit = np.zeros(nc, dtype=bool) if on_limit is None else on_limit
     args = (law, traction.copy(), pressure * above, closed, on_limit, traction, dT_dtrial, dT_dp)
-    (_return_1d if k == 1 else _return_2d)(*args, status, pressure)
+    if k == 1:
+        _return_1d(*args, status, pressure)
+    else:
+        _return_2d(*args, status, pressure, nearest_cells_first)
     return traction, dT_dtrial, dT_dp, status
 
 
@@ -339,12 +368,17 @@ def _return_1d(law, trial, above, closed, on_limit, traction, dT_dtrial, dT_dp, 
     backward &= ~forward
     for mask, mu in ((forward, mu_forward), (backward, -mu_backward)):
         traction[mask, 0] = mu * p[mask]
-        dT_dtrial[mask] = 0.0
-        dT_dp[mask, 0] = mu
         status[mask] = SLIP
+        if dT_dtrial is not None:
+            dT_dtrial[mask] = 0.0
+            dT_dp[mask, 0] = mu
 
 
-def _return_2d(law, trial, above, closed, on_limit, traction, dT_dtrial, dT_dp, status, p):
+def _return_2d(
+    law, trial, above, closed, on_limit, traction, dT_dtrial, dT_dp, status, p, nearest_first
+):
+    """The return of the slipping nodes in 3D (k = 2): their tractions, statuses and,
+    where ``dT_dtrial`` is given, the consistent tangent (module docstring)."""
     rot = _rotation(law.theta)
     trial_law = trial @ rot  # components in the law's axes (Qᵀ T)
     alpha = np.arctan2(trial_law[:, 1], trial_law[:, 0])
@@ -355,17 +389,18 @@ def _return_2d(law, trial, above, closed, on_limit, traction, dT_dtrial, dT_dp, 
     if not slip.any():
         return
     tr, ps = trial_law[slip], p[slip]
-    s = _solve_slip(law, tr, ps)
+    s = solve_slip(law, tr, ps, nearest_first)
     _, r_s, _, cp, cos_b, sin_b = _slip_residual(law, s, tr, ps)
+    traction[slip] = (ps[:, None] * cp.t) @ rot.T
+    status[slip] = SLIP
+    if dT_dtrial is None:
+        return
     m_perp = np.stack([-sin_b, cos_b], -1)
-    t_new = ps[:, None] * cp.t
     # consistent tangent in law axes, then rotated: dT/dT_trial = Q (u ⊗ m⊥) Qᵀ
     # (u = −p t′/r_s) of rank one: Q (u ⊗ m⊥) Qᵀ = Qu ⊗ Qm⊥
     qu = (-ps / r_s)[:, None] * cp.dt @ rot.T
     qm_perp = m_perp @ rot.T
     t_m_perp = cp.t[:, 1] * cos_b - cp.t[:, 0] * sin_b
     dT_dp_law = cp.t + ps[:, None] * cp.dt * (t_m_perp / r_s)[:, None]
-    traction[slip] = t_new @ rot.T
     dT_dtrial[slip] = qu[:, :, None] * qm_perp[:, None, :]
     dT_dp[slip] = dT_dp_law @ rot.T
-    status[slip] = SLIP

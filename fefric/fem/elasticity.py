@@ -30,6 +30,7 @@ __all__ = [
     "assembly_bytes",
     "StressRecovery",
     "nodal_stress",
+    "averaged_nodal_stress",
     "von_mises",
 ]
 
@@ -214,8 +215,10 @@ def nodal_stress(block_mesh, u, E, nu):
     return StressRecovery(block_mesh, E, nu)(u)
 
 
-def _nodal_stress_reference(block_mesh, u, E, nu):
-    r""":func:`nodal_stress` the direct way (quadrature stresses averaged), for tests."""
+def averaged_nodal_stress(block_mesh, u, E, nu):
+    r""":func:`nodal_stress` the direct way: the quadrature stresses averaged over each
+    node's elements with the weights of its basis function (a reference for the cached
+    operators of :func:`nodal_stress`)."""
     basis = scalar_basis(block_mesh)
     sigma = _quadrature_stress(block_mesh, u, E, nu, basis)
     phi = np.stack([np.asarray(b[0]) for b in basis.basis])  # (nloc, nel, nqp)

@@ -15,7 +15,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Drawing", "RenderingUnavailable", "check_rendering", "quiet_vtk", "render_views"]
+__all__ = [
+    "Drawing",
+    "RenderingUnavailable",
+    "RENDERING_PROBE",
+    "check_rendering",
+    "quiet_vtk",
+    "render_views",
+]
 
 _GREY = "#c8c8c8"
 
@@ -52,7 +59,7 @@ class Drawing:
 
 #: a picture of 8 x 8 pixels, drawn in a child process: without the OpenGL libraries
 #: VTK crashes (a segmentation fault, no Python error) instead of failing
-_PROBE = (
+RENDERING_PROBE = (
     "import pyvista; pyvista.OFF_SCREEN = True; "
     "p = pyvista.Plotter(off_screen=True, window_size=[8, 8]); "
     "p.add_mesh(pyvista.Cube()); p.screenshot(); p.close()"
@@ -65,7 +72,7 @@ def check_rendering():
     draw off screen here (checked once per process, in a child process)."""
     try:
         probe = subprocess.run(
-            [sys.executable, "-c", _PROBE], capture_output=True, text=True, timeout=120
+            [sys.executable, "-c", RENDERING_PROBE], capture_output=True, text=True, timeout=120
         )
     except subprocess.TimeoutExpired:
         probe = None

@@ -25,6 +25,7 @@ import scipy.sparse as sp
 from .contact_jacobian import ContactJacobian
 from .jacobian_bases import DenseBase
 from .schur import schur_factorization
+from .statistics import PathStatistics
 
 __all__ = ["CondensedPath"]
 
@@ -48,11 +49,11 @@ class CondensedPath:
         self.schur = schur
         dim = self.contact_index.shape[1]
         self.jacobian = ContactJacobian(DenseBase(self.schur, dim, symmetric), reuse=reuse)
-        self.setup_seconds = _time.perf_counter() - start
+        setup_seconds = _time.perf_counter() - start
         self._loads, self._responses = [], []  # solved loads F̄, their (w_c, H_reg w_c)
         self.timings = {
             "factor": factor_seconds,
-            "schur": self.setup_seconds - factor_seconds,
+            "schur": setup_seconds - factor_seconds,
             "backsubstitution": 0.0,
             "jacobian": 0.0,
         }
@@ -129,6 +130,13 @@ class CondensedPath:
         # committed state and the response belong to the same displacement
         z[idx] = x
         return z
+
+    def statistics(self):
+        """:class:`fefric.solve.paths.PathStatistics` of the path's corrections."""
+        stats = self.jacobian.stats
+        return PathStatistics(
+            dict(self.timings), stats["factorizations"], stats["solves"], stats["krylov"]
+        )
 
     # --- the warm state of a resumed run -----------------------------------------------
     def warm_state(self):

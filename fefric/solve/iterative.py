@@ -37,7 +37,8 @@ import time as _time
 import numpy as np
 import scipy.sparse as sp
 
-from .sparse import SparsePath
+from .reduced import ReducedIterate
+from .statistics import PathStatistics
 
 __all__ = ["IterativePath", "polar_rotation"]
 
@@ -72,8 +73,9 @@ def polar_rotation(blocks):
     return u, h
 
 
-class IterativePath(SparsePath):
-    """The sparse path with Krylov solves.
+class IterativePath(ReducedIterate):
+    """The sparse path's iterate z (:class:`~fefric.solve.reduced.ReducedIterate`) with
+    Krylov solves.
 
     * J Δz = R: flexible GMRES(``restart``) on the rotated system G J (module docstring),
       right-preconditioned by one V-cycle of the hierarchy of M = K̄ + P S Pᵀ (rebuilt as
@@ -81,9 +83,8 @@ class IterativePath(SparsePath):
       or the one Newton asks for (``"fixed"``).
 
     ``near_null`` (nz, k) are the rigid-body modes in reduced coordinates (better coarse
-    spaces; pyamg's constant vector without). ``timings`` accumulates seconds
-    (``amg_setup``, ``krylov``); ``krylov_iterations``, ``krylov_solves`` and
-    ``rebuilds`` count.
+    spaces; pyamg's constant vector without). :meth:`statistics` counts the hierarchies
+    built as factorizations, the FGMRES solves and their iterations.
     """
 
     def __init__(
@@ -103,9 +104,8 @@ class IterativePath(SparsePath):
         if forcing not in ("eisenstat-walker", "fixed"):
             raise ValueError(f"forcing = {forcing!r}: must be 'eisenstat-walker' or 'fixed'")
         self.pyamg = _pyamg()
+        super().__init__(stiffness, contact_index)
         self.name = "iterative"
-        self.stiffness = sp.csr_matrix(stiffness)
-        self.contact_index = np.asarray(contact_index)
         self.symmetric = symmetric
         self.backend = backend
         self.rtol = rtol
@@ -116,9 +116,9 @@ class IterativePath(SparsePath):
         self.restart = restart
         self.near_null = None if near_null is None else np.asarray(near_null, dtype=float)
         self.timings = {"amg_setup": 0.0, "krylov": 0.0, "jacobian": 0.0}
-        self.krylov_iterations = 0
-        self.krylov_solves = 0
-        self.rebuilds = 0
+        self._krylov_iterations = 0
+        self._krylov_solves = 0
+        self._rebuilds = 0
         self._cdofs = self.contact_index.ravel()
         nc, dim = self.contact_index.shape
         self._rows = np.broadcast_to(self.contact_index[:, :, None], (nc, dim, dim)).ravel()
@@ -131,7 +131,6 @@ class IterativePath(SparsePath):
         self._amg = None
         self._built = None  # the M_ii = K̄_ii + S_i of the hierarchy
         self._previous = None
-        self._load = None
 
     def _hierarchy(self, matrix, near_null):
         t = _time.perf_counter()
@@ -143,8 +142,8 @@ class IterativePath(SparsePath):
 
     def _count(self, t, iterations):
         self.timings["krylov"] += _time.perf_counter() - t
-        self.krylov_iterations += iterations
-        self.krylov_solves += 1
+        self._krylov_iterations += iterations
+        self._krylov_solves += 1
 
     def _preconditioner_blocks(self, stiffness):
         """Rotations U_i (nc, d, d) and the SPD M_ii = K̄_ii + S_i of the current J."""
@@ -187,10 +186,10 @@ class IterativePath(SparsePath):
         dm = sp.csr_matrix((s, (self._rows, self._cols)), shape=(n, n))
         self._amg = self._hierarchy((self.stiffness + dm).tocsr(), self.near_null)
         self._built = m_nodes
-        self.rebuilds += 1
+        self._rebuilds += 1
 
     def begin(self, load, z0):
-        """:meth:`SparsePath.begin`; a new Newton solve restarts the forcing terms."""
+        """:meth:`ReducedIterate.begin`; a new Newton solve restarts the forcing terms."""
         self._previous = None
         return super().begin(load, z0)
 
@@ -249,6 +248,12 @@ class IterativePath(SparsePath):
         if info != 0 and true > 10.0 * eta * norm:
             return None  # GMRES did not converge
         return x
+
+    def statistics(self):
+        """:class:`fefric.solve.paths.PathStatistics`: hierarchies built, Krylov solves."""
+        return PathStatistics(
+            dict(self.timings), self._rebuilds, self._krylov_solves, self._krylov_iterations
+        )
 
     def warm_state(self):
         """None: the hierarchy is rebuilt on resume (the iterates agree to the forcing)."""

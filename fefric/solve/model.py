@@ -33,7 +33,7 @@ class ModeSystem:
     modes: tuple
     system: ConstrainedSystem
     contact_index: np.ndarray  # (nc, dim) reduced indices of the contact-node DOFs
-    path: object  # a path of fefric.solve.paths
+    path: object  # a fefric.solve.paths.CorrectionPath
 
 
 @dataclass
@@ -67,6 +67,16 @@ class Model:
     def contact_dofs(self):
         """(nc, dim) full DOFs of the contact nodes."""
         return self.dim * self.block.contact_nodes[:, None] + np.arange(self.dim)
+
+    @property
+    def paths(self):
+        """The Newton paths built so far, by load modes."""
+        return {modes: mode_system.path for modes, mode_system in self._systems.items()}
+
+    def path_statistics(self):
+        """The :class:`~fefric.solve.statistics.PathStatistics` of each path, by load
+        modes."""
+        return {modes: path.statistics() for modes, path in self.paths.items()}
 
     def system_for(self, modes):
         """The :class:`ModeSystem` of a set of load modes (built on first use)."""

@@ -7,7 +7,7 @@ laws written as complementarity functions of the nodal pressures and tractions, 
 primal–dual active set (``fefric.contact.complementarity``). Each iteration
 
 1. evaluates the contact response at the iterate (the return map at its trial tractions)
-   and the residual R, and stops when ‖R‖ ≤ tol · max(‖F̄‖, ‖f_c‖) (:func:`_record`);
+   and the residual R, and stops when ‖R‖ ≤ tol · max(‖F̄‖, ‖f_c‖) (:func:`converged`);
 2. linearizes the complementarity functions at the traction iterate: predicted forces
    f̂ and the tangent blocks K_c (block diagonal, one dim × dim block per contact node);
 3. solves the correction J Δz = K̄ z − F̄ − P f̂, J = K̄ + P K_c Pᵀ: the only thing the
@@ -37,7 +37,7 @@ import numpy as np
 
 from ..interrupts import check as check_interrupt
 
-__all__ = ["Iteration", "NewtonResult", "newton"]
+__all__ = ["Iteration", "NewtonResult", "newton", "converged", "linear_rtol", "START_MARGIN"]
 
 
 @dataclass(frozen=True)
@@ -70,7 +70,7 @@ def _relative(residual, load, forces):
     return 0.0 if norm == 0.0 else norm / max(ref, 1e-300)
 
 
-def _linear_rtol(relative, tol, floor=1e-12, ceiling=1e-2):
+def linear_rtol(relative, tol, floor=1e-12, ceiling=1e-2):
     """Relative tolerance of an inexact correction of a residual whose relative size
     (:func:`_relative`, as recorded) is ``relative``: its linear residual stays below
     1e-4 of Newton's tolerance on the same scale, so the converged solution is that of
@@ -92,21 +92,29 @@ def _at_rounding(residuals, tol, factor=100.0):
 
 
 #: a start (iteration 0) is accepted within this fraction of the tolerance only
-_START_MARGIN = 1e-2
+START_MARGIN = 1e-2
+
+
+def converged(residuals, it, tol):
+    """The stopping rule: Newton has converged at iteration ``it`` whose relative
+    residual is the last of ``residuals`` (the relative residuals so far).
+
+    Within ``tol``, or stalled at rounding (:func:`_at_rounding`). The start itself
+    (``it == 0``) is accepted only within ``START_MARGIN`` × tol: a step started from
+    the extrapolation of the last ones would otherwise pass on the errors it was
+    accepted with, and a run of such steps (a block in stick, a steady wear patch) adds
+    them up to the tolerance itself."""
+    rel = residuals[-1]
+    return rel <= (tol if it else START_MARGIN * tol) or _at_rounding(residuals, tol)
 
 
 def _record(result, it, residual, load, forces, response, tol, max_iter):
     """Record iteration ``it`` in ``result``; True when Newton stops here (converged,
-    non-finite, or at the cap).
-
-    The start itself (``it == 0``) is accepted only within ``_START_MARGIN`` × tol: a
-    step started from the extrapolation of the last ones would otherwise pass on the
-    errors it was accepted with, and a run of such steps (a block in stick, a steady
-    wear patch) adds them up to the tolerance itself."""
+    non-finite, or at the cap)."""
     rel = _relative(residual, load, forces)
     result.residuals.append(rel)
     result.iterations, result.forces, result.response = it, forces, response
-    if rel <= (tol if it else _START_MARGIN * tol) or _at_rounding(result.residuals, tol):
+    if converged(result.residuals, it, tol):
         result.converged = True
         return True
     return not np.isfinite(rel) or it == max_iter
@@ -155,7 +163,7 @@ def newton(path, contact, load, z0, tol, max_iter, interior=True, observer=None,
         if iterate is None:
             iterate = contact.tractions(response)
         predicted, blocks, linearization = contact.linearize(uc, iterate)
-        rtol = _linear_rtol(result.residuals[-1], tol)
+        rtol = linear_rtol(result.residuals[-1], tol)
         step = path.correct(blocks, path.subtract_forces(elastic, predicted), rtol)
         if step is None or not np.all(np.isfinite(step)):
             result.singular = True

@@ -1,6 +1,9 @@
-"""The correction paths of Newton's method (``fefric.solve.newton``), chosen by name.
+"""The correction paths of Newton's method (``fefric.solve.newton``): their protocol, their
+statistics, and the registry that builds them by name.
 
-``solver.linear`` of a scene: "condensed", "sparse", "full", "iterative" or "auto".
+``solver.linear`` of a scene: "condensed", "sparse", "full", "iterative" or "auto". A
+path is any object with the methods of :class:`CorrectionPath`; :data:`PATH_BUILDERS`
+maps each name to the function that builds one, so a new path is one entry there.
 
 "auto" takes the fastest path whose memory fits (BENCHMARKS.md, the scaling section):
 the condensed path (a dense factorization of n_c contact DOFs costs about a third of a
@@ -13,6 +16,8 @@ n_c × n_c arrays: H, the session's own copy of H and the kept factorizations of
 sixth of its size at most).
 """
 
+from typing import Protocol, runtime_checkable
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -21,10 +26,77 @@ from .contact_jacobian import KEEP
 from .factorization import available_memory, factor_memory
 from .jacobian_bases import dense_capacity
 from .sparse import SparsePath
+from .statistics import PathStatistics
 
-__all__ = ["PATHS", "AUTO_CONDENSED_LIMIT", "make_path", "auto_path"]
+__all__ = [
+    "CorrectionPath",
+    "PathStatistics",
+    "PATH_BUILDERS",
+    "PATHS",
+    "AUTO_CONDENSED_LIMIT",
+    "make_path",
+    "auto_path",
+]
 
-PATHS = ("auto", "condensed", "sparse", "full", "iterative")
+
+@runtime_checkable
+class CorrectionPath(Protocol):
+    """What :func:`fefric.solve.newton.newton` asks of a path. ``x`` is the path's own
+    iterate (z, or the contact DOFs u_c); ``forces`` (nc, dim) are contact forces."""
+
+    name: str
+
+    def begin(self, load, z0):
+        """The iterate of the start ``z0`` (reduced DOFs) for the reduced ``load``."""
+
+    def contact_displacement(self, x):
+        """(nc, dim) displacements of the contact DOFs at ``x``."""
+
+    def elastic_residual(self, x):
+        """K̄ z − F̄ in the path's unknowns."""
+
+    def subtract_forces(self, elastic, forces):
+        """The residual: ``elastic`` less the contact forces on the path's unknowns."""
+
+    def correct(self, blocks, residual, rtol):
+        """The correction J⁻¹ residual to ``rtol`` (blocks: (nc, dim, dim) contact
+        tangents), or None if J is singular."""
+
+    def finish(self, x, forces, z0, interior=True):
+        """The reduced z of the last iterate (off the contact DOFs ``z0`` when
+        ``interior`` is False, where the path allows it)."""
+
+    def warm_state(self):
+        """Arrays that let a resumed run take the same iterates (for a checkpoint)."""
+
+    def restore(self, state):
+        """Take the arrays of :meth:`warm_state`."""
+
+    def statistics(self):
+        """The :class:`PathStatistics` so far."""
+
+
+def _iterative(stiffness, contact_index, symmetric, backend, near_null):
+    from .iterative import IterativePath  # pyamg, an optional dependency
+
+    return IterativePath(stiffness, contact_index, symmetric, backend, near_null)
+
+
+#: name → builder(stiffness, contact_index, symmetric, backend, near_null) of a path
+PATH_BUILDERS = {
+    "condensed": lambda k, index, symmetric, backend, near_null: CondensedPath(
+        k, index, symmetric, backend
+    ),
+    "sparse": lambda k, index, symmetric, backend, near_null: SparsePath(
+        k, index, symmetric, backend, reuse=True
+    ),
+    "full": lambda k, index, symmetric, backend, near_null: SparsePath(
+        k, index, symmetric, backend, reuse=False
+    ),
+    "iterative": _iterative,
+}
+#: the values of ``solver.linear``
+PATHS = ("auto", *PATH_BUILDERS)
 
 #: "auto" takes the condensed path up to this many contact DOFs without an estimate
 AUTO_CONDENSED_LIMIT = 6000
@@ -63,12 +135,6 @@ def make_path(kind, stiffness, contact_index, symmetric, backend="auto", near_nu
     """The path ``kind`` (:data:`PATHS`) for the reduced stiffness and contact DOFs."""
     if kind == "auto":
         kind = auto_path(stiffness, contact_index, symmetric, backend)
-    if kind == "condensed":
-        return CondensedPath(stiffness, contact_index, symmetric, backend)
-    if kind in ("sparse", "full"):
-        return SparsePath(stiffness, contact_index, symmetric, backend, reuse=kind == "sparse")
-    if kind == "iterative":
-        from .iterative import IterativePath
-
-        return IterativePath(stiffness, contact_index, symmetric, backend, near_null)
-    raise ValueError(f"solver.linear = {kind!r}: must be one of {PATHS}")
+    if kind not in PATH_BUILDERS:
+        raise ValueError(f"solver.linear = {kind!r}: must be one of {PATHS}")
+    return PATH_BUILDERS[kind](stiffness, contact_index, symmetric, backend, near_null)

@@ -22,6 +22,7 @@ __all__ = [
     "SuperLUSchurFactor",
     "schur_factorization",
     "schur_by_backsubstitution",
+    "node_groups",
 ]
 
 
@@ -112,7 +113,7 @@ class SchurOrderError(RuntimeError):
     """SuperLU did not keep the Schur DOFs last with diagonal pivots."""
 
 
-def _node_groups(A):
+def node_groups(A):
     """Group number of each row of ``A``: consecutive rows with equal sparsity pattern
     in :math:`A^2` share one, so the ``dim`` DOFs of a node (numbered node-major) do.
 
@@ -141,7 +142,7 @@ def _interior_order(A, idx):
     """Fill-reducing order of the DOFs not in ``idx`` when ``idx`` is eliminated last.
 
     SuperLU's minimum degree (MMD on :math:`A^T + A`) runs on a surrogate of the
-    compressed graph: one vertex per node (:func:`_node_groups`, 3x fewer vertices for
+    compressed graph: one vertex per node (:func:`node_groups`, 3x fewer vertices for
     3D elasticity: its factorization costs 0.04 s at 20x20x10 hex, against 0.5 s on
     the DOF groups of ``A`` and 2.4 s ungrouped) and one vertex for all of ``idx``,
     which stands for the dense block they become at the end. Only the pattern
@@ -157,7 +158,7 @@ def _interior_order(A, idx):
         return inner
     A = sp.csr_matrix(A)
     group = np.empty(n, dtype=np.int64)
-    group[inner] = _node_groups(A[inner][:, inner])
+    group[inner] = node_groups(A[inner][:, inner])
     ng = group[inner].max() + 1
     group[idx] = ng
     G = sp.csr_matrix((np.ones(n), (np.arange(n), group)), shape=(n, ng + 1))

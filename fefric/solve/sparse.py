@@ -18,45 +18,28 @@ import time as _time
 
 import numpy as np
 import scipy.linalg as sla
-import scipy.sparse as sp
 
 from .contact_jacobian import ContactJacobian
 from .jacobian_bases import SparseBase
+from .reduced import ReducedIterate
+from .statistics import PathStatistics
 
 __all__ = ["SparsePath"]
 
 
-class SparsePath:
-    """Corrections with the sparse J (see the module docstring); the iterate is z."""
+class SparsePath(ReducedIterate):
+    """Corrections with the sparse J (see the module docstring); the iterate is z
+    (:class:`~fefric.solve.reduced.ReducedIterate`)."""
 
     def __init__(self, stiffness, contact_index, symmetric, backend="auto", reuse=True):
         start = _time.perf_counter()
-        self.stiffness = sp.csr_matrix(stiffness)
-        self.contact_index = np.asarray(contact_index)
+        super().__init__(stiffness, contact_index)
         self.name = "sparse" if reuse else "full"
         base = SparseBase(self.stiffness, self.contact_index, symmetric, backend)
         self.jacobian = ContactJacobian(base, reuse=reuse)
-        self.setup_seconds = _time.perf_counter() - start
-        self.timings = {"jacobian": 0.0}
-        self._load = None
+        self.timings = {"setup": _time.perf_counter() - start, "jacobian": 0.0}
 
     # --- the path interface of fefric.solve.newton.newton ---------------------------
-    def begin(self, load, z0):
-        """The start ``z0`` itself (see the module docstring)."""
-        self._load = np.asarray(load, dtype=float)
-        return np.array(z0, dtype=float, copy=True)
-
-    def contact_displacement(self, x):
-        return x[self.contact_index]
-
-    def elastic_residual(self, x):
-        return self.stiffness @ x - self._load
-
-    def subtract_forces(self, elastic, forces):
-        residual = elastic.copy()
-        np.subtract.at(residual, self.contact_index.ravel(), forces.ravel())
-        return residual
-
     def correct(self, blocks, residual, rtol):
         """Solve J step = residual to ``rtol``; None if J is singular."""
         t = _time.perf_counter()
@@ -67,10 +50,12 @@ class SparsePath:
         finally:
             self.timings["jacobian"] += _time.perf_counter() - t
 
-    @staticmethod
-    def finish(x, forces, z0, interior=True):
-        """The iterate is z itself."""
-        return x
+    def statistics(self):
+        """:class:`fefric.solve.paths.PathStatistics` of the path's corrections."""
+        stats = self.jacobian.stats
+        return PathStatistics(
+            dict(self.timings), stats["factorizations"], stats["solves"], stats["krylov"]
+        )
 
     # --- the warm state of a resumed run -----------------------------------------------
     def warm_state(self):

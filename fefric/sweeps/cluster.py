@@ -19,7 +19,14 @@ import os
 from fefric.errors import InputError
 from fefric.interrupts import ignoring_interrupt, recorded
 
-__all__ = ["local_client", "scheduler_client", "local_cores", "DaskUnavailable", "WORKER_SETTINGS"]
+__all__ = [
+    "local_client",
+    "local_cluster",
+    "scheduler_client",
+    "local_cores",
+    "DaskUnavailable",
+    "WORKER_SETTINGS",
+]
 
 #: the BLAS / OpenMP threads of each local worker process, set before it imports numpy
 SINGLE_THREADED = {
@@ -95,7 +102,7 @@ def local_client(workers=None):
     try:
         with contextlib.ExitStack() as stack:
             with recorded():  # its end raises a signal that came meanwhile
-                cluster = stack.enter_context(_local_cluster(distributed, dask, environ, workers))
+                cluster = stack.enter_context(local_cluster(distributed, dask, environ, workers))
                 client = stack.enter_context(distributed.Client(cluster))
                 client.register_plugin(QuietWorker())
             yield client
@@ -108,7 +115,7 @@ def local_client(workers=None):
 
 
 @contextlib.contextmanager
-def _local_cluster(distributed, dask, environ, workers):
+def local_cluster(distributed, dask, environ, workers):
     # the worker processes inherit SIGINT ignored: Ctrl-C is the client's to handle
     settings = {"distributed.nanny.pre-spawn-environ": environ, **WORKER_SETTINGS}
     with dask.config.set(settings), ignoring_interrupt():
