@@ -16,7 +16,6 @@ factorization but J's is kept: at 10⁶ DOFs a second one would not fit in memor
 
 import time as _time
 
-import numpy as np
 import scipy.linalg as sla
 
 from .contact_jacobian import ContactJacobian
