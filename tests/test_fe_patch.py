@@ -7,8 +7,9 @@ strain) and the penalty ε_N = penalty·E/h act as springs in series:
 
     p = d / (H / E_eff + 1 / ε_N),    penetration = p / ε_N,    Fn = p · area.
 
-Linear elements represent this state exactly and lumped areas integrate a uniform
-traction exactly, so all of it holds to rounding.
+Linear and quadratic elements represent this state exactly and lumped areas integrate a
+uniform traction exactly (1/6, 2/3, 1/6 on a three-node edge), so all of it holds to
+rounding.
 """
 
 import warnings
@@ -52,6 +53,12 @@ CASES = [
     (3, "tet1", 0.0, 0.0),
     (2, "quad1", 0.0, 0.0),
     (2, "tri1", 0.0, 0.0),
+    (3, "hex2", 0.3, "free"),
+    (2, "quad2", 0.3, "free"),
+    (2, "tri2", 0.3, "free"),
+    (3, "hex2", 0.0, 0.0),
+    (2, "quad2", 0.0, 0.0),
+    (2, "tri2", 0.0, 0.0),
 ]
 
 

@@ -97,14 +97,17 @@ def test_box_validation(size, cells, element, key):
 
 
 def test_box_element_message():
-    with pytest.raises(InputError, match=r"mesh.element = 'hex8': must be one of 'hex1', 'tet1'"):
+    with pytest.raises(
+        InputError, match=r"mesh.element = 'hex8': must be one of 'hex1', 'tet1', 'hex2'"
+    ):
         scene_from_dict(
             {
                 "mesh": {"box": [1.0, 1.0, 1.0], "cells": [1, 1, 1], "element": "hex8"},
                 "load": [{"steps": 1, "displacement": [0.0, 0.0, 0.0]}],
             }
         )
-    assert element_names(2) == ("quad1", "tri1") and element_names(3) == ("hex1", "tet1")
+    assert element_names(2) == ("quad1", "tri1", "quad2", "tri2")
+    assert element_names(3) == ("hex1", "tet1", "hex2")
 
 
 def test_half_cylinder_file():

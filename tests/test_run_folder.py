@@ -13,7 +13,7 @@ import fefric.run
 from fefric.cli import main
 from fefric.errors import ConvergenceError
 from fefric.fem import ELEMENTS, element_names
-from fefric.fem.mesh import ELEMENT_ALIASES, QUADRATIC_ELEMENTS
+from fefric.fem.mesh import ELEMENT_ALIASES, UNSUPPORTED_ELEMENTS
 from fefric.io.output import last_history_step, last_step
 from fefric.io.scene import load_scene, scene_from_dict, scene_to_dict
 from fefric.io.toml_writer import dumps
@@ -70,9 +70,9 @@ def test_every_accepted_element_runs(tmp_path, element):
     )
 
 
-@pytest.mark.parametrize("element", [*QUADRATIC_ELEMENTS, *ELEMENT_ALIASES, "hex3"])
+@pytest.mark.parametrize("element", [*UNSUPPORTED_ELEMENTS, *ELEMENT_ALIASES, "hex3"])
 def test_other_element_names_rejected_before_any_file(tmp_path, capsys, element):
-    dim = QUADRATIC_ELEMENTS.get(element, 3 if "hex" in element or "tet" in element else 2)
+    dim = 3 if "hex" in element or "tet" in element else 2
     d = _scene(element_names(dim)[0])
     d["mesh"]["element"] = element
     scene = _write(tmp_path, d)
@@ -82,8 +82,8 @@ def test_other_element_names_rejected_before_any_file(tmp_path, capsys, element)
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and f"mesh.element = '{element}': must be one of" in err
     assert str(scene) in err and "Traceback" not in err
-    if element in QUADRATIC_ELEMENTS:
-        assert "quadratic elements are not supported" in err
+    if element in UNSUPPORTED_ELEMENTS:
+        assert UNSUPPORTED_ELEMENTS[element] in err
     assert _untouched(out) and not (out / "scene.toml").exists()
     assert main(["run", str(scene), "--out", str(tmp_path / "new"), "--quiet"]) == 2
     assert not (tmp_path / "new").exists()

@@ -47,7 +47,7 @@ def lame(E, nu):
 def scalar_basis(block_mesh, intorder=None):
     """The scalar (one component) skfem basis of the block's element.
 
-    Its local function ``a`` on element ``e`` belongs to node ``mesh.t[a, e]``.
+    Its local function ``a`` on element ``e`` belongs to node ``block_mesh.cells[a, e]``.
     """
     element = ELEMENTS[block_mesh.element]
     order = element.intorder if intorder is None else intorder
@@ -100,7 +100,7 @@ def stiffness_matrix(block_mesh, E, nu, basis=None):
     trace = sum(X[..., k, k] for k in range(dim)) * mu  # the diagonal sum, without a copy
     for i in range(dim):
         ke[..., i, i] += trace
-    return _assemble_blocks(block_mesh.mesh.t, block_mesh.mesh.p.shape[1], ke)
+    return _assemble_blocks(block_mesh.cells, block_mesh.nnodes, ke)
 
 
 def assembly_bytes(element, n_cells):
@@ -146,7 +146,7 @@ def _quadrature_stress(block_mesh, u, E, nu, basis):
     lam, mu = lame(E, nu)
     G, _ = _gradients(basis)
     dim = block_mesh.dim
-    ue = np.asarray(u, dtype=float).reshape(-1, dim)[block_mesh.mesh.t]  # (nloc, nel, dim)
+    ue = np.asarray(u, dtype=float).reshape(-1, dim)[block_mesh.cells]  # (nloc, nel, dim)
     grad_u = np.einsum("aec,aieq->cieq", ue, G)  # du_c/dx_i
     eps = np.zeros((3, 3) + grad_u.shape[2:])
     eps[:dim, :dim] = 0.5 * (grad_u + grad_u.transpose(1, 0, 2, 3))
@@ -163,16 +163,40 @@ def _gradient_recovery(block_mesh):
     ``(M[i] @ U)[n, c]`` is the volume-weighted average of ``du_c/dx_i`` over the
     quadrature points around node ``n`` (weights :math:`\int N_a\,dV`).
     """
-    mesh = block_mesh.mesh
+    if ELEMENTS[block_mesh.element].degree > 1:
+        return _nodal_gradient_average(block_mesh)
     basis = scalar_basis(block_mesh)
     G, _ = _gradients(basis)  # (nloc, dim, nel, nqp)
     phi = np.stack([np.asarray(b[0]) for b in basis.basis])  # (nloc, nel, nqp)
     w = phi * basis.dx
-    t = mesh.t
-    nn = mesh.p.shape[1]
+    t = block_mesh.cells
+    nn = block_mesh.nnodes
     weight = np.bincount(t.ravel(), w.sum(axis=2).ravel(), minlength=nn)
     coeff = np.einsum("aeq,bieq->ieab", w, G, optimize=True)  # (dim, nel, nloc, nloc)
     coeff /= weight[t.T][None, :, :, None]
+    rows = np.broadcast_to(t.T[:, :, None], coeff.shape[1:]).ravel()
+    cols = np.broadcast_to(t.T[:, None, :], coeff.shape[1:]).ravel()
+    return [sp.csr_matrix((c.ravel(), (rows, cols)), shape=(nn, nn)) for c in coeff]
+
+
+def _nodal_gradient_average(block_mesh):
+    r"""Sparse operators ``M[i]`` (nnodes, nnodes) of quadratic elements: ``du/dx_i`` of
+    each element evaluated at its own nodes, averaged over the elements around a node
+    with the weights of their volumes.
+
+    The lumped projection of the linear elements cannot be used: :math:`\int N_a\,dV`
+    is zero at the vertices of a quadratic triangle (and negative for other elements).
+    """
+    kind = ELEMENTS[block_mesh.element]
+    element = kind.scalar()
+    volume = scalar_basis(block_mesh).dx.sum(axis=1)  # (nel,)
+    nodes = element.doflocs.T  # reference coordinates of the local nodes (dim, nloc)
+    at_nodes = fem.Basis(block_mesh.mesh, element, quadrature=(nodes, np.ones(nodes.shape[1])))
+    G, _ = _gradients(at_nodes)  # (nloc b, dim, nel, node a): dN_b/dx_i at node a
+    t = block_mesh.cells
+    nn = block_mesh.nnodes
+    weight = np.bincount(t.ravel(), np.broadcast_to(volume, t.shape).ravel(), minlength=nn)
+    coeff = np.einsum("bieq,e->ieqb", G, volume) / weight[t.T][None, :, :, None]
     rows = np.broadcast_to(t.T[:, :, None], coeff.shape[1:]).ravel()
     cols = np.broadcast_to(t.T[:, None, :], coeff.shape[1:]).ravel()
     return [sp.csr_matrix((c.ravel(), (rows, cols)), shape=(nn, nn)) for c in coeff]
@@ -182,11 +206,13 @@ class StressRecovery:
     r"""Cauchy stress at the nodes of one mesh and material, shape (nnodes, 3, 3).
 
     Quadrature-point stresses are averaged to the nodes with the weights
-    :math:`\int N_a\,dV` (a lumped L2 projection, i.e. volume weighted); a uniform
-    stress is recovered exactly. The stress is linear in the displacement gradient, so
-    the gradient is averaged (one sparse product per axis, with operators built once
-    here) and the stress taken from it. In 2D (plane strain) :math:`\sigma_{zz} =
-    \nu(\sigma_{xx} + \sigma_{yy})` and the out-of-plane shears are zero.
+    :math:`\int N_a\,dV` (a lumped L2 projection, i.e. volume weighted); quadratic
+    elements average each element's stress at its own nodes (volume weighted); a
+    uniform stress is recovered exactly either way. The stress is linear in the
+    displacement gradient, so the gradient is averaged (one sparse product per axis,
+    with operators built once here) and the stress taken from it. In 2D (plane strain)
+    :math:`\sigma_{zz} = \nu(\sigma_{xx} + \sigma_{yy})` and the out-of-plane shears
+    are zero.
     """
 
     def __init__(self, block_mesh, E, nu):
@@ -223,8 +249,8 @@ def averaged_nodal_stress(block_mesh, u, E, nu):
     sigma = _quadrature_stress(block_mesh, u, E, nu, basis)
     phi = np.stack([np.asarray(b[0]) for b in basis.basis])  # (nloc, nel, nqp)
     w = phi * basis.dx  # (nloc, nel, nqp)
-    t = block_mesh.mesh.t
-    nn = block_mesh.mesh.p.shape[1]
+    t = block_mesh.cells
+    nn = block_mesh.nnodes
     weight = np.bincount(t.ravel(), w.sum(axis=2).ravel(), minlength=nn)
     contrib = np.einsum("ijeq,aeq->aeij", sigma, w).reshape(-1, 9)
     out = np.zeros((nn, 9))

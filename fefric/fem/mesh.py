@@ -9,6 +9,7 @@ generated box (:func:`box_mesh`) or a Gmsh file with named physical groups
 import contextlib
 import io
 import math
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
@@ -20,6 +21,8 @@ from fefric.errors import InputError
 
 __all__ = [
     "vtk_cells",
+    "facet_nodes",
+    "msh_block",
     "BlockMesh",
     "box_mesh",
     "file_mesh",
@@ -27,31 +30,41 @@ __all__ = [
     "ELEMENTS",
     "ElementType",
     "ELEMENT_ALIASES",
-    "QUADRATIC_ELEMENTS",
+    "UNSUPPORTED_ELEMENTS",
     "element_names",
     "box_cell_count",
 ]
 
 
 class ElementType(NamedTuple):
-    """An element: its skfem mesh class, dimension, scalar skfem element and the
-    integration order of the stiffness (2x2(x2) Gauss points for quads and hexes, one
-    point for the constant-strain triangles and tetrahedra)."""
+    """An element: its skfem mesh class, dimension, scalar skfem element, the integration
+    order of the stiffness and its polynomial degree.
+
+    Linear quads and hexes take 2x2(x2) Gauss points, the constant-strain triangles and
+    tetrahedra one point; the quadratic quads and hexes 3x3(x3) points, the quadratic
+    triangles six (exact on straight sides, close on curved ones)."""
 
     mesh: type
     dim: int
     scalar: type
     intorder: int
+    degree: int = 1
 
 
 #: The elements fefric assembles, by name. The first of each dimension is a generated
 #: box's default. This table is the one list of elements: the scene schema, the
-#: assembly, the contact areas and the output ask it.
+#: assembly, the contact areas and the output ask it. Every node of a quadratic element
+#: here gets a positive lumped area on its faces (a three-node edge 1/6, 2/3, 1/6 of its
+#: length; a nine-node face the products of those), so that every contact node carries
+#: force.
 ELEMENTS = {
     "quad1": ElementType(fem.MeshQuad1, 2, fem.ElementQuad1, 3),
     "tri1": ElementType(fem.MeshTri1, 2, fem.ElementTriP1, 1),
+    "quad2": ElementType(fem.MeshQuad2, 2, fem.ElementQuad2, 5, 2),
+    "tri2": ElementType(fem.MeshTri2, 2, fem.ElementTriP2, 4, 2),
     "hex1": ElementType(fem.MeshHex1, 3, fem.ElementHex1, 3),
     "tet1": ElementType(fem.MeshTet1, 3, fem.ElementTetP1, 1),
+    "hex2": ElementType(fem.MeshHex2, 3, fem.ElementHex2, 5, 2),
 }
 
 #: Other names of the elements (node counts, meshio names), for "did you mean" hints.
@@ -64,20 +77,43 @@ ELEMENT_ALIASES = {
     "hexahedron": "hex1",
     "tet4": "tet1",
     "tetra": "tet1",
+    "quad9": "quad2",
+    "tri6": "tri2",
+    "triangle6": "tri2",
+    "hex27": "hex2",
+    "hexahedron27": "hex2",
 }
 
-#: Quadratic elements by their names and skfem mesh classes: not supported (the
-#: assembly, the lumped contact areas and the stress recovery are for linear elements).
-QUADRATIC_ELEMENTS = {
-    **dict.fromkeys(("quad2", "quad8", "quad9", "tri2", "tri6", "triangle6"), 2),
-    **dict.fromkeys(("hex2", "hex20", "hex27", "tet2", "tet10", "tetra10"), 3),
+#: Elements that are refused, by their names, with the reason. The ten-node tetrahedron's
+#: lumped face areas are zero at the face corners (int N_i over a six-node triangle is 0
+#: at its vertices, 1/3 of the area at its mid-edge nodes): a corner node would carry no
+#: contact force and have no contact pressure. The serendipity elements have negative
+#: corner areas.
+UNSUPPORTED_ELEMENTS = {
+    **dict.fromkeys(
+        ("tet2", "tet10", "tetra10"),
+        "the ten-node tetrahedron's face corners have zero contact area (int N_i dA = 0): "
+        "use tet1 or hex2",
+    ),
+    **dict.fromkeys(
+        ("quad8", "hex20"),
+        "serendipity elements have negative corner contact areas: use quad2 or hex2",
+    ),
 }
 _QUADRATIC_MESHES = (fem.MeshQuad2, fem.MeshTri2, fem.MeshHex2, fem.MeshTet2)
 
 
 #: Elements per cell of a generated box (scikit-fem's ``init_tensor`` splits a square in
 #: two triangles and a cube in six tetrahedra).
-_ELEMENTS_PER_BOX_CELL = {"quad1": 1, "tri1": 2, "hex1": 1, "tet1": 6}
+_ELEMENTS_PER_BOX_CELL = {
+    "quad1": 1,
+    "tri1": 2,
+    "hex1": 1,
+    "tet1": 6,
+    "quad2": 1,
+    "tri2": 2,
+    "hex2": 1,
+}
 
 
 def box_cell_count(cells, element):
@@ -94,7 +130,7 @@ def element_names(dim):
     """The element names of a dimension, the default first.
 
     >>> element_names(3)
-    ('hex1', 'tet1')
+    ('hex1', 'tet1', 'hex2')
     """
     return tuple(name for name, element in ELEMENTS.items() if element.dim == dim)
 
@@ -106,18 +142,22 @@ class BlockMesh:
     Attributes
     ----------
     mesh : skfem.Mesh
-        The mesh (linear geometry); node ``i`` owns DOFs ``dim*i + c``.
+        The mesh; node ``i`` (column ``i`` of ``mesh.p``: the vertices, and for a
+        quadratic mesh its other nodes too, curved boundaries on the geometry) owns DOFs
+        ``dim*i + c``.
     dim : int
         2 (plane strain) or 3.
     element : str
-        A name of :data:`ELEMENTS` (``quad1``, ``tri1``, ``hex1``, ``tet1``).
+        A name of :data:`ELEMENTS`.
     contact_facets, loaded_facets : ndarray of int
         Facet indices (columns of ``mesh.facets``) of the two boundaries.
     contact_nodes, loaded_nodes : ndarray of int
         Sorted unique node indices of those facets.
     h_contact : float
-        Mean edge length of the contact facets (2D: facet length); the contact
-        penalties are given in units of E / h_contact.
+        Mean edge length of the contact facets (2D: facet length; between vertices for
+        quadratic elements); the contact penalties are given in units of E / h_contact.
+    source : bytes or None
+        The Gmsh file a generated body was meshed into (kept in the run folder).
     """
 
     mesh: fem.Mesh
@@ -128,6 +168,13 @@ class BlockMesh:
     contact_nodes: np.ndarray
     loaded_nodes: np.ndarray
     h_contact: float
+    source: bytes | None = None
+
+    @property
+    def cells(self):
+        """Element connectivity (nloc, nel): the nodes of each element, in the order of
+        the scalar skfem element's local functions."""
+        return self.mesh.t if ELEMENTS[self.element].degree == 1 else self.mesh.dofs.element_dofs
 
     @property
     def points(self):
@@ -145,7 +192,11 @@ class BlockMesh:
         return self.dim * self.nnodes
 
 
-def _facet_nodes(mesh, facets):
+def facet_nodes(mesh, facets):
+    """Sorted unique nodes of ``facets`` (of a quadratic mesh: its mid-edge and face
+    nodes too)."""
+    if isinstance(mesh, _QUADRATIC_MESHES):
+        return np.unique(mesh.dofs.get_facet_dofs(np.asarray(facets)).flatten())
     return np.unique(mesh.facets[:, facets])
 
 
@@ -161,7 +212,7 @@ def _mean_edge_length(mesh, facets):
     return float(np.mean(np.linalg.norm(d, axis=0)))
 
 
-def _make(mesh, element, contact_facets, loaded_facets):
+def _make(mesh, element, contact_facets, loaded_facets, source=None):
     contact_facets = np.asarray(contact_facets, dtype=np.int64)
     loaded_facets = np.asarray(loaded_facets, dtype=np.int64)
     mesh = mesh.with_boundaries({"contact": contact_facets, "loaded": loaded_facets})
@@ -171,9 +222,10 @@ def _make(mesh, element, contact_facets, loaded_facets):
         element=element,
         contact_facets=contact_facets,
         loaded_facets=loaded_facets,
-        contact_nodes=_facet_nodes(mesh, contact_facets),
-        loaded_nodes=_facet_nodes(mesh, loaded_facets),
+        contact_nodes=facet_nodes(mesh, contact_facets),
+        loaded_nodes=facet_nodes(mesh, loaded_facets),
         h_contact=_mean_edge_length(mesh, contact_facets),
+        source=source,
     )
 
 
@@ -210,7 +262,11 @@ def box_mesh(size, cells, element=None, plane_normal=None):
     element = element_names(dim)[0] if element is None else element
     n = np.eye(dim)[-1] if plane_normal is None else np.asarray(plane_normal, dtype=float)
     axes = [np.linspace(0.0, L, c + 1) for L, c in zip(size, cells, strict=True)]
-    mesh = ELEMENTS[element].mesh.init_tensor(*axes)
+    kind = ELEMENTS[element]
+    if kind.degree == 1:
+        mesh = kind.mesh.init_tensor(*axes)
+    else:  # skfem's quadratic init_tensor is broken: the linear box, refined
+        mesh = kind.mesh.from_mesh(_LINEAR_MESH[kind.mesh].init_tensor(*axes))
     # outward normals of the faces are -e_i (x_i = 0) and +e_i (x_i = L_i);
     # the most anti-parallel to n: the largest |n_i|, on the side opposite to sign(n_i)
     axis = int(np.argmax(np.abs(n)))
@@ -226,7 +282,12 @@ def box_mesh(size, cells, element=None, plane_normal=None):
     return _make(mesh, element, contact, loaded)
 
 
-_FROM_SKFEM = {element.mesh: name for name, element in ELEMENTS.items()}
+_LINEAR_MESH = {
+    fem.MeshQuad2: fem.MeshQuad1,
+    fem.MeshTri2: fem.MeshTri1,
+    fem.MeshHex2: fem.MeshHex1,
+}
+_FROM_SKFEM = {element.mesh: name for name, element in ELEMENTS.items() if element.degree == 1}
 
 
 def file_mesh(path, contact_name="contact", loaded_name="loaded"):
@@ -261,7 +322,10 @@ def file_mesh(path, contact_name="contact", loaded_name="loaded"):
     if element is None:
         allowed = "triangles, quadrilaterals, tetrahedra or hexahedra"
         if isinstance(mesh, _QUADRATIC_MESHES):
-            allowed = f"linear {allowed} (its cells are quadratic, which are not supported)"
+            allowed = (
+                f"linear {allowed} (quadratic cells are not read from a file: skfem reads "
+                "no quadratic boundaries; mesh.shape generates quadratic bodies)"
+            )
         raise InputError("mesh.file", str(path), f"must contain {allowed}")
     boundaries = dict(mesh.boundaries or {})
     available = ", ".join(repr(n) for n in sorted(boundaries)) or "none"
@@ -269,6 +333,67 @@ def file_mesh(path, contact_name="contact", loaded_name="loaded"):
         if name not in boundaries:
             raise InputError(key, name, f"no such boundary in {path.name}; it has {available}")
     return _make(mesh, element, boundaries[contact_name], boundaries[loaded_name])
+
+
+#: meshio's cell types of a generated body, by element name; and the corner count of a
+#: boundary cell (its first nodes, for the quadratic ones too).
+_MESHIO_ELEMENTS = {
+    "triangle": "tri1",
+    "quad": "quad1",
+    "tetra": "tet1",
+    "hexahedron": "hex1",
+    "triangle6": "tri2",
+    "quad9": "quad2",
+    "hexahedron27": "hex2",
+}
+_FACET_CORNERS = {"tri": 2, "qua": 2, "tet": 3, "hex": 4}
+
+
+def msh_block(data, element):
+    """The :class:`BlockMesh` of a Gmsh file's bytes (a generated body: physical groups
+    ``contact`` and ``loaded``, the body's cells of ``element``), linear or quadratic.
+
+    skfem reads no boundaries of quadratic cells, so the boundary cells are matched to
+    the mesh's facets here, by their corner nodes; nodes of no cell are dropped.
+    """
+    import meshio
+    from skfem.io.meshio import INV_HEX_MAPPING
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "mesh.msh"
+        path.write_bytes(data)
+        with contextlib.redirect_stdout(io.StringIO()):  # meshio prints a blank line
+            m = meshio.read(path)
+    kind = ELEMENTS[element]
+    t = np.vstack([c.data for c in m.cells if _MESHIO_ELEMENTS.get(c.type) == element]).T
+    if kind.dim == 3 and element.startswith("hex"):
+        t = t[INV_HEX_MAPPING[: t.shape[0]]]
+    used, inverse = np.unique(t, return_inverse=True)
+    t = inverse.reshape(t.shape)
+    # skfem numbers a quadratic mesh's vertices first, in the order of their indices
+    corners = kind.mesh.elem.refdom.nnodes
+    vertices = np.unique(t[:corners])
+    vertex = np.full(len(m.points), -1)
+    vertex[used[vertices]] = np.arange(len(vertices))
+    mesh = kind.mesh(np.ascontiguousarray(m.points[used, : kind.dim].T), np.ascontiguousarray(t))
+    facets = _boundary_facets(mesh, m, vertex, _FACET_CORNERS[element[:3]])
+    return _make(mesh, element, facets["contact"], facets["loaded"], source=data)
+
+
+def _boundary_facets(mesh, m, vertex, corners):
+    """Facet indices of each named physical group of the meshio mesh ``m`` (``vertex``:
+    the mesh's vertex of each of its nodes)."""
+    key = lambda nodes: [tuple(row) for row in np.sort(nodes, axis=1).tolist()]  # noqa: E731
+    index = {k: i for i, k in enumerate(key(mesh.facets.T))}
+    tags = {int(v[0]): name for name, v in m.field_data.items() if v[1] == mesh.dim() - 1}
+    found = {name: [] for name in tags.values()}
+    for cells, physical in zip(m.cells, m.cell_data["gmsh:physical"], strict=True):
+        if cells.dim != mesh.dim() - 1:
+            continue
+        for tag, nodes in zip(physical, key(vertex[cells.data[:, :corners]]), strict=True):
+            if int(tag) in tags:
+                found[tags[int(tag)]].append(index[nodes])
+    return {name: np.array(sorted(f), dtype=np.int64) for name, f in found.items()}
 
 
 def _load(path):

@@ -29,6 +29,7 @@ __all__ = [
     "HISTORY_FILE",
     "SERIES_FILE",
     "CHECKPOINT_FILE",
+    "MESH_FILE",
     "COUNTERFACE_FOLDER",
     "CONTACT_FACE_FOLDER",
     "SERIES_FOLDERS",
@@ -54,6 +55,9 @@ HISTORY_FILE = "history.csv"
 SERIES_FILE = "results.pvd"
 #: the checkpoint's index, written last: it names the checkpoint's arrays
 CHECKPOINT_FILE = "checkpoint.json"
+#: the Gmsh file of a generated body (``mesh.shape``): the run's mesh, made again from the
+#: scene on resume
+MESH_FILE = "mesh.msh"
 #: the counterface's wear track: a series of its own
 COUNTERFACE_FOLDER = "counterface"
 #: the contact face alone: a series of its own (:mod:`fefric.io.contact_face`)
@@ -67,7 +71,14 @@ STEP_FILES = "step_*.vtu"
 #: the checkpoints' arrays (:func:`checkpoint_arrays_file`)
 CHECKPOINT_ARRAYS = "checkpoint_*.npz"
 #: the files of a run's results in a folder (clearing removes these, nothing else)
-RESULT_PATTERNS = (STEP_FILES, SERIES_FILE, HISTORY_FILE, CHECKPOINT_FILE, CHECKPOINT_ARRAYS)
+RESULT_PATTERNS = (
+    STEP_FILES,
+    SERIES_FILE,
+    HISTORY_FILE,
+    CHECKPOINT_FILE,
+    CHECKPOINT_ARRAYS,
+    MESH_FILE,
+)
 
 
 def step_file(step):

@@ -28,6 +28,7 @@ from .folder import (
     CONTACT_FACE_FOLDER,
     COUNTERFACE_FOLDER,
     HISTORY_FILE,
+    MESH_FILE,
     SCENE_FILE,
     SERIES_FILE,
     SERIES_FOLDERS,
@@ -104,6 +105,9 @@ class RunFolder:
         of the history's ``columns``; the VTU ``compression``)."""
         clear_results(self.path)
         atomic_write(self.scene_file, lambda tmp: Path(tmp).write_text(scene_text, "utf-8"))
+        if block.source is not None:  # a generated body: the mesh of the run
+            mesh = block.source
+            atomic_write(self.path / MESH_FILE, lambda tmp: Path(tmp).write_bytes(mesh))
         self._open(block, columns, compression)
 
     def read_checkpoint(self):

@@ -1,8 +1,11 @@
-"""The ``[mesh]`` table of a scene: a generated box or a mesh file, read once.
+"""The ``[mesh]`` table of a scene: a generated box, a mesh file (read once) or a curved
+body meshed with Gmsh (``shape``).
 
 The element names come from the element table of :mod:`fefric.fem.mesh`; a mesh file is
 read here, with :func:`fefric.fem.file_mesh`, into the :class:`~fefric.fem.BlockMesh`
-that the model uses (so a file that cannot be used is rejected before a run starts).
+that the model uses (so a file that cannot be used is rejected before a run starts). A
+shape's lengths, element and estimated size are checked here, and Gmsh loaded; the body
+is meshed when the model is built (:meth:`MeshSpec.block_mesh`).
 """
 
 from dataclasses import dataclass, field
@@ -13,27 +16,32 @@ from fefric.errors import InputError
 from fefric.fem.elasticity import assembly_bytes
 from fefric.fem.mesh import (
     ELEMENT_ALIASES,
-    QUADRATIC_ELEMENTS,
+    UNSUPPORTED_ELEMENTS,
     BlockMesh,
     box_cell_count,
+    box_mesh,
     element_names,
     file_mesh,
 )
+from fefric.fem.shapes import Shape, estimated_cells, load_gmsh
 from fefric.validate import MISSING, check_keys, choice, integer, scale, string, vector
+
+from .scene_shape import SHAPE_KEYS, shape_spec, shape_to_dict
 
 __all__ = ["MeshSpec", "mesh_spec", "mesh_to_dict"]
 
-_KEYS = ("box", "cells", "element", "file", "contact", "loaded")
+_KEYS = ("box", "cells", "element", "file", "contact", "loaded", *SHAPE_KEYS)
 
 
 @dataclass(frozen=True)
 class MeshSpec:
-    """The body's mesh: a generated box ``[0, Lx] x [0, Ly] (x [0, Lz])`` or a file.
+    """The body's mesh: a generated box ``[0, Lx] x [0, Ly] (x [0, Lz])``, a file or a
+    curved body (``shape``, :mod:`fefric.fem.shapes`).
 
     For a box the contact boundary is the face at the lowest coordinate of the last
-    axis and the loaded boundary the face opposite; for a file they are the named
-    boundaries ``contact`` and ``loaded``. ``file`` is an absolute path, and ``block``
-    the mesh read from it (None for a box: the model generates it).
+    axis and the loaded boundary the face opposite; for a file and a shape they are the
+    named boundaries ``contact`` and ``loaded``. ``file`` is an absolute path, and
+    ``block`` the mesh read from it (None for a box and a shape: the model meshes them).
     """
 
     default_box: ClassVar[tuple] = (1.0, 1.0, 0.5)
@@ -46,13 +54,37 @@ class MeshSpec:
     file: str | None = None
     contact: str | None = None
     loaded: str | None = None
+    shape: Shape | None = None
     block: BlockMesh | None = field(default=None, compare=False, repr=False)
+
+    def block_mesh(self, plane_normal):
+        """The :class:`BlockMesh`: the file's, or the box or shape meshed now."""
+        if self.block is not None:
+            return self.block
+        if self.shape is not None:
+            from fefric.fem.shapes import shape_block
+
+            return shape_block(self.shape)
+        return box_mesh(self.box, self.cells, self.element, plane_normal)
 
 
 def mesh_spec(t, base_dir):
     """The :class:`MeshSpec` of a ``[mesh]`` table; a relative file is taken from
     ``base_dir``."""
     check_keys(t, _KEYS, "mesh")
+    if "shape" in t:
+        for key in ("box", "cells", "file", "contact", "loaded"):
+            if key in t:
+                raise InputError(f"mesh.{key}", t[key], "not with mesh.shape (a shape is meshed)")
+        shape = shape_spec(t, _element)
+        # the estimate over 2.5: a lower bound of the elements Gmsh makes
+        fewest = int(estimated_cells(shape) / 2.5)
+        check_memory(shape.element, fewest, "mesh.size", shape.size)
+        load_gmsh()
+        return MeshSpec(dim=shape.dim, element=shape.element, shape=shape)
+    for key in SHAPE_KEYS:
+        if key in t:
+            raise InputError(f"mesh.{key}", t[key], "only with mesh.shape")
     if "file" in t:
         if "box" in t:
             raise InputError("mesh.file", t["file"], "give exactly one of mesh.box and mesh.file")
@@ -125,10 +157,10 @@ def check_memory(element, n_cells, key, value):
         )
 
 
-def _element(value, dim):
-    context = f" for a {dim}D box"
-    if value in QUADRATIC_ELEMENTS:
-        context += " (quadratic elements are not supported)"
+def _element(value, dim, what="box"):
+    context = f" for a {dim}D {what}"
+    if value in UNSUPPORTED_ELEMENTS:
+        context += f" ({value}: {UNSUPPORTED_ELEMENTS[value]})"
     return choice(value, "mesh.element", element_names(dim), ELEMENT_ALIASES, context)
 
 
@@ -156,6 +188,8 @@ def _mesh_file(t, base_dir):
 
 def mesh_to_dict(spec):
     """The ``[mesh]`` table of a :class:`MeshSpec`."""
+    if spec.shape is not None:
+        return shape_to_dict(spec.shape)
     if spec.file is None:
         return {"box": list(spec.box), "cells": list(spec.cells), "element": spec.element}
     return {"file": spec.file, "contact": spec.contact, "loaded": spec.loaded}

@@ -8,6 +8,8 @@ from ..fem import von_mises
 __all__ = [
     "point_fields",
     "resultants",
+    "contact_measures",
+    "dissipated_energy",
     "counterface_mesh",
     "STRESS_COMPONENTS",
     "symmetric_components",
@@ -96,6 +98,48 @@ def counterface_mesh(model, state, time, spacing):
     return points, np.array(cells, dtype=np.int64).reshape(-1, len(steps)), kind, depth
 
 
+def _carrying(model, pressure):
+    """The contact nodes whose pressure is above rounding: the rounding of the gap,
+    amplified by the penalty, and 1e-10 of the largest pressure."""
+    size = np.max(np.abs(model.node_to_plane.coordinates)) + model.block.h_contact
+    noise = 10.0 * np.finfo(float).eps * model.node_to_plane.penalty_normal * size
+    return pressure > max(noise, 1e-10 * np.max(pressure, initial=0.0))
+
+
+def contact_measures(model, step_result):
+    r"""History columns of a step for curved bodies and fretting loops.
+
+    ``contact_area``: :math:`\sum A_i` over the contact nodes that carry pressure (the
+    nodes ``n_contact`` counts; :math:`A_i` their lumped areas). ``approach``,
+    ``delta1``, ``delta2``: the mean displacement of the loaded face
+    :math:`\bar u = \sum_j A_j u_j / \sum_j A_j` (lumped areas of that face) along
+    −n (towards the plane, positive when pressing) and along t1, t2 (the tangential
+    displacement δ of a fretting loop; ``delta2`` is 0 in 2D). The step's displacement
+    must be whole at the loaded face (the run solves the interior whenever a component
+    there is a force or free).
+    """
+    resp = step_result.response
+    carrying = _carrying(model, resp.pressure)
+    areas = model.loaded_areas
+    u = step_result.displacement.reshape(-1, model.dim)[model.block.loaded_nodes]
+    mean = areas @ u / areas.sum()
+    plane = model.node_to_plane.plane
+    tangential = plane.tangents @ mean
+    return {
+        "contact_area": float(model.node_to_plane.areas[carrying].sum()),
+        "approach": float(-mean @ plane.normal),
+        "delta1": float(tangential[0]),
+        "delta2": float(tangential[1]) if model.dim == 3 else 0.0,
+    }
+
+
+def dissipated_energy(model, state):
+    r"""The frictional work dissipated since the start, :math:`\sum_i A_i D_i` with
+    :math:`D_i` the dissipation per area accumulated at contact node i (with or without
+    wear; a frictionless scene dissipates nothing)."""
+    return float(state.dissipation @ model.node_to_plane.areas)
+
+
 def resultants(model, step_result):
     """History columns of a step: the plane's resultant force on the block and counts."""
     plane = model.node_to_plane.plane
@@ -104,10 +148,7 @@ def resultants(model, step_result):
     force = np.zeros(3)
     force[: model.dim] = total
     resp = step_result.response
-    # rounding of the gap, amplified by the penalty: pressures below it are noise
-    size = np.max(np.abs(model.node_to_plane.coordinates)) + model.block.h_contact
-    noise = 10.0 * np.finfo(float).eps * model.node_to_plane.penalty_normal * size
-    carrying = resp.pressure > max(noise, 1e-10 * np.max(resp.pressure, initial=0.0))
+    carrying = _carrying(model, resp.pressure)
     return {
         "Fx": force[0],
         "Fy": force[1],
@@ -115,8 +156,8 @@ def resultants(model, step_result):
         "Fn": float(total @ plane.normal),
         "Ft1": float(tangential[0]),
         "Ft2": float(tangential[1]) if model.dim == 3 else 0.0,
-        # counted where the pressure is above rounding: a node at the edge of the
-        # contact zone (or a lifted block) otherwise counts or not by the last digit
+        # counted where the pressure is above rounding (_carrying): a node at the edge of
+        # the contact zone (or a lifted block) otherwise counts or not by the last digit
         "n_contact": int(np.count_nonzero(carrying)),
         "n_slip": int(np.count_nonzero(carrying & (resp.status == SLIP))),
     }

@@ -17,7 +17,7 @@ from ..contact.plane import RigidPlane
 from ..fem import (
     ConstrainedSystem,
     StressRecovery,
-    box_mesh,
+    check_facing,
     lumped_nodal_areas,
     stiffness_matrix,
 )
@@ -62,6 +62,12 @@ class Model:
         """The nodal stress of a displacement (:class:`~fefric.fem.StressRecovery`),
         built at the first written step."""
         return StressRecovery(self.block, self.E, self.nu)
+
+    @cached_property
+    def loaded_areas(self):
+        """Lumped nodal areas of the loaded face (the weights of its mean displacement)."""
+        block = self.block
+        return lumped_nodal_areas(block, block.loaded_facets, block.loaded_nodes)
 
     @property
     def contact_dofs(self):
@@ -138,12 +144,9 @@ def build_model(scene, solver_kind=None, backend=None):
     """Mesh (a mesh file was read by the scene check) and assemble the scene; the
     constrained systems follow on first use. ``solver_kind`` and ``backend`` override the
     scene's ``solver.linear`` and ``solver.backend``."""
-    spec = scene.mesh
-    block = (
-        spec.block
-        if spec.block is not None
-        else box_mesh(spec.box, spec.cells, spec.element, scene.plane.normal)
-    )
+    block = scene.mesh.block_mesh(scene.plane.normal)
+    if scene.mesh.shape is not None:
+        check_facing(block, scene.plane.normal)
     nodes = block.contact_nodes
     E, nu = scene.material.E, scene.material.nu
     plane = RigidPlane(
