@@ -27,7 +27,7 @@ from .io.codec import encode
 from .io.run_folder import RunFolder
 from .io.scene import saved_scene_matches, scene_to_dict
 from .io.toml_writer import dumps
-from .run_history import HISTORY_COLUMNS, WEAR_COLUMNS, columns, history_row
+from .run_history import FRICTION_COLUMNS, HISTORY_COLUMNS, WEAR_COLUMNS, columns, history_row
 from .run_resume import restore
 from .solve.fields import counterface_mesh, point_fields
 from .solve.march import initial_state, march
@@ -35,7 +35,7 @@ from .solve.model import build_model
 from .solve.plan import scene_plan
 from .solve.stepping import StepSolver
 
-__all__ = ["run_scene", "RunSummary", "HISTORY_COLUMNS", "WEAR_COLUMNS"]
+__all__ = ["run_scene", "RunSummary", "HISTORY_COLUMNS", "WEAR_COLUMNS", "FRICTION_COLUMNS"]
 
 
 @dataclass

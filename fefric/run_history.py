@@ -11,7 +11,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Column", "COLUMNS", "HISTORY_COLUMNS", "WEAR_COLUMNS", "columns", "history_row"]
+from .solve.fields import dissipated_energy
+
+__all__ = [
+    "Column",
+    "COLUMNS",
+    "HISTORY_COLUMNS",
+    "WEAR_COLUMNS",
+    "FRICTION_COLUMNS",
+    "columns",
+    "history_row",
+]
 
 
 def _always(scene):
@@ -20,6 +30,10 @@ def _always(scene):
 
 def _with_wear(scene):
     return scene.wear_law is not None
+
+
+def _with_friction(scene):
+    return scene.law is not None
 
 
 @dataclass(frozen=True)
@@ -42,6 +56,8 @@ COLUMNS = (
     # the plane's resultant force on the block (fefric.solve.fields.resultants)
     *(_resultant(name) for name in ("Fx", "Fy", "Fz", "Fn", "Ft1", "Ft2")),
     *(_resultant(name) for name in ("n_contact", "n_slip")),
+    # the contact area and the loaded face's mean displacement (fields.contact_measures)
+    *(_resultant(name) for name in ("contact_area", "approach", "delta1", "delta2")),
     Column("newton_iterations", lambda model, scene, state, report: report.iterations),
     Column("residual", lambda model, scene, state, report: report.residuals[-1]),
     Column("wall_s", lambda model, scene, state, report: report.wall_seconds),
@@ -53,10 +69,8 @@ COLUMNS = (
     ),
     Column(
         "dissipated_energy",
-        lambda model, scene, state, report: float(
-            state.contact.dissipation @ model.node_to_plane.areas
-        ),
-        _with_wear,
+        lambda model, scene, state, report: dissipated_energy(model, state.contact),
+        _with_friction,
     ),
 )
 
@@ -64,6 +78,8 @@ COLUMNS = (
 HISTORY_COLUMNS = tuple(c.name for c in COLUMNS if c.applies is _always)
 #: the columns added with wear
 WEAR_COLUMNS = tuple(c.name for c in COLUMNS if c.applies is _with_wear)
+#: the columns added with friction (with or without wear)
+FRICTION_COLUMNS = tuple(c.name for c in COLUMNS if c.applies is _with_friction)
 
 
 def columns(scene):

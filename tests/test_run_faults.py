@@ -32,7 +32,7 @@ from fefric.interrupts import check, recorded
 from fefric.io.output import read_checkpoint, read_pvd
 from fefric.io.scene import scene_from_dict
 from fefric.io.toml_writer import dumps
-from fefric.run import HISTORY_COLUMNS, WEAR_COLUMNS, run_scene
+from fefric.run import FRICTION_COLUMNS, HISTORY_COLUMNS, WEAR_COLUMNS, run_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = {
@@ -133,7 +133,7 @@ def test_second_run_into_a_busy_folder_stops_at_once(tmp_path):
     resume = _fefric("run", "--resume", str(out), "--quiet")  # a resume is refused too
     assert resume.wait(timeout=120) == 2 and first.poll() is None
     assert first.wait(timeout=300) == 0, first.stderr.read()
-    n, checkpoint = consistent(out, HISTORY_COLUMNS + WEAR_COLUMNS)
+    n, checkpoint = consistent(out, HISTORY_COLUMNS + WEAR_COLUMNS + FRICTION_COLUMNS)
     assert n == checkpoint == 163 and len(read_pvd(out)) == 163
 
 

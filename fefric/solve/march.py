@@ -19,7 +19,7 @@ import numpy as np
 from ..contact.nodes import ContactState
 from ..errors import ConvergenceError
 from ..interrupts import check as check_interrupt
-from .fields import resultants
+from .fields import contact_measures, resultants
 from .stepping import StepResult, Trend
 
 __all__ = ["MarchState", "StepReport", "initial_state", "advance", "march"]
@@ -47,7 +47,8 @@ class StepReport:
     """What solving one step did (the march state holds what it left)."""
 
     result: StepResult  # the converged step: forces, response, Newton's record
-    resultants: dict  # the plane's resultant force on the block and the node counts
+    resultants: dict  # the plane's resultant force on the block, the node counts, the
+    # contact area and the loaded face's mean displacement (fields.contact_measures)
     wall_seconds: float  # the time the step took to solve
 
     @property
@@ -104,7 +105,8 @@ def advance(model, stepper, state, step, interior=True):
         wear_volume=state.wear_volume + result.wear_volume_increment,
     )
     wall = _time.perf_counter() - clock
-    return after, StepReport(result, resultants(model, result), wall)
+    columns = {**resultants(model, result), **contact_measures(model, result)}
+    return after, StepReport(result, columns, wall)
 
 
 def march(model, stepper, plan, state, every=1):
@@ -116,5 +118,8 @@ def march(model, stepper, plan, state, every=1):
     while (step := plan.next_step(state)) is not None:
         check_interrupt()
         output = step.number % every == 0 or plan.is_last(step)
-        state, report = advance(model, stepper, state, step, interior=output)
+        # the loaded face's mean displacement (history.csv) needs the interior DOFs where
+        # a component there is a force or free
+        interior = output or any(mode != "displacement" for mode in step.modes)
+        state, report = advance(model, stepper, state, step, interior=interior)
         yield state, report, output
