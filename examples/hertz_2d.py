@@ -31,11 +31,24 @@ SIZES = {
 
 
 def solve(mesh_name, out_dir):
-    out_dir.mkdir(parents=True, exist_ok=True)
+    """The press on a mesh of meshes/ (made by meshes/make_meshes.py)."""
     mesh = str(ROOT / "meshes" / mesh_name)
+    table = {"file": mesh, "contact": "contact", "loaded": "loaded"}
+    return {"mesh": mesh_name, **_press(table, out_dir)}
+
+
+def solve_generated(mesh, out_dir):
+    """The press on the half disc that Gmsh makes of ``mesh`` (a ``[mesh]`` table with
+    ``shape = "cylinder"``: the same body)."""
+    return {"mesh": f"{mesh['shape']} {mesh.get('element', 'tri1')}", **_press(mesh, out_dir)}
+
+
+def _press(mesh, out_dir):
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
     scene = scene_from_dict(
         {
-            "mesh": {"file": mesh, "contact": "contact", "loaded": "loaded"},
+            "mesh": mesh,
             "material": {"E": E, "nu": NU},
             "plane": {"point": [0.0, 0.0], "normal": [0.0, 1.0]},
             "contact": {"method": "augmented", "penalty_normal": 100.0},
@@ -51,7 +64,6 @@ def solve(mesh_name, out_dir):
     inner = p > 0.3 * p.max()
     slope, intercept = np.polyfit(x[inner] ** 2, p[inner] ** 2, 1)
     return {
-        "mesh": mesh_name,
         "x": x,
         "p": p,
         "p0": float(p.max()),

@@ -22,6 +22,9 @@ FE_EXAMPLES = tuple(
 )
 RTOL = 1e-10
 FORCES = ("Fx", "Fy", "Fz", "Fn", "Ft1", "Ft2")
+DISPLACEMENTS = ("approach", "delta1", "delta2")  # the loaded face's mean displacement
+#: the 3D curved bodies: minutes on the full path (their runs take seconds on the others)
+SLOW_EXAMPLES = ("hertz_3d", "mindlin_3d", "fretting_3d")
 
 
 class _ThreePaths:
@@ -62,13 +65,16 @@ def _assert_same_runs(pairs):
         a, b = histories
         assert len(a) == len(b) == steps
         # the force columns share one scale (a component that vanishes, Fy in 2D or a
-        # frictionless Ft, is rounding of the others)
+        # frictionless Ft, is rounding of the others), and so do the loaded face's
+        # displacements
         force = max(np.abs(_column(r, k)).max() for r in (a, b) for k in FORCES)
+        shift = max(np.abs(_column(r, k)).max() for r in (a, b) for k in DISPLACEMENTS)
         for key in a[0]:
             if key in ("wall_s", "residual", "newton_iterations"):
                 continue  # time; rounding; the inexact corrections may save an iteration
             x, y = _column(a, key), _column(b, key)
-            scale = force if key in FORCES else max(np.abs(x).max(), np.abs(y).max(), 1e-300)
+            scale = max(np.abs(x).max(), np.abs(y).max(), 1e-300)
+            scale = force if key in FORCES else shift if key in DISPLACEMENTS else scale
             assert np.abs(x - y).max() <= RTOL * scale, (fast, key, np.abs(x - y).max() / scale)
         last = step_file(steps)
         if (fast / last).exists():
@@ -83,7 +89,10 @@ def test_every_fe_example_is_found():
     assert len(FE_EXAMPLES) >= 7 and {"hertz_2d", "wear_punch_3d"} <= set(FE_EXAMPLES)
 
 
-@pytest.mark.parametrize("name", FE_EXAMPLES)
+@pytest.mark.parametrize(
+    "name",
+    [pytest.param(n, marks=pytest.mark.slow) if n in SLOW_EXAMPLES else n for n in FE_EXAMPLES],
+)
 def test_example_runs_agree_on_the_three_paths(name, tmp_path):
     module = load_example(name)
     paths = _ThreePaths(tmp_path)

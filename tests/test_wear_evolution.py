@@ -190,8 +190,9 @@ def test_no_wear_table_means_no_wear_output(out_dir):
     run_scene(block_2d(0.0, 3, 0.05, cells=(4, 2), wear=False), out_dir, write=True)
     with open(out_dir / "history.csv", newline="") as f:
         header = next(csv.reader(f))
-    for column in ("wear_volume", "max_wear_depth", "dissipated_energy"):
+    for column in ("wear_volume", "max_wear_depth"):
         assert column not in header
+    assert "dissipated_energy" in header  # a column of every scene with friction
     for _, mesh in read_series(out_dir):
         assert "wear_depth" not in mesh.point_data
         assert "contact_pressure" in mesh.point_data
