@@ -1,8 +1,8 @@
 """Results on disk: VTU + PVD series, history.csv, checkpoints; atomic against kills."""
 
 import os
+from pathlib import Path
 
-import meshio
 import numpy as np
 import pytest
 
@@ -133,10 +133,12 @@ def test_kill_during_write_keeps_old_file(tmp_path, monkeypatch):
     points, hexa = _box3d()
     w = SeriesWriter(tmp_path, points, hexa, "hexahedron")
 
-    def killed(*args, **kwargs):
+    def killed(path, data):  # half of the file written, then the kill
+        with open(path, "wb") as f:
+            f.write(data[: len(data) // 2])
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(meshio, "write", killed)
+    monkeypatch.setattr(Path, "write_bytes", killed)
     with pytest.raises(KeyboardInterrupt):
         w.write_step(2, 0.2, {"displacement": np.zeros_like(points)})
     assert (tmp_path / "results.pvd").read_text() == before

@@ -198,16 +198,17 @@ def _no_space_after(monkeypatch, calls):
 
 
 # the fsync calls of SMALL's run: scene.toml and the history header (file and folder
-# each), then per output step the history row; the VTU, the PVD, the contact face's VTU
-# and PVD, the npz and the JSON (file and folder each)
+# each), then per output step the history row; the VTU (its file: the PVD's fsync of the
+# folder is for both), the PVD, the contact face's VTU and PVD, the npz and the JSON
+# (file and folder each)
 FSYNCS = {
-    18: "history.csv",
-    19: "step_00004.vtu",
-    21: "results.pvd",
-    23: "contact_face/step_00004.vtu",
-    25: "contact_face/results.pvd",
-    27: "npz",
-    29: "json",
+    16: "history.csv",
+    17: "step_00004.vtu",
+    18: "results.pvd",
+    20: "contact_face/step_00004.vtu",
+    21: "contact_face/results.pvd",
+    23: "npz",
+    25: "json",
 }
 
 

@@ -3,7 +3,8 @@
 Every file is written to a temporary file in the same folder and moved into place
 with ``os.replace`` (atomic on POSIX and Windows), after ``fsync``:
 
-- ``step_00012.vtu``: the fields of one step (meshio, binary);
+- ``step_00012.vtu``: the fields of one step (VTK XML, arrays appended raw:
+  :mod:`fefric.io.vtu`);
 - ``results.pvd``: the ParaView collection of the written steps and their times;
 - ``history.csv``: one row per converged step, flushed per row and fsynced with each
   checkpoint;
@@ -33,6 +34,7 @@ from .folder import (
     step_file,
     step_of,
 )
+from .vtu import COMPRESSORS, VtuMesh
 
 __all__ = [
     "COMPRESSIONS",
@@ -51,7 +53,7 @@ __all__ = [
 ]
 
 #: compression of the VTU data arrays (``output.compression``); "none" writes them raw
-COMPRESSIONS = ("zlib", "lzma", "none")
+COMPRESSIONS = tuple(COMPRESSORS)
 
 
 def _fsync_dir(folder):
@@ -67,10 +69,12 @@ def _fsync_dir(folder):
         os.close(fd)
 
 
-def atomic_write(path, write):
+def atomic_write(path, write, sync_folder=True):
     """Write ``path`` atomically: ``write(tmp_path)`` writes a temporary file, then it
-    is fsynced and moved over ``path``. A leftover temporary file after a kill is
-    named ``.tmp-*`` and is ignored by every reader.
+    is fsynced and moved over ``path``, and the folder is fsynced (unless
+    ``sync_folder`` is False: a later atomic write into the same folder does it for
+    both). A leftover temporary file after a kill is named ``.tmp-*`` and is ignored by
+    every reader.
     """
     path = Path(path)
     tmp = _new_temporary(path)
@@ -86,7 +90,8 @@ def atomic_write(path, write):
             # e.g. a full disk while numpy or meshio wrote the file: name the file
             raise OSError(err.errno, err.strerror or str(err), str(path)) from err
         raise
-    _fsync_dir(path.parent)
+    if sync_folder:
+        _fsync_dir(path.parent)
 
 
 def _new_temporary(path):
@@ -137,8 +142,7 @@ def _pad3(points):
 
 def _pad_field(values, dim):
     """Arrays as ParaView reads them: 2D vectors (n, 2) → (n, 3); tensors (n, d, d) →
-    (n, 9) row-major with zeros out of plane (ParaView's tensor layout; meshio's VTU
-    writer cannot write 3-index arrays)."""
+    (n, 9) row-major with zeros out of plane (ParaView's tensor layout)."""
     a = np.asarray(values)
     if dim == 2 and a.ndim == 2 and a.shape[1] == 2:
         return np.hstack([a, np.zeros((a.shape[0], 1), dtype=a.dtype)])
@@ -184,41 +188,31 @@ class SeriesWriter:
     cell_type : str
         meshio cell type, e.g. ``"hexahedron"``, ``"quad"``, ``"tetra"``.
     compression : one of :data:`COMPRESSIONS`
-        Of the binary data arrays (meshio's VTU writer; "none" writes them raw).
+        Of the data arrays, appended raw (:class:`fefric.io.vtu.VtuMesh`: the mesh is
+        encoded once, a step encodes its point data only).
     """
 
     def __init__(self, out_dir, mesh_points, cells, cell_type, compression="zlib"):
         if compression not in COMPRESSIONS:
             raise ValueError(f"compression must be one of {COMPRESSIONS}, got {compression!r}")
-        self.compression = None if compression == "none" else compression
+        self.compression = compression
         self.out_dir = Path(out_dir)
         self.out_dir.mkdir(parents=True, exist_ok=True)
         remove_stale_temporaries(self.out_dir)
         self.dim = np.asarray(mesh_points).shape[1]
-        self.points = _pad3(mesh_points)
-        self.cells = [(cell_type, np.asarray(cells))]
+        self.vtu = VtuMesh(_pad3(mesh_points), cells, cell_type, compression)
         self.entries = read_pvd(self.out_dir)
 
     def write_step(self, step, time, point_data, cell_data=None):
-        """Write ``step_NNNNN.vtu`` and add (or replace) it in ``results.pvd``.
-
-        ``cell_data`` maps names to one array (one value per cell).
-        """
-        import meshio
-
+        """Write ``step_NNNNN.vtu`` with ``point_data`` and ``cell_data`` (name → one row
+        per point, per cell) and add (or replace) it in ``results.pvd``."""
         name = step_file(step)
-        mesh = meshio.Mesh(
-            self.points,
-            self.cells,
-            point_data={k: _pad_field(v, self.dim) for k, v in point_data.items()},
-            cell_data={k: [_pad_field(v, self.dim)] for k, v in (cell_data or {}).items()},
+        data = self.vtu.encode(
+            {k: _pad_field(v, self.dim) for k, v in point_data.items()},
+            {k: _pad_field(v, self.dim) for k, v in (cell_data or {}).items()},
         )
-        atomic_write(
-            self.out_dir / name,
-            lambda tmp: meshio.write(
-                tmp, mesh, file_format="vtu", binary=True, compression=self.compression
-            ),
-        )
+        # the collection's write below fsyncs the folder for both files
+        atomic_write(self.out_dir / name, lambda tmp: Path(tmp).write_bytes(data), False)
         self.entries = [e for e in self.entries if e[1] != name] + [(float(time), name)]
         _atomic_text(self.out_dir / SERIES_FILE, _pvd_text(self.entries))
 
