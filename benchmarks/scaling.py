@@ -94,8 +94,9 @@ def child(series, cells, path):
 
     from _common import SolverSpy, condensed_matrix, scene
 
+    from fefric.machine import available_memory
     from fefric.run import run_scene
-    from fefric.solve.factorization import available_memory, factor_memory, factorize
+    from fefric.solve.factorization import factor_memory, factorize
 
     d = scene_dict(series, cells)
     if path != "auto":

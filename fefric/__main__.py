@@ -14,15 +14,12 @@ import sys
 EXIT_INTERRUPT = 130
 
 
-def _interrupt(signum, frame):
-    raise KeyboardInterrupt
-
-
 def entry():
     """Run the command line on ``sys.argv``; return its exit status."""
-    from fefric.interrupts import recorded
+    from fefric.interrupts import raise_interrupt, recorded
 
-    signal.signal(signal.SIGTERM, _interrupt)  # once the imports are done, as Ctrl-C
+    # as Ctrl-C once the imports are done; never put back (shutdown ignores it, below)
+    signal.signal(signal.SIGTERM, raise_interrupt)
     try:
         with recorded():
             from fefric.cli import main

@@ -22,7 +22,7 @@ class InputError(ValueError):
 
     def _text(self):
         where = f"{self.file}: " if self.file else ""
-        value = f"{self.value!r}" if isinstance(self.value, str) else f"{self.value}"
+        value = repr(str(self.value)) if isinstance(self.value, str) else f"{self.value}"
         return f"{where}{self.key} = {value}: {self.allowed}"
 
     def in_file(self, file):

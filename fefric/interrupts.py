@@ -20,7 +20,14 @@ the handlers it has) and puts the previous ones back at the end.
 import signal
 from contextlib import contextmanager
 
-__all__ = ["handlers", "recorded", "check", "sigterm_as_interrupt", "ignoring_interrupt"]
+__all__ = [
+    "handlers",
+    "recorded",
+    "check",
+    "raise_interrupt",
+    "sigterm_as_interrupt",
+    "ignoring_interrupt",
+]
 
 #: the signals recorded and not yet acted on (by :func:`check`)
 _pending = []
@@ -69,13 +76,15 @@ def check():
         raise KeyboardInterrupt
 
 
-def _raise_interrupt(signum, frame):
+def raise_interrupt(signum, frame):
+    """The handler that makes a signal an interrupt: KeyboardInterrupt, as Ctrl-C."""
     raise KeyboardInterrupt
 
 
 def sigterm_as_interrupt():
-    """SIGTERM raises KeyboardInterrupt, so a killed sweep ends like Ctrl-C."""
-    return handlers((signal.SIGTERM,), _raise_interrupt)
+    """SIGTERM raises KeyboardInterrupt within the block, so that a killed command ends
+    like Ctrl-C."""
+    return handlers((signal.SIGTERM,), raise_interrupt)
 
 
 def ignoring_interrupt():

@@ -413,7 +413,7 @@ def test_oversize_mesh_refused_in_well_under_a_second(tmp_path):
     with the estimate in a fraction of a second of its own (the check after the
     imports)."""
     from fefric.io.scene import scene_from_dict
-    from fefric.io.scene_mesh import available_memory
+    from fefric.machine import available_memory
 
     cells = [200, 200, 100]
     available = available_memory()

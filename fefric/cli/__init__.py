@@ -14,7 +14,6 @@ statuses and the error line are in :mod:`~fefric.cli.exits`.
 """
 
 import argparse
-import signal
 import sys
 import tomllib
 import traceback
@@ -23,6 +22,7 @@ from fefric import __version__
 from fefric.cli import diagrams, fit, plot, run, sweep
 from fefric.cli.exits import EXIT_CONVERGENCE, EXIT_INPUT, EXIT_INTERRUPT, error, os_error
 from fefric.errors import FitError, InputError
+from fefric.interrupts import sigterm_as_interrupt
 
 __all__ = ["main", "build_parser"]
 
@@ -50,7 +50,11 @@ def main(argv=None):
 
     SIGTERM is an interrupt from here on (as Ctrl-C), so that a run stopped at any
     moment, even while starting, ends with one line and exit status 130."""
-    previous = _sigterm_as_interrupt()
+    with sigterm_as_interrupt():
+        return _main(argv)
+
+
+def _main(argv):
     debug = False
     try:
         parser = build_parser()
@@ -83,19 +87,3 @@ def main(argv=None):
             traceback.print_exc()
         print("fefric: interrupted; nothing written", file=sys.stderr)
         return EXIT_INTERRUPT
-    finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
-
-
-def _sigterm_as_interrupt():
-    """Make SIGTERM raise KeyboardInterrupt; the previous handler (None: not possible
-    here, e.g. outside the main thread)."""
-
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt
-
-    try:
-        return signal.signal(signal.SIGTERM, interrupt)
-    except ValueError:
-        return None

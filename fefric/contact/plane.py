@@ -11,8 +11,9 @@ __all__ = ["RigidPlane", "tangent_basis"]
 def tangent_basis(normal):
     """Rows (t1[, t2]) of the plane's tangent basis (DESIGN.md, conventions).
 
-    t1 is the global x-axis projected onto the plane (the y-axis if x is normal to it),
-    t2 = n × t1 in 3D.
+    t1 is the global x-axis projected onto the plane (the y-axis if x is normal to it,
+    to 1e-8), t2 = n × t1 in 3D. The projection is taken twice: near the axis it is the
+    difference of two nearly equal vectors, and once leaves t1·n at rounding / |t1|.
 
     >>> tangent_basis(np.array([0.0, 0.0, 1.0]))
     array([[1., 0., 0.],
@@ -27,6 +28,8 @@ def tangent_basis(normal):
         e[axis] = 1.0
         t1 = e - (e @ n) * n
         if np.linalg.norm(t1) > 1e-8:
+            t1 /= np.linalg.norm(t1)
+            t1 -= (t1 @ n) * n
             t1 /= np.linalg.norm(t1)
             break
     if dim == 2:

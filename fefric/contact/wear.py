@@ -29,7 +29,8 @@ def wear_increment(law, wear_law, pressure, slip_increment, factor=1.0):
     depth = np.zeros(len(size))
     if sliding.any():
         d = point_rule(law, beta[sliding]).d
-        depth[sliding] = factor * wear_law.gamma * pressure[sliding] * size[sliding] * d**wear_law.q
+        # the joint wear rate of eqn (36) over the slip: γ p |Δs| d̃^q (WearLaw.rate)
+        depth[sliding] = factor * wear_law.rate(pressure[sliding], size[sliding], d)
     share = wear_law.counterface_fraction
     return (1.0 - share) * depth, share * depth
 

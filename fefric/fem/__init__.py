@@ -3,7 +3,7 @@ assembly, nodal areas, stress recovery and the reduced system of the loaded boun
 load modes."""
 
 from fefric.fem.areas import lumped_nodal_areas
-from fefric.fem.constraints import MODES, ConstrainedSystem
+from fefric.fem.constraints import MODES, ConstrainedSystem, LoadMode
 from fefric.fem.elasticity import (
     StressRecovery,
     lame,
@@ -35,4 +35,5 @@ __all__ = [
     "lumped_nodal_areas",
     "ConstrainedSystem",
     "MODES",
+    "LoadMode",
 ]

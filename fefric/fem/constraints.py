@@ -1,6 +1,6 @@
 r"""Load modes of the loaded boundary and the reduced (constrained) linear system.
 
-Per component ``c`` the loaded boundary is in one of three modes:
+Per component ``c`` the loaded boundary is in one of three modes (:class:`LoadMode`):
 
 ``"displacement"``
     every loaded node has :math:`u_c = U_c(t)` (prescribed);
@@ -16,12 +16,25 @@ prescribed values. The reduced system is :math:`\bar K z = \bar F` with
 :math:`\bar K = T^T K T` and :math:`\bar F = T^T(f - K u_p) + F_{master}`.
 """
 
+from enum import StrEnum
+
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["MODES", "ConstrainedSystem"]
+__all__ = ["LoadMode", "MODES", "ConstrainedSystem"]
 
-MODES = ("displacement", "force", "free")
+
+class LoadMode(StrEnum):
+    """The mode of one component of the loaded boundary (equal to its name as a string,
+    as the scene file writes it)."""
+
+    DISPLACEMENT = "displacement"
+    FORCE = "force"
+    FREE = "free"
+
+
+#: the load modes, in the order the scene file documents them
+MODES = tuple(LoadMode)
 
 
 class ConstrainedSystem:
@@ -35,8 +48,8 @@ class ConstrainedSystem:
         Space dimension.
     loaded_nodes : array of int
         Nodes of the loaded boundary.
-    modes : sequence of str
-        One of :data:`MODES` per component.
+    modes : sequence of LoadMode (or their names)
+        One mode per component.
     fixed_dofs : array of int, optional
         Further full DOFs held at zero (not on loaded ``"displacement"`` components).
 
@@ -54,9 +67,10 @@ class ConstrainedSystem:
     """
 
     def __init__(self, K, dim, loaded_nodes, modes, fixed_dofs=None):
-        modes = list(modes)
         if len(modes) != dim or any(m not in MODES for m in modes):
-            raise ValueError(f"modes must be {dim} of {MODES}, got {modes}")
+            names = [str(m) for m in MODES]
+            raise ValueError(f"modes must be {dim} of {names}, got {list(modes)}")
+        modes = [LoadMode(m) for m in modes]
         self.K = sp.csr_matrix(K)
         self.n = self.K.shape[0]
         self.dim = dim
@@ -69,9 +83,9 @@ class ConstrainedSystem:
             prescribed[np.asarray(fixed_dofs, dtype=np.int64)] = True
         tied = np.zeros(self.n, dtype=bool)
         for c, mode in enumerate(modes):
-            if mode == "displacement":
+            if mode is LoadMode.DISPLACEMENT:
                 prescribed[loaded[:, c]] = True
-            elif mode == "force":
+            elif mode is LoadMode.FORCE:
                 tied[loaded[:, c]] = True
         if np.any(prescribed & tied):
             raise ValueError("fixed_dofs overlap the loaded DOFs of a 'force' component")
@@ -82,7 +96,7 @@ class ConstrainedSystem:
         z_of = np.full(self.n, -1, dtype=np.int64)
         z_of[self.free_dofs] = np.arange(nfree)
         for c, mode in enumerate(modes):
-            if mode == "force":
+            if mode is LoadMode.FORCE:
                 self.master_index[c] = nfree + len(self.master_index)
                 z_of[loaded[:, c]] = self.master_index[c]
         self._z_of = z_of
@@ -90,7 +104,7 @@ class ConstrainedSystem:
         rows = np.flatnonzero(z_of >= 0)
         self.T = sp.csr_matrix((np.ones(len(rows)), (rows, z_of[rows])), shape=(self.n, self.nz))
         self._reduced = None
-        self._displaced = np.array([mode == "displacement" for mode in modes])
+        self._displaced = np.array([mode is LoadMode.DISPLACEMENT for mode in modes])
         self._units = None
 
     def reduce(self, A):
@@ -119,7 +133,7 @@ class ConstrainedSystem:
         values = np.asarray(prescribed_values, dtype=float).reshape(self.dim)
         u = np.zeros(self.n)
         for c, mode in enumerate(self.modes):
-            if mode == "displacement":
+            if mode is LoadMode.DISPLACEMENT:
                 u[self.loaded_dofs[:, c]] = values[c]
         return u
 

@@ -1,13 +1,14 @@
 """The ``[[load]]`` segments and the ``[cycles]`` table of a scene.
 
-A segment gives each component of the loaded boundary a mode (one of
-:data:`fefric.fem.MODES`, the load modes the constrained system knows) and an end value.
+A segment gives each component of the loaded boundary a mode (a
+:class:`fefric.fem.LoadMode`, the load modes the constrained system knows) and an end
+value.
 """
 
 from dataclasses import dataclass
 
 from fefric.errors import InputError
-from fefric.fem.constraints import MODES
+from fefric.fem.constraints import LoadMode
 from fefric.validate import (
     MAX_ACCELERATE,
     MAX_STEPS,
@@ -25,7 +26,7 @@ from fefric.validate import (
 
 __all__ = ["LoadSegment", "Cycles", "load_segments", "cycles_table", "loads_to_dict"]
 
-DISPLACEMENT, FORCE, FREE = MODES
+DISPLACEMENT, FORCE, FREE = LoadMode.DISPLACEMENT, LoadMode.FORCE, LoadMode.FREE
 
 #: Mode changes allowed from one load segment to the next (besides keeping the mode):
 #: a prescribed displacement may be released.
@@ -37,13 +38,13 @@ class LoadSegment:
     """One ``[[load]]`` table: values at its end, reached linearly in ``steps`` steps
     over ``duration``.
 
-    ``modes[c]`` is one of :data:`fefric.fem.MODES` for component c of the loaded
+    ``modes[c]`` is the :class:`~fefric.fem.LoadMode` of component c of the loaded
     boundary (global axes); ``values[c]`` the end value (None when free).
     ``arc = ((cx, cy), turns)``: components 0, 1 turn about the centre.
     """
 
     steps: int
-    modes: tuple[str, ...]
+    modes: tuple[LoadMode, ...]
     values: tuple[float | None, ...]
     duration: float = 1.0
     arc: tuple | None = None
@@ -210,8 +211,8 @@ def loads_to_dict(loads):
         t = {"steps": segment.steps, "duration": segment.duration}
         for mode in (DISPLACEMENT, FORCE):
             if mode in segment.modes:
-                t[mode] = [
-                    v if m == mode else FREE
+                t[str(mode)] = [
+                    v if m == mode else str(FREE)
                     for m, v in zip(segment.modes, segment.values, strict=True)
                 ]
         if segment.arc is not None:

@@ -24,6 +24,7 @@ from fefric.fem.mesh import (
     file_mesh,
 )
 from fefric.fem.shapes import Shape, estimated_cells, load_gmsh
+from fefric.machine import available_memory
 from fefric.validate import MISSING, check_keys, choice, integer, scale, string, vector
 
 from .scene_shape import SHAPE_KEYS, shape_spec, shape_to_dict
@@ -113,28 +114,6 @@ def mesh_spec(t, base_dir):
     element = _element(t.get("element", element_names(dim)[0]), dim)
     check_memory(element, box_cell_count(cells, element), "mesh.cells", list(cells))
     return MeshSpec(dim=dim, element=element, box=box, cells=cells)
-
-
-def available_memory():
-    """Bytes of memory a new process can use (Linux: MemAvailable, capped by the address
-    space limit), or None where unknown."""
-    available = None
-    try:
-        with open("/proc/meminfo", encoding="ascii") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    available = int(line.split()[1]) * 1024
-    except (OSError, ValueError, IndexError):
-        pass
-    try:
-        import resource
-
-        limit = resource.getrlimit(resource.RLIMIT_AS)[0]
-        if limit != resource.RLIM_INFINITY:
-            available = limit if available is None else min(available, limit)
-    except (ImportError, ValueError, OSError):
-        pass
-    return available
 
 
 def _gigabytes(n):

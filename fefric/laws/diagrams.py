@@ -18,6 +18,7 @@ import numpy as np
 
 from ..errors import InputError
 from .rule import point_rule
+from .wear import WearLaw
 
 __all__ = [
     "COLUMNS",
@@ -70,8 +71,8 @@ def diagram_table(law, q_values=(0.5, 1, 2), n_beta=361, beta=None):
     beta = _beta_grid(n_beta, beta)
     rule = point_rule(law, beta)
     table = {name: np.asarray(getattr(rule, name), dtype=float) for name in COLUMNS}
-    for q in q_values:
-        table[wear_column(q)] = rule.wear_function(q)
+    for q in q_values:  # j = d̃^q, eqn (35), of a wear law of exponent q
+        table[wear_column(q)] = WearLaw(gamma=1.0, q=q).wear_function(rule.d)
     return table
 
 

@@ -30,10 +30,6 @@ class PointRule:
     d: np.ndarray
     vbar: np.ndarray
 
-    def wear_function(self, q):
-        """j(β) = d̃(β)^q, eqn (35)."""
-        return self.d**q
-
 
 def point_rule(law, beta, method="auto"):
     """Evaluate the rule of ``law`` at slip directions ``beta``.

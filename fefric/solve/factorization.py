@@ -34,7 +34,6 @@ __all__ = [
     "PardisoSession",
     "Refactorization",
     "factor_memory",
-    "available_memory",
 ]
 
 BACKENDS = ("auto", "pardiso", "superlu")
@@ -334,16 +333,3 @@ def factor_memory(A, symmetric):
     session.call(11)
     kilobytes = max(int(session.iparm[14]), int(session.iparm[15]) + int(session.iparm[16]))
     return 1024.0 * kilobytes
-
-
-def available_memory():
-    """Bytes of memory available to this process: Linux's MemAvailable, else the physical
-    memory."""
-    try:
-        with open("/proc/meminfo") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    return 1024.0 * float(line.split()[1])
-    except OSError:
-        pass
-    return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))

@@ -16,6 +16,7 @@ from ..contact.nodes import NodeToPlane
 from ..contact.plane import RigidPlane
 from ..fem import (
     ConstrainedSystem,
+    LoadMode,
     StressRecovery,
     check_facing,
     lumped_nodal_areas,
@@ -86,7 +87,7 @@ class Model:
 
     def system_for(self, modes):
         """The :class:`ModeSystem` of a set of load modes (built on first use)."""
-        modes = tuple(modes)
+        modes = tuple(LoadMode(m) for m in modes)
         if modes not in self._systems:
             system = ConstrainedSystem(self.stiffness, self.dim, self.block.loaded_nodes, modes)
             dofs = self.contact_dofs
@@ -118,7 +119,8 @@ class Model:
         for key, value in arrays.items():
             if key.startswith("solver__"):
                 _, modes, name = key.split("__")
-                states.setdefault(tuple(modes.split("-")), {})[name] = value
+                modes = tuple(LoadMode(m) for m in modes.split("-"))
+                states.setdefault(modes, {})[name] = value
         for modes, state in states.items():
             self.system_for(modes).path.restore(state)
 

@@ -21,9 +21,10 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 import scipy.sparse as sp
 
+from ..machine import available_memory
 from .condensed import CondensedPath
 from .contact_jacobian import KEEP
-from .factorization import available_memory, factor_memory
+from .factorization import factor_memory
 from .jacobian_bases import dense_capacity
 from .sparse import SparsePath
 from .statistics import PathStatistics
@@ -108,12 +109,13 @@ def auto_path(
     stiffness, contact_index, symmetric, backend="auto", memory=None, limit=AUTO_CONDENSED_LIMIT
 ):
     """The path "auto" takes (see the module docstring); ``memory``: bytes available
-    (default: :func:`fefric.solve.factorization.available_memory`); ``limit``: contact
-    DOFs up to which the condensed path is taken without an estimate."""
+    (default: :func:`fefric.machine.available_memory`, unlimited where unknown);
+    ``limit``: contact DOFs up to which the condensed path is taken without an estimate."""
     n_c = np.size(contact_index)
     if n_c <= limit:
         return "condensed"
-    budget = _MEMORY_SHARE * (available_memory() if memory is None else memory)
+    memory = available_memory() if memory is None else memory
+    budget = _MEMORY_SHARE * (float("inf") if memory is None else memory)
     cholesky = factor_memory(stiffness, symmetric=True)
     if cholesky is None:  # SuperLU only: no estimate
         return "sparse"

@@ -14,6 +14,7 @@ import numpy as np
 from ..contact.counterface import deposit, sample
 from ..contact.wear import wear_increment, wear_stiffness
 from ..errors import ConvergenceError
+from ..fem.constraints import LoadMode
 from .newton import NewtonResult, newton
 
 __all__ = ["Attempt", "ContactAtStep", "StepOptions", "StepResult", "StepSolver", "Trend"]
@@ -131,9 +132,9 @@ class StepSolver:
         """(prescribed displacements, total forces) per component."""
         disp, force = np.zeros(self.model.dim), np.zeros(self.model.dim)
         for c, mode in enumerate(modes):
-            if mode == "displacement":
+            if mode is LoadMode.DISPLACEMENT:
                 disp[c] = values[c]
-            elif mode == "force":
+            elif mode is LoadMode.FORCE:
                 force[c] = values[c]
         return disp, force
 
