@@ -32,6 +32,9 @@ class LoadMode(StrEnum):
     FORCE = "force"
     FREE = "free"
 
+    def __repr__(self):
+        return repr(self.value)  # shown as the scene file writes it
+
 
 #: the load modes, in the order the scene file documents them
 MODES = tuple(LoadMode)
