@@ -22,6 +22,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from _common import RESULTS, machine, table, write_csv  # noqa: E402
+from matplotlib.ticker import NullFormatter  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "examples"))
@@ -86,6 +87,7 @@ def plot(rows):
     ax_t.set_xlabel("wall time of the run [s]")
     ax_t.set_ylabel("max(|a error|, |p0 error|)")
     for ax in (ax_h, ax_t):
+        ax.xaxis.set_minor_formatter(NullFormatter())  # the minor labels overlap
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
     fig.suptitle("3D Hertz: a sphere on a rigid plane, linear against quadratic elements")

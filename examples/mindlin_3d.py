@@ -16,6 +16,8 @@ compliance, the stick penalty's) comes back over a closed cycle. In gross slip (
 top's displacement cycled by ±δ*, beyond the onset of sliding) the loop adds sliding at
 ±μP to the x = 1 loop: W = W(1) + 2 μP s, s the slip of the contact's centre per half
 cycle. The stick penalty's share is shown by the same cycle at a ten times stiffer one.
+``anisotropic_case`` shears the sphere at 45° to the axes of an elliptic law: the slip
+turns away from the load, and the loop dissipates less than the isotropic one.
 
 ``small``: a/h = 5, x = 0.5 and 0.8; ``full``: a/h = 10, x = 0.2, 0.5, 0.8 and gross
 slip, and the stiff penalty. Run ``python examples/mindlin_3d.py [small|full]``;
@@ -75,6 +77,55 @@ def cycle_scene(x, a_over_h, steps, penalty_tangential=100.0):
             d["load"].append({"steps": n, "displacement": ["free", 0.0, "free"],
                               "force": [value, "free", -P]})  # fmt: skip
     return d
+
+
+#: the anisotropic case: an elliptic law (eqn 42, associated), sheared at 45° to its axes
+ELLIPTIC = {"limit": "elliptic", "c1": 0.3, "c2": 0.15, "theta": 0.0}
+LOAD_ANGLE = np.pi / 4
+
+
+def elliptic_limit(alpha):
+    """f(α) of :data:`ELLIPTIC` (eqn 42): the friction force per normal force along α."""
+    c1, c2 = ELLIPTIC["c1"], ELLIPTIC["c2"]
+    return (np.cos(alpha) ** 2 / c1**2 + np.sin(alpha) ** 2 / c2**2) ** -0.5
+
+
+def anisotropic_scene(x, a_over_h, steps):
+    """The press, then Q = x f(45°) P along 45° and a cycle along that line."""
+    d = scene_dict("tet1", a_over_h)
+    d["friction"] = dict(ELLIPTIC)
+    for segment in d["load"]:
+        segment["displacement"] = ["free", "free", "free"]
+        segment["force"] = [0.0, 0.0, segment["force"][2]]
+    q = x * elliptic_limit(LOAD_ANGLE) * P
+    for sign, n in ((1.0, steps), (-1.0, 2 * steps), (1.0, 2 * steps)):
+        qx, qy = sign * q * np.cos(LOAD_ANGLE), sign * q * np.sin(LOAD_ANGLE)
+        d["load"].append({"steps": n, "displacement": ["free"] * 3, "force": [qx, qy, -P]})
+    return d
+
+
+def anisotropic_case(x, a_over_h, steps, out_dir):
+    """The stick zone's extents along the law's axes at Q*, the mean slip direction of
+    the slipping nodes (against the load's 45°) and W against the isotropic closed form
+    with μ = f(45°)."""
+    summary = run_scene(scene_from_dict(anisotropic_scene(x, a_over_h, steps)), out_dir)
+    start = len(RAMP) + steps
+    mesh = meshio.read(Path(out_dir) / step_file(start))
+    status, points = mesh.point_data["contact_status"], mesh.points
+    stick = status == 1
+    slip = mesh.point_data["slip"][status == 2][:, :2].sum(axis=0)
+    h = read_history(out_dir)
+    W = h["dissipated_energy"][-1] - h["dissipated_energy"][start - 1]
+    mu = elliptic_limit(LOAD_ANGLE)
+    isotropic = energy_per_cycle(x) * (mu / MU) ** 2
+    return {
+        "stick_x": float(np.abs(points[stick, 0]).max()),
+        "stick_y": float(np.abs(points[stick, 1]).max()),
+        "slip_angle": float(np.arctan2(slip[1], slip[0])),
+        "W": float(W),
+        "W_isotropic": float(isotropic),
+        "newton_max": int(np.max(summary.newton_iterations)),
+    }
 
 
 def stick_radius(out_dir, step):

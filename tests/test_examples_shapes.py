@@ -69,6 +69,18 @@ def test_mindlin_3d_stick_radius_and_loop_energy(tmp_path):
 
 
 @pytest.mark.slow
+def test_mindlin_3d_anisotropic_slip_is_not_along_the_load(tmp_path):
+    """The elliptic law sheared at 45° to its axes: the slipping nodes' mean slip turns
+    towards the weak axis (the normal of the limit ellipse at 45°: 76°; measured 65°),
+    and the loop dissipates less than the isotropic law of the same limit force."""
+    mindlin = load_example("mindlin_3d")
+    r = mindlin.anisotropic_case(0.5, 5.0, 8, tmp_path)
+    assert mindlin.LOAD_ANGLE + 0.2 < r["slip_angle"] < np.radians(76.0)
+    assert 0.0 < r["W"] < r["W_isotropic"]
+    assert r["newton_max"] <= 8
+
+
+@pytest.mark.slow
 def test_fretting_3d_scars(tmp_path):
     """Partial slip: no wear inside the stick zone, an annular scar; gross slip: the
     deepest wear near the centre, the peak pressure below Hertz's p0."""
