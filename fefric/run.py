@@ -27,6 +27,7 @@ from .io.codec import encode
 from .io.run_folder import RunFolder
 from .io.scene import saved_scene_matches, scene_to_dict
 from .io.toml_writer import dumps
+from .preflight import preflight
 from .run_history import FRICTION_COLUMNS, HISTORY_COLUMNS, WEAR_COLUMNS, columns, history_row
 from .run_resume import restore
 from .solve.fields import counterface_mesh, point_fields
@@ -107,6 +108,7 @@ def run_scene(
     notify = (progress.message if progress is not None else None) or _warn
     with _openblas_threads(blas_threads), recorded():
         check()  # a signal that came before (while the command line read the scene)
+        preflight(scene, solver)  # what this machine must have, before any file
         with folder.held():
             if not resume:
                 same = lambda saved: saved_scene_matches(saved, scene)  # noqa: E731

@@ -414,6 +414,7 @@ def test_oversize_mesh_refused_in_well_under_a_second(tmp_path):
     imports)."""
     from fefric.io.scene import scene_from_dict
     from fefric.machine import available_memory
+    from fefric.preflight import preflight
 
     cells = [200, 200, 100]
     available = available_memory()
@@ -422,7 +423,7 @@ def test_oversize_mesh_refused_in_well_under_a_second(tmp_path):
     d = _scene_dict_3d(cells)
     start = time.perf_counter()
     with pytest.raises(InputError) as info:
-        scene_from_dict(d)
+        preflight(scene_from_dict(d))
     assert time.perf_counter() - start < 0.2
     assert info.value.key == "mesh.cells" and "GB of memory to assemble" in str(info.value)
     scene = tmp_path / "big.toml"

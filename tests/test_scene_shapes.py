@@ -16,6 +16,7 @@ from fefric.io.folder import MESH_FILE
 from fefric.io.history import read_history
 from fefric.io.scene import load_scene, scene_from_dict
 from fefric.io.toml_writer import dumps
+from fefric.preflight import preflight
 from fefric.run import run_scene
 from fefric.solve.stepping import StepOptions
 
@@ -85,7 +86,7 @@ def test_gmsh_missing_is_one_line_with_the_install_command(monkeypatch):
 
     monkeypatch.setattr(builtins, "__import__", no_gmsh)
     with pytest.raises(InputError) as err:
-        scene_from_dict(_sphere())
+        preflight(scene_from_dict(_sphere()))
     text = str(err.value)
     assert "\n" not in text and text.startswith("mesh.shape = 'gmsh': needs Gmsh")
     assert "libGLU.so.1" in text and "pip install gmsh" in text and "apt-get install" in text

@@ -13,18 +13,15 @@ from pathlib import Path
 from typing import ClassVar
 
 from fefric.errors import InputError
-from fefric.fem.elasticity import assembly_bytes
 from fefric.fem.mesh import (
     ELEMENT_ALIASES,
     UNSUPPORTED_ELEMENTS,
     BlockMesh,
-    box_cell_count,
     box_mesh,
     element_names,
     file_mesh,
 )
-from fefric.fem.shapes import Shape, estimated_cells, load_gmsh
-from fefric.machine import available_memory
+from fefric.fem.shapes import Shape
 from fefric.validate import MISSING, check_keys, choice, integer, scale, string, vector
 
 from .scene_shape import SHAPE_KEYS, shape_spec, shape_to_dict
@@ -78,10 +75,6 @@ def mesh_spec(t, base_dir):
             if key in t:
                 raise InputError(f"mesh.{key}", t[key], "not with mesh.shape (a shape is meshed)")
         shape = shape_spec(t, _element)
-        # the estimate over 2.5: a lower bound of the elements Gmsh makes
-        fewest = int(estimated_cells(shape) / 2.5)
-        check_memory(shape.element, fewest, "mesh.size", shape.size)
-        load_gmsh()
         return MeshSpec(dim=shape.dim, element=shape.element, shape=shape)
     for key in SHAPE_KEYS:
         if key in t:
@@ -112,28 +105,7 @@ def mesh_spec(t, base_dir):
         )
     cells = vector(cells, "mesh.cells", length=dim, item=lambda v, k: integer(v, k, low=1))
     element = _element(t.get("element", element_names(dim)[0]), dim)
-    check_memory(element, box_cell_count(cells, element), "mesh.cells", list(cells))
     return MeshSpec(dim=dim, element=element, box=box, cells=cells)
-
-
-def _gigabytes(n):
-    return f"{n / 1e9:.3g} GB"
-
-
-def check_memory(element, n_cells, key, value):
-    """Refuse a mesh whose assembly alone cannot fit in the memory available (a lower
-    bound, :func:`fefric.fem.elasticity.assembly_bytes`: the run needs several times
-    more), before any array is allocated."""
-    need = assembly_bytes(element, n_cells)
-    available = available_memory()
-    if available is not None and need > available:
-        raise InputError(
-            key,
-            value,
-            f"{n_cells:,} {element} elements need at least {_gigabytes(need)} of memory to "
-            f"assemble the stiffness (the run several times more); "
-            f"{_gigabytes(available)} are available",
-        )
 
 
 def _element(value, dim, what="box"):
@@ -161,7 +133,6 @@ def _mesh_file(t, base_dir):
         if err.key != "mesh.file":
             raise
         raise InputError("mesh.file", name, f"{err.allowed} ({path})") from None
-    check_memory(block.element, block.mesh.t.shape[1], "mesh.file", name)
     return MeshSpec(dim=block.dim, element=block.element, file=str(path), block=block, **names)
 
 

@@ -6,13 +6,12 @@ function that checks the table and fills them in (:mod:`fefric.io.scene` asks th
 (0.0, 1.0)
 """
 
-import importlib.util
 import math
 from dataclasses import asdict, dataclass
 
 from fefric.errors import InputError
 from fefric.io.output import COMPRESSIONS
-from fefric.solve.factorization import BACKENDS, pardiso_available
+from fefric.solve.factorization import BACKENDS
 from fefric.solve.paths import PATHS
 from fefric.validate import (
     MAGNITUDE,
@@ -170,26 +169,14 @@ def contact_settings(t):
 
 
 def solver_settings(t):
-    """The ``[solver]`` table ``t`` checked (a backend or path that is not installed is
-    an error here): a :class:`SolverSettings`."""
+    """The ``[solver]`` table ``t`` checked: a :class:`SolverSettings` (whether this
+    machine has the backend or the path is :func:`fefric.preflight.preflight`'s)."""
     d = SolverSettings()
     check_keys(t, tuple(asdict(d)), "solver")
     # below 1e-15 the relative residual is under the rounding of the residual itself
     tol = number(t.get("tolerance", d.tolerance), "solver.tolerance", 1e-15, 1.0, high_open=True)
     backend = choice(t.get("backend", d.backend), "solver.backend", BACKENDS)
-    if backend == "pardiso" and not pardiso_available():
-        raise InputError(
-            "solver.backend",
-            backend,
-            "needs MKL PARDISO, which is not installed (pip install mkl); use 'auto' or 'superlu'",
-        )
     linear = choice(t.get("linear", d.linear), "solver.linear", PATHS)
-    if linear == "iterative" and importlib.util.find_spec("pyamg") is None:
-        raise InputError(
-            "solver.linear",
-            linear,
-            "needs pyamg, which is not installed (pip install 'fefric[large]'); use 'auto'",
-        )
     return SolverSettings(
         tolerance=tol,
         max_iterations=integer(

@@ -122,27 +122,34 @@ def _collect(folder):
     }
 
 
+def _scratch(job, shared):
+    """A new scratch folder of the attempt (see the module docstring)."""
+    attempt = f"{job.variant}.{uuid.uuid4().hex[:12]}"
+    if shared:
+        scratch = Path(job.out_dir) / SCRATCH_NAME / attempt
+        scratch.mkdir(parents=True)
+        return scratch
+    return Path(tempfile.mkdtemp(prefix=f"fefric-{attempt}-"))
+
+
 def run_variant(job, mesh=None):
     """Run one variant; return a :class:`VariantResult` (never raises for the run).
 
     ``mesh`` is (file name, bytes) of the scene's mesh file, or None for a generated
     box (a separate argument, so that Dask can send it to each worker once).
     """
+    from fefric.preflight import preflight
     from fefric.run import run_scene
 
     start = time.perf_counter()
     shared = _sees_sweep_folder(job)
-    attempt = f"{job.variant}.{uuid.uuid4().hex[:12]}"
-    if shared:
-        scratch = Path(job.out_dir) / SCRATCH_NAME / attempt
-        scratch.mkdir(parents=True)
-    else:
-        scratch = Path(tempfile.mkdtemp(prefix=f"fefric-{attempt}-"))
     notes = _Notes()
-    status, message = "ok", ""
+    status, message, scratch = "ok", "", None
     with tempfile.TemporaryDirectory(prefix="fefric-mesh-") as tmp:
         try:
             scene = _scene(job, mesh, tmp)
+            preflight(scene)  # what this worker must have, before its scratch folder
+            scratch = _scratch(job, shared)
             run_scene(scene, scratch, progress=notes, write=job.write_vtu)
         except ConvergenceError as err:
             status, message = "failed", _kept(err, Path(job.out_dir) / job.variant)
@@ -153,7 +160,9 @@ def run_variant(job, mesh=None):
     result = VariantResult(
         job.variant, status, message, time.perf_counter() - start, _worker_name(), notes.lines
     )
-    if shared:
+    if scratch is None:  # refused before its run
+        pass
+    elif shared:
         result.scratch = str(scratch)
     else:
         try:
