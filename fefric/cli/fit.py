@@ -174,7 +174,6 @@ def _text(data, comments, table):
 
 def _inline(table):
     """A law table as a TOML inline table, ``{limit = "fourier", a = [0.3, 0.1], ...}``."""
-    from fefric.io.toml_writer import dumps
+    from fefric.io.toml_writer import inline_table
 
-    body = dumps({"t": table}).splitlines()[1:]
-    return "{" + ", ".join(line for line in body if line.strip()) + "}"
+    return inline_table(table)

@@ -1,56 +1,43 @@
-"""A small TOML writer for scene-like documents (tables, arrays of tables, scalars, lists).
+"""TOML text of scene-like documents, by tomli-w (``tomllib`` reads back what it wrote,
+with any key and any string: quoted, escaped).
 
->>> print(dumps({"mesh": {"box": [1.0, 0.5]}, "load": [{"steps": 2}]}), end="")
+:func:`dumps` writes a whole document (``scene.toml``, ``sweep.toml``, a law file);
+:func:`inline_table` one table as a single line ``{key = value, ...}``, for a value
+shown in a message or a comment.
+
+>>> print(dumps({"mesh": {"cells": [2, 1]}}), end="")
 [mesh]
-box = [1.0, 0.5]
-<BLANKLINE>
-[[load]]
-steps = 2
+cells = [
+    2,
+    1,
+]
+>>> print(inline_table({"limit": "fourier", "a": [0.3, 0.1], "odd key": 'say "hi"'}))
+{limit = "fourier", a = [0.3, 0.1], "odd key" = "say \\"hi\\""}
 """
 
-import math
+import tomli_w
 
-__all__ = ["dumps"]
-
-
-def _value(v):
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        if math.isnan(v):
-            return "nan"
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        return repr(v)
-    if isinstance(v, str):
-        escaped = v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
-        return f'"{escaped}"'
-    if isinstance(v, list | tuple):
-        return "[" + ", ".join(_value(x) for x in v) + "]"
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{k} = {_value(x)}" for k, x in v.items()) + "}"
-    raise TypeError(f"cannot write {type(v).__name__} as TOML")
-
-
-def _is_table_array(v):
-    return isinstance(v, list) and bool(v) and all(isinstance(x, dict) for x in v)
+__all__ = ["dumps", "inline_table"]
 
 
 def dumps(doc):
-    """The TOML text of ``doc`` (top-level scalars first, then tables)."""
-    lines = [f"{k} = {_value(v)}" for k, v in doc.items() if not _is_nested(v)]
-    for key, v in doc.items():
-        if isinstance(v, dict):
-            lines += ([""] if lines else []) + [f"[{key}]"]
-            lines += [f"{k} = {_value(x)}" for k, x in v.items()]
-        elif _is_table_array(v):
-            for item in v:
-                lines += ([""] if lines else []) + [f"[[{key}]]"]
-                lines += [f"{k} = {_value(x)}" for k, x in item.items()]
-    return "\n".join(lines) + "\n"
+    """The TOML text of the document ``doc`` (a dict of tables, arrays and values)."""
+    return tomli_w.dumps(doc)
 
 
-def _is_nested(v):
-    return isinstance(v, dict) or _is_table_array(v)
+def inline_table(table):
+    """``table`` as one TOML inline table (its arrays and tables inline too)."""
+    return _inline(table)
+
+
+def _inline(value):
+    if isinstance(value, dict):
+        pairs = (f"{_key(k)} = {_inline(v)}" for k, v in value.items())
+        return "{" + ", ".join(pairs) + "}"
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_inline(v) for v in value) + "]"
+    return tomli_w.dumps({"v": value})[len("v = ") : -1]  # a scalar: one line
+
+
+def _key(key):
+    return tomli_w.dumps({key: 0})[: -len(" = 0\n")]
