@@ -94,3 +94,86 @@ def test_refactorization_refuses_another_pattern():
     B[0, A.shape[0] - 1] = B[A.shape[0] - 1, 0] = 1e-3  # a new entry
     with pytest.raises(ValueError, match="pattern changed"):
         r.factor(B.tocsr())
+
+
+_FACTOR_IN_A_CHILD = """
+import sys
+import numpy as np
+from test_solve_factorization import block_system
+from fefric.solve.factorization import factorize
+A, _ = block_system(cells=(4, 4, 2), springs=1.0)
+for symmetric in (True, False):
+    x = factorize(A, symmetric=symmetric, backend="pardiso").solve(np.ones(A.shape[0]))
+    print(np.abs(A @ x - 1.0).max())
+"""
+
+
+def _child(environment):
+    """Factor and solve in a new process with ``environment`` added."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    env = {**os.environ, **environment, "PYTHONPATH": str(Path(__file__).parent)}
+    return subprocess.run(
+        [sys.executable, "-c", _FACTOR_IN_A_CHILD],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+
+
+@needs_pardiso
+def test_pardiso_takes_32_bit_integers_whatever_the_interface_layer_of_the_environment():
+    """``MKL_INTERFACE_LAYER=ILP64`` would have mkl_rt read fefric's 32-bit integers as
+    64-bit ones (every call failed): the interface layer is set to LP64 before MKL runs."""
+    proc = _child({"MKL_INTERFACE_LAYER": "ILP64"})
+    assert proc.returncode == 0, proc.stderr
+    assert max(float(line) for line in proc.stdout.split()) < 1e-10
+
+
+@needs_pardiso
+def test_an_absurd_number_of_threads_is_cut_to_the_processors():
+    """``OMP_NUM_THREADS=2147483647``: MKL's OpenMP runtime took gigabytes for the threads
+    and segfaulted; fefric cuts the number to the processors it may use before MKL reads
+    it."""
+    proc = _child({"OMP_NUM_THREADS": "2147483647"})
+    assert proc.returncode == 0, proc.stderr
+    assert max(float(line) for line in proc.stdout.split()) < 1e-10
+
+
+@needs_pardiso
+@pytest.mark.parametrize("path", ["condensed", "sparse"])
+def test_a_factorization_out_of_memory_is_one_line_saying_so(path, tmp_path, monkeypatch, capsys):
+    """PARDISO reporting that its factor does not fit (error -2, as under ``ulimit -v``),
+    in the Schur session of the condensed path or in a factorization of the sparse
+    path's J: exit 3, one line saying that it does not fit (not a traceback, not a
+    Newton that did not converge after its step cuts)."""
+    import fefric.solve.factorization as factorization
+    from fefric.cli import main
+
+    real_init = factorization.PardisoSession.__init__
+
+    def out_of_memory(self, A, mtype):
+        real_init(self, A, mtype)
+        real = self.fn
+
+        def fn(*args):
+            real(*args)
+            if args[4]._obj.value in (12, 22):  # a numerical factorization
+                args[-1]._obj.value = -2
+
+        self.fn = fn
+
+    monkeypatch.setattr(factorization.PardisoSession, "__init__", out_of_memory)
+    scene = tmp_path / "scene.toml"
+    scene.write_text(
+        f'[mesh]\ncells = [4, 4, 2]\n[solver]\nlinear = "{path}"\nbackend = "pardiso"\n'
+        "[[load]]\nsteps = 1\ndisplacement = [0.0, 0.0, -0.01]\n"
+    )
+    assert main(["run", str(scene), "--out", str(tmp_path / "out"), "--quiet"]) == 3
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert "equations does not fit in memory (PARDISO phase" in err and "step cuts" not in err

@@ -142,34 +142,68 @@ def test_memory_estimates_of_the_factors():
     assert lu > cholesky > 12.0 * A.nnz
 
 
-def test_auto_takes_the_fastest_path_that_fits(monkeypatch):
-    """Small contact faces: condensed. Above the limit, by the memory estimates: the
-    condensed path while the sparse Cholesky factor and its dense n_c × n_c arrays fit,
-    then the sparse path (its LU), then the iterative one (when pyamg is installed)."""
+def test_auto_takes_the_cheaper_path_that_fits(monkeypatch):
+    """Small contact faces: condensed. Above the limit, by PARDISO's estimates of J's
+    sparse factor: the condensed path while its dense factorization of J costs no more
+    flops than the sparse one and the Cholesky factor (half the LU's bytes) with its
+    dense n_c × n_c arrays fits; else the sparse path (its LU), then the condensed one if
+    only it fits, then the iterative one (when pyamg is installed)."""
     from test_solve_factorization import block_system
 
     import fefric.solve.paths as paths
 
     A, contact = block_system(cells=(3, 3, 2))
     index = contact.reshape(-1, 3)
+    n = contact.size
     assert paths.auto_path(A, index, False) == "condensed"
     matrices = 3 * 12.0 * A.nnz
-    kept = min(paths.KEEP, paths.dense_capacity(contact.size))  # factorizations of J
-    dense = (2 + 7 / 6 * kept) * 8.0 * contact.size**2  # H, its copy, the kept ones
-    cholesky, lu = 0.1 * dense, 0.2 * dense  # a large contact face: the dense arrays rule
-    monkeypatch.setattr(paths, "factor_memory", lambda A, symmetric: cholesky if symmetric else lu)
-
-    def decide(budget, symmetric=False):  # ``budget``: the bytes a path may plan to use
-        return paths.auto_path(A, index, symmetric, memory=budget / 0.8, limit=1)
-
-    condensed = cholesky + dense + matrices
-    assert decide(1.001 * condensed) == "condensed"
-    assert decide(0.999 * condensed) == "sparse"  # lu + matrices fits
+    kept = min(paths.KEEP, paths.dense_capacity(n))  # factorizations of J
+    dense = (2 + 7 / 6 * kept) * 8.0 * n**2  # H, its copy, the kept ones
+    lu = 0.2 * dense  # a large contact face: the dense arrays rule
+    sparse_flops = {"3d": n**3, "strip": 1e-3 * n**3}  # against the dense LU's (2/3) n³
     expected = "iterative" if importlib.util.find_spec("pyamg") else "sparse"
-    assert decide(0.999 * (lu + matrices)) == expected
-    # frictionless: J is factored by Cholesky
-    assert decide(0.999 * (lu + matrices), symmetric=True) == "sparse"
-    assert decide(0.999 * (cholesky + matrices), symmetric=True) == expected
+    for kind, flops in sparse_flops.items():
+        monkeypatch.setattr(
+            paths, "factor_cost", lambda A, symmetric, f=flops: (0.5 * lu if symmetric else lu, f)
+        )
+
+        def decide(budget, symmetric=False):  # ``budget``: the bytes a path may plan to use
+            return paths.auto_path(A, index, symmetric, memory=budget / 0.8, limit=1)
+
+        condensed = 0.5 * lu + dense + matrices
+        assert decide(1.001 * condensed) == ("condensed" if kind == "3d" else "sparse")
+        assert decide(0.999 * condensed) == "sparse"  # lu + matrices fits
+        assert decide(0.999 * (lu + matrices)) == expected
+        # frictionless: J is factored by Cholesky
+        assert decide(0.999 * (lu + matrices), symmetric=True) == "sparse"
+        assert decide(0.999 * (0.5 * lu + matrices), symmetric=True) == expected
+    # only the condensed path fits (J's LU 4 dense arrays, its Cholesky 2): it is taken,
+    # whatever it costs
+    monkeypatch.setattr(paths, "factor_cost", lambda A, symmetric: (4 * dense, 1.0))
+    budget = 3.5 * dense + matrices
+    assert paths.auto_path(A, index, False, memory=budget / 0.8, limit=1) == "condensed"
+
+
+@needs_pardiso
+def test_auto_takes_the_sparse_path_for_a_block_one_element_thick():
+    """A 2D strip of 4,000 × 1 cells (its 8,002 free DOFs all on the contact face): the
+    dense factorization of J would cost 342 GFlop, the sparse one a few MFlop: sparse.
+    A 3D block above the limit keeps the condensed path (its dense LU about 0.3 of the
+    sparse)."""
+    import fefric.solve.paths as paths
+    from fefric.fem import ConstrainedSystem, box_mesh, stiffness_matrix
+
+    for box, cells, expected in (
+        ([2.0, 0.5], [4000, 1], "sparse"),
+        ([1.0, 1.0, 0.5], [12, 12, 6], "condensed"),
+    ):
+        block = box_mesh(box, cells, "quad1" if len(cells) == 2 else "hex1")
+        dim = len(cells)
+        K = stiffness_matrix(block, 1.0, 0.3)
+        system = ConstrainedSystem(K, dim, block.loaded_nodes, ["displacement"] * dim)
+        dofs = dim * block.contact_nodes[:, None] + np.arange(dim)
+        index = system.reduced_index(dofs.ravel()).reshape(dofs.shape)
+        assert paths.auto_path(system.reduced_stiffness, index, False, limit=100) == expected
 
 
 def test_unknown_path_is_named():

@@ -144,3 +144,63 @@ def test_superlu_schur_factor_rejects_bad_input():
         SuperLUSchurFactor(A, [1, 1])
     with pytest.raises(ValueError, match="distinct DOFs"):
         SuperLUSchurFactor(A, [])
+
+
+def _strip(cells=(60, 1)):
+    """K̄ + springs of a 2D block one element thick (the top prescribed: every free DOF
+    is on the contact face) and its contact DOFs."""
+    from fefric.fem import ConstrainedSystem, box_mesh, stiffness_matrix
+
+    block = box_mesh([2.0, 0.05], list(cells), "quad1")
+    system = ConstrainedSystem(
+        stiffness_matrix(block, 1.0, 0.3), 2, block.loaded_nodes, ["displacement"] * 2
+    )
+    contact = system.reduced_index((2 * block.contact_nodes[:, None] + np.arange(2)).ravel())
+    A = system.reduced_stiffness
+    springs = sp.csr_matrix((np.ones(contact.size), (contact, contact)), shape=A.shape)
+    return (A + springs).tocsr(), contact
+
+
+@needs_pardiso
+@pytest.mark.parametrize("interior", [0, 1])
+def test_an_interior_of_fewer_than_two_dofs_takes_no_pardiso_session(interior):
+    """A block one element thick (the whole system on the contact face) or one more DOF:
+    PARDISO's Schur session would segfault in about half the runs at 5,002 Schur DOFs;
+    the Schur complement is then the dense algebra of the few interior DOFs, and the
+    factor a plain one."""
+    A, contact = _strip()
+    idx = contact[interior:]
+    factor, C, route = schur_factorization(A, idx, backend="pardiso")
+    assert route == "small-interior" and A.shape[0] - idx.size == interior
+    np.testing.assert_allclose(C, dense_schur(A, idx), rtol=0, atol=1e-12 * np.abs(C).max())
+    _assert_solves(factor, A, np.random.default_rng(interior))
+
+
+@pytest.mark.slow
+def test_a_block_one_element_thick_runs_on_the_condensed_path(tmp_path):
+    """The 2D box of 2,500 × 1 cells pressed in two steps on the condensed path, in its
+    own process (a segfault is an exit status): it ends, and its forces are the sparse
+    path's."""
+    import subprocess
+    import sys
+
+    forces = {}
+    for path in ("condensed", "sparse"):
+        scene = tmp_path / f"{path}.toml"
+        scene.write_text(
+            '[mesh]\nbox = [2.0, 0.5]\ncells = [2500, 1]\nelement = "quad1"\n'
+            "[plane]\npoint = [0.0, 0.0]\nnormal = [0.0, 1.0]\n"
+            f'[solver]\nlinear = "{path}"\n'
+            "[[load]]\nsteps = 2\ndisplacement = [0.0, -0.01]\n"
+        )
+        out = tmp_path / path
+        proc = subprocess.run(
+            [sys.executable, "-m", "fefric", "run", str(scene), "--out", str(out), "--quiet"],
+            capture_output=True,
+            text=True,
+            timeout=600,
+        )
+        assert proc.returncode == 0, proc.stderr
+        rows = np.genfromtxt(out / "history.csv", delimiter=",", names=True)
+        forces[path] = np.array([rows["Fx"][-1], rows["Fy"][-1]])
+    np.testing.assert_allclose(forces["condensed"], forces["sparse"], rtol=1e-8)

@@ -24,6 +24,8 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from ..errors import ConvergenceError
+
 __all__ = [
     "BACKENDS",
     "pardiso_available",
@@ -32,11 +34,17 @@ __all__ = [
     "SuperLUFactor",
     "PardisoFactor",
     "PardisoSession",
+    "PardisoError",
     "Refactorization",
+    "factor_cost",
     "factor_memory",
 ]
 
 BACKENDS = ("auto", "pardiso", "superlu")
+#: mkl_rt's LP64 interface layer (``MKL_INTERFACE_LP64``: 32-bit integers)
+_MKL_INTERFACE_LP64 = 0
+#: PARDISO's error of a factorization that does not fit in memory
+_PARDISO_OUT_OF_MEMORY = -2
 
 
 def _mkl_candidates():
@@ -51,18 +59,46 @@ def _mkl_candidates():
 
 @functools.cache
 def _pardiso_function():
-    """MKL's ``pardiso`` as a ctypes function, or None without MKL."""
+    """MKL's ``pardiso`` as a ctypes function, or None without MKL.
+
+    Its integers are 32-bit (LP64): the interface layer is set so before MKL runs, since
+    ``MKL_INTERFACE_LAYER=ILP64`` in the environment would have mkl_rt read them as 64-bit
+    (every call then fails)."""
     for path in _mkl_candidates():
         try:
-            function = ctypes.CDLL(path).pardiso
+            library = ctypes.CDLL(path)
+            function = library.pardiso
         except (OSError, AttributeError):
             continue
+        library.MKL_Set_Interface_Layer(ctypes.c_int(_MKL_INTERFACE_LP64))
+        _bound_mkl_threads()
         i32 = ctypes.POINTER(ctypes.c_int32)
         function.argtypes = [ctypes.POINTER(ctypes.c_int64)] + [i32] * 5 + [ctypes.c_void_p]
         function.argtypes += [i32] * 6 + [ctypes.c_void_p] * 2 + [i32]
         function.restype = None
         return function
     return None
+
+
+def _cores():
+    """The processors this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
+def _bound_mkl_threads():
+    """MKL's OpenMP runtime starts as many threads as ``OMP_NUM_THREADS`` (or
+    ``MKL_NUM_THREADS``) says: 2³¹ − 1 takes gigabytes of memory for them, then
+    segfaults. A number above the processors this process may use is cut to them, in
+    this process's environment, before the runtime reads it (more threads than
+    processors would only share them)."""
+    cores = _cores()
+    for name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        value = os.environ.get(name, "").strip()
+        if value.isdigit() and int(value) > cores:
+            os.environ[name] = str(cores)
 
 
 def pardiso_available():
@@ -105,6 +141,11 @@ class SuperLUFactor:
     def solve(self, b):
         """Solve ``A x = b``; ``b`` of shape (n,) or (n, k)."""
         return self._lu.solve(np.asarray(b, dtype=float))
+
+
+class PardisoError(RuntimeError):
+    """A PARDISO phase failed (a singular or indefinite matrix, mostly); one that runs
+    out of memory is a :class:`~fefric.errors.ConvergenceError` saying so instead."""
 
 
 class PardisoSession:
@@ -165,8 +206,13 @@ class PardisoSession:
             x.ctypes.data,
             ctypes.byref(err),
         )
+        if err.value == _PARDISO_OUT_OF_MEMORY:
+            raise ConvergenceError(
+                f"the factorization of {self.n} equations does not fit in memory "
+                f"(PARDISO phase {phase}: not enough memory)"
+            )
         if err.value != 0:
-            raise RuntimeError(f"PARDISO phase {phase} failed with error {err.value}")
+            raise PardisoError(f"PARDISO phase {phase} failed with error {err.value}")
 
     def set_values(self, A):
         """New values of the same pattern (upper triangle for symmetric types); a matrix
@@ -225,7 +271,7 @@ class PardisoFactor:
                 self._p = PardisoSession(A, 2)
                 self._p.iparm[7] = 0
                 self._p.call(12)
-            except RuntimeError:  # not positive definite (PARDISO error -4)
+            except PardisoError:  # not positive definite (PARDISO error -4)
                 self._p = PardisoSession(A, -2)
                 self._p.call(12)
         else:
@@ -302,7 +348,7 @@ class Refactorization:
             self._session.set_values(A)
         try:
             self._session.call(22)
-        except RuntimeError:
+        except PardisoError:
             if self._session.mtype != 2:
                 raise
             self._session = self._analyse(A, -2)
@@ -323,13 +369,19 @@ class Refactorization:
         return None if self._session is None else self._session.factor_nonzeros
 
 
-def factor_memory(A, symmetric):
-    """Bytes PARDISO needs to factor ``A`` (Cholesky if ``symmetric``, else LU) and solve
-    with it: its own estimate from the analysis phase (ordering and symbolic
+def factor_cost(A, symmetric):
+    """(bytes, flops) PARDISO needs to factor ``A`` (Cholesky if ``symmetric``, else LU)
+    and solve with it: its own estimates from the analysis phase (ordering and symbolic
     factorization, a fraction of the cost of the factorization), or None without MKL."""
     if not pardiso_available():
         return None
     session = PardisoSession(A, 2 if symmetric else 11)
     session.call(11)
     kilobytes = max(int(session.iparm[14]), int(session.iparm[15]) + int(session.iparm[16]))
-    return 1024.0 * kilobytes
+    return 1024.0 * kilobytes, session.factor_flops
+
+
+def factor_memory(A, symmetric):
+    """Bytes of :func:`factor_cost`, or None without MKL."""
+    cost = factor_cost(A, symmetric)
+    return None if cost is None else cost[0]

@@ -16,7 +16,7 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from .factorization import Refactorization
+from .factorization import PardisoError, Refactorization
 
 __all__ = ["DENSE_KEPT_BYTES", "DenseBase", "SparseBase", "dense_capacity"]
 
@@ -153,7 +153,7 @@ class SparseBase:
         jac = sp.csr_matrix((data, self._indices, self._indptr), shape=(self.n, self.n))
         try:
             factor = self.refactorization.factor(jac)
-        except RuntimeError as err:  # PARDISO: singular or not positive definite
+        except PardisoError as err:  # singular or not positive definite
             raise sla.LinAlgError(str(err)) from None
         return factor
 

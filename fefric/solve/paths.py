@@ -5,13 +5,14 @@ statistics, and the registry that builds them by name.
 path is any object with the methods of :class:`CorrectionPath`; :data:`PATH_BUILDERS`
 maps each name to the function that builds one, so a new path is one entry there.
 
-"auto" takes the fastest path whose memory fits (BENCHMARKS.md, the scaling section):
-the condensed path (a dense factorization of n_c contact DOFs costs about a third of a
-sparse Cholesky of a 3D block's stiffness, the sparse path's LU of J about 2.5 of them),
-then the sparse path, then the iterative one. Up to :data:`AUTO_CONDENSED_LIMIT` contact
-DOFs the condensed path always fits; above, PARDISO's analysis estimates the sparse
-factors, and the condensed path needs them (its Schur complement session) and dense
-n_c × n_c arrays: H, the session's own copy of H and the kept factorizations of J
+"auto" takes the path with the cheaper factorization of J whose memory fits (BENCHMARKS.md,
+the scaling section): the condensed path (a dense factorization of n_c contact DOFs,
+about 0.3 of the sparse LU of J in a 3D block, far more in a block one element thick),
+or the sparse path, then the iterative one. Up to :data:`AUTO_ANALYSIS_LIMIT` contact
+DOFs the condensed path is taken; above, PARDISO's analysis of J's pattern gives the
+flops and bytes of its sparse factor, and the condensed path needs a Cholesky factor of
+the same pattern (its Schur complement session) and dense n_c × n_c arrays: H, the
+session's own copy of H and the kept factorizations of J
 (``fefric.solve.jacobian_bases.dense_capacity``), each with the columns of its update (a
 sixth of its size at most).
 """
@@ -24,7 +25,7 @@ import scipy.sparse as sp
 from ..machine import available_memory
 from .condensed import CondensedPath
 from .contact_jacobian import KEEP
-from .factorization import factor_memory
+from .factorization import factor_cost, resolve_backend
 from .jacobian_bases import dense_capacity
 from .sparse import SparsePath
 from .statistics import PathStatistics
@@ -34,6 +35,7 @@ __all__ = [
     "PathStatistics",
     "PATH_BUILDERS",
     "PATHS",
+    "AUTO_ANALYSIS_LIMIT",
     "AUTO_CONDENSED_LIMIT",
     "make_path",
     "auto_path",
@@ -99,33 +101,47 @@ PATH_BUILDERS = {
 #: the values of ``solver.linear``
 PATHS = ("auto", *PATH_BUILDERS)
 
-#: "auto" takes the condensed path up to this many contact DOFs without an estimate
+#: "auto" takes the condensed path up to this many contact DOFs without PARDISO's analysis
+#: (a dense LU of J: at most (2/3)·3000³ = 18 GFlop, a second or two), and without MKL
+#: up to :data:`AUTO_CONDENSED_LIMIT`
+AUTO_ANALYSIS_LIMIT = 3000
+#: ... and, without MKL (no estimate of the sparse factors), up to this many
 AUTO_CONDENSED_LIMIT = 6000
 #: the share of the available memory a path may plan to use
 _MEMORY_SHARE = 0.8
 
 
-def auto_path(
-    stiffness, contact_index, symmetric, backend="auto", memory=None, limit=AUTO_CONDENSED_LIMIT
-):
+def auto_path(stiffness, contact_index, symmetric, backend="auto", memory=None, limit=None):
     """The path "auto" takes (see the module docstring); ``memory``: bytes available
     (default: :func:`fefric.machine.available_memory`, unlimited where unknown);
-    ``limit``: contact DOFs up to which the condensed path is taken without an estimate."""
+    ``limit``: contact DOFs up to which the condensed path is taken without an estimate
+    (default :data:`AUTO_ANALYSIS_LIMIT`, or :data:`AUTO_CONDENSED_LIMIT` without MKL)."""
     n_c = np.size(contact_index)
+    mkl = resolve_backend(backend) == "pardiso"
+    if limit is None:
+        limit = AUTO_ANALYSIS_LIMIT if mkl else AUTO_CONDENSED_LIMIT
     if n_c <= limit:
         return "condensed"
+    if not mkl:
+        return "sparse"  # no estimate
+    # one analysis of J's pattern (K̄'s): the factor's bytes and flops; a Cholesky factor
+    # of the same pattern holds half an LU's entries
+    jacobian, flops = factor_cost(stiffness, symmetric=symmetric)
+    cholesky = jacobian if symmetric else 0.5 * jacobian
     memory = available_memory() if memory is None else memory
     budget = _MEMORY_SHARE * (float("inf") if memory is None else memory)
-    cholesky = factor_memory(stiffness, symmetric=True)
-    if cholesky is None:  # SuperLU only: no estimate
-        return "sparse"
     matrices = 3 * 12.0 * sp.csr_matrix(stiffness).nnz  # K, K̄ and J's values and pattern
     dense = 2 + 7 / 6 * min(KEEP, dense_capacity(n_c))
-    if cholesky + dense * 8.0 * n_c**2 + matrices <= budget:
+    condensed = cholesky + dense * 8.0 * n_c**2 + matrices <= budget
+    # the cheaper factorization of J: the dense one of n_c DOFs or the sparse one (in a
+    # 3D block the dense LU is about 0.3 of the sparse, in a strip one element thick
+    # thousands of times it: BENCHMARKS.md)
+    if condensed and (1.0 if symmetric else 2.0) * n_c**3 / 3.0 <= flops:
         return "condensed"
-    jacobian = cholesky if symmetric else factor_memory(stiffness, symmetric=False)
     if jacobian + matrices <= budget:
         return "sparse"
+    if condensed:
+        return "condensed"
     try:
         import pyamg  # noqa: F401
     except ImportError:

@@ -91,7 +91,7 @@ class PardisoSchurFactor:
         p.perm[idx] = 1  # rows/columns of the Schur complement
         p.iparm[35] = 2  # Schur complement and the partial factorization, kept to solve
         x = np.zeros(k * k)
-        p.call(12, np.zeros(p.n), x)  # RuntimeError (-4) if A is not positive definite
+        p.call(12, np.zeros(p.n), x)  # RuntimeError PardisoError (-4) if A is not positive definite
         # dense, rows/columns in increasing order of idx
         C = x.reshape(k, k)
         if np.any(np.diff(idx) < 0):
@@ -276,12 +276,40 @@ def schur_by_backsubstitution(A, idx, factor):
     return C
 
 
+#: PARDISO's Schur session needs at least this many interior DOFs: with 0 or 1 (a block
+#: one element thick, every free DOF on the contact face) it segfaults in about half the
+#: runs at 5,002 Schur DOFs (BENCHMARKS.md)
+_PARDISO_INTERIOR = 2
+
+
+def schur_of_small_interior(A, idx):
+    """C = A_cc − A_ci A_ii⁻¹ A_ic with the interior (the DOFs not in ``idx``) factored
+    dense: for an interior of a few DOFs (none: C = A_cc).
+
+    >>> A = sp.csr_matrix([[2.0, -1.0, 0.0], [-1.0, 2.0, -1.0], [0.0, -1.0, 2.0]])
+    >>> schur_of_small_interior(A, [0, 2]).round(6).tolist()
+    [[1.5, -0.5], [-0.5, 1.5]]
+    """
+    A = sp.csr_matrix(A)
+    idx = _schur_dofs(idx, A.shape[0])
+    inner = np.setdiff1d(np.arange(A.shape[0]), idx)
+    C = A[idx][:, idx].toarray()
+    if inner.size:
+        coupling = A[inner][:, idx].toarray()
+        interior = sla.cho_factor(A[inner][:, inner].toarray(), check_finite=False)
+        C -= coupling.T @ sla.cho_solve(interior, coupling, check_finite=False)
+    symmetrize(C)
+    return C
+
+
 def schur_factorization(A, idx, backend="auto"):
     r"""Factor of a symmetric positive definite ``A`` and its Schur complement on ``idx``.
 
     What the condensed Newton needs at setup: with PARDISO one Cholesky session,
-    :class:`PardisoSchurFactor`; with SuperLU one factorization with ``idx`` ordered last,
-    :class:`SuperLUSchurFactor` (about one factorization either way). Should SuperLU not
+    :class:`PardisoSchurFactor` (or, for an interior of fewer than two DOFs, a
+    factorization and :func:`schur_of_small_interior`); with SuperLU one factorization
+    with ``idx`` ordered last, :class:`SuperLUSchurFactor` (about one factorization
+    either way). Should SuperLU not
     keep ``idx`` last (:class:`SchurOrderError`), a factor and
     :func:`schur_by_backsubstitution` (route "backsubstitution", several times slower).
 
@@ -295,8 +323,8 @@ def schur_factorization(A, idx, backend="auto"):
     -------
     factor : factor with ``.solve(b)`` of the full system, ``.n``, ``.backend``
     C : ndarray (k, k), symmetric, rows/columns in the order of ``idx``
-    route : str, "pardiso" (one session), "superlu-ordered" (one factor) or
-        "backsubstitution" (the fallback)
+    route : str, "pardiso" (one session), "small-interior", "superlu-ordered" (one
+        factor) or "backsubstitution" (the fallback)
 
     Examples
     --------
@@ -306,6 +334,9 @@ def schur_factorization(A, idx, backend="auto"):
     ('superlu-ordered', [[1.5, -0.5], [-0.5, 1.5]], [1.0, 1.0, 1.0])
     """
     if resolve_backend(backend) == "pardiso":
+        if A.shape[0] - len(idx) < _PARDISO_INTERIOR:
+            factor = factorize(A, symmetric=True, backend="pardiso")
+            return factor, schur_of_small_interior(A, idx), "small-interior"
         factor = PardisoSchurFactor(A, idx)
         return factor, factor.schur, "pardiso"
     try:

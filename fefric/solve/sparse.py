@@ -18,6 +18,7 @@ import time as _time
 
 import scipy.linalg as sla
 
+from ..errors import ConvergenceError
 from .contact_jacobian import ContactJacobian
 from .jacobian_bases import SparseBase
 from .reduced import ReducedIterate
@@ -44,7 +45,9 @@ class SparsePath(ReducedIterate):
         t = _time.perf_counter()
         try:
             return self.jacobian.solve(blocks, residual, rtol)
-        except (sla.LinAlgError, RuntimeError, ValueError):
+        except ConvergenceError:  # the factorization does not fit in memory
+            raise
+        except (sla.LinAlgError, RuntimeError, ValueError):  # SuperLU: singular
             return None
         finally:
             self.timings["jacobian"] += _time.perf_counter() - t
