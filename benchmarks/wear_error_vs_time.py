@@ -38,7 +38,7 @@ def scene(steps, accelerate=1.0, penalty=1.0):
                 {"steps": steps, "displacement": [STROKE, "free"], **hold},
                 {"steps": steps, "displacement": [0.0, "free"], **hold},
             ],
-            "cycles": {"count": int(CYCLES / accelerate), "first": 2, "accelerate": accelerate},
+            "cycles": {"count": CYCLES, "first": 2, "accelerate": accelerate},
         }
     )
 

@@ -43,7 +43,11 @@ def fretting_scene(kind, a_over_h, steps, cycles, accelerate):
     its two reversing segments, with wear."""
     d = cycle_scene(X_PARTIAL if kind == "partial" else "gross", a_over_h, steps)
     d["wear"] = {"gamma": GAMMA, "q": 1.0}
-    d["cycles"] = {"count": cycles, "first": len(d["load"]) - 1, "accelerate": accelerate}
+    d["cycles"] = {
+        "count": cycles * accelerate,
+        "first": len(d["load"]) - 1,
+        "accelerate": accelerate,
+    }
     return d
 
 

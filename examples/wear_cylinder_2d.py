@@ -35,8 +35,8 @@ MESH = ROOT / "meshes" / "half_cylinder_2d.msh"
 OUT = ROOT / "results" / "wear_cylinder_2d"
 FORCE, NU, STROKE = 0.01, 0.3, 0.05
 SIZES = {
-    "small": {"steps": 4, "cycles": 6, "accelerate": 2.0, "gamma": 0.5},
-    "full": {"steps": 10, "cycles": 20, "accelerate": 2.0, "gamma": 0.5},
+    "small": {"steps": 4, "cycles": 12, "accelerate": 2.0, "gamma": 0.5},
+    "full": {"steps": 10, "cycles": 40, "accelerate": 2.0, "gamma": 0.5},
 }
 
 
@@ -81,7 +81,8 @@ def main(size="small", out_dir=None):
     press, per_cycle = 2, 2 * s["steps"]  # index of the last press step; steps per cycle
     pressure = [meshes[press].point_data["contact_pressure"][order]]
     wear = [meshes[press].point_data["wear_depth"][order]]
-    for k in range(s["cycles"]):
+    computed = round(s["cycles"] / s["accelerate"])  # cycles computed, each standing for k
+    for k in range(computed):
         forward = meshes[press + s["steps"] + k * per_cycle]
         backward = meshes[press + (k + 1) * per_cycle]
         both = [m.point_data["contact_pressure"][order] for m in (forward, backward)]
@@ -95,7 +96,7 @@ def main(size="small", out_dir=None):
         "x": x,
         "pressure": pressure,  # (1 + cycles, n_points): the press, then each cycle
         "wear": wear,
-        "cycles": np.arange(s["cycles"] + 1) * s["accelerate"],
+        "cycles": np.arange(computed + 1) * s["accelerate"],
         "hertz_a": a,
         "hertz_p0": p0,
         "centre_pressure": pressure[:, centre],

@@ -119,7 +119,7 @@ def run_scene(
             stepper = StepSolver(
                 model, scene.solver, scene.contact, scene.wear_law, message, options
             )
-            plan = scene_plan(scene, model.dim)
+            plan = scene_plan(scene, model.dim, stepper.counterface_spacing)
             start = _begin(folder, scene, model, plan, notify)
             total = plan.total_steps(start)
             summary = RunSummary(folder.path, start.step, model.solver_kind, total_steps=total)
@@ -153,13 +153,13 @@ def _warn(text):
 def _begin(folder, scene, model, plan, notify):
     """The state the march starts from: a new run's (its folder started) or the
     checkpoint's of a resumed one (its folder reopened after it)."""
-    state = initial_state(model, scene.contact, scene.wear_law)
+    state = plan.start(initial_state(model, scene.contact, scene.wear_law))
     step = plan.next_step(state)
     if step is not None:  # factorise before the clock of step 1
         model.system_for(step.modes)
     history, compression = columns(scene), scene.output.compression
     if folder.resume:
-        state = restore(folder, scene, model, plan.total_steps(state), state)
+        state = restore(folder, scene, model, plan.max_steps(), state)
         folder.reopen(model.block, history, compression, state.step)
     else:
         folder.start(dumps(scene_to_dict(scene)), model.block, history, compression)
@@ -197,7 +197,7 @@ def _record(folder, scene, model, stepper, state, report, output, write):
     """A step's files: its row, then (at output steps) its fields and checkpoint."""
     fields = track = checkpoint = None
     if output and write:
-        fields = point_fields(model, report.result)
+        fields = point_fields(model, report.result, state.contact)
         if state.contact.counterface_keys is not None:
             spacing = stepper.counterface_spacing
             track = counterface_mesh(model, state.contact, state.time, spacing)
@@ -218,6 +218,8 @@ def _count(summary, plan, state, report, progress):
     summary.newton_iterations.append(report.iterations)
     summary.residual_histories.append(report.residuals)
     if progress is not None:
+        if state.cycles is not None:
+            changed["cycles"] = (state.cycles.represented, plan.cycles.count)
         progress.update(state.step, state.time, report.iterations, report.residuals[-1], **changed)
 
 

@@ -11,7 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .solve.cycle_state import SECOND
 from .solve.fields import dissipated_energy
+from .solve.schedule import computed_cycle_factors
 
 __all__ = [
     "Column",
@@ -19,6 +21,7 @@ __all__ = [
     "HISTORY_COLUMNS",
     "WEAR_COLUMNS",
     "FRICTION_COLUMNS",
+    "CYCLE_COLUMNS",
     "columns",
     "history_row",
 ]
@@ -34,6 +37,36 @@ def _with_wear(scene):
 
 def _with_friction(scene):
     return scene.law is not None
+
+
+def _with_cycles(scene):
+    return scene.cycles is not None
+
+
+def _with_jumps(scene):
+    return scene.cycles is not None and scene.cycles.tolerance is not None
+
+
+def _represented(model, scene, state, report):
+    """The cycles represented at the end of the step: those of the completed computed
+    cycles and jumps, and the part of the current cycle done (for a fixed factor, times
+    it; a jump's second cycle adds none: it counts when the jump is accepted). 0 before
+    the first cycle."""
+    cycles = state.cycles
+    if cycles.phase == 0 or cycles.kind == SECOND:
+        return cycles.represented
+    length = sum(segment.steps for segment in scene.loads[scene.cycles.first - 1 :])
+    factor = 1.0
+    if scene.cycles.tolerance is None:
+        factor = computed_cycle_factors(scene.cycles)[cycles.computed + 1]
+    return cycles.represented + factor * cycles.phase / length
+
+
+def _jump(model, scene, state, report):
+    """The jump a row belongs to: h on the steps of a jump's second cycle (computed from
+    the trial profile y_n + h k1) and at its end; 0 elsewhere."""
+    cycles = state.cycles
+    return cycles.jump if cycles.kind == SECOND and cycles.phase > 0 else cycles.last_jump
 
 
 @dataclass(frozen=True)
@@ -72,6 +105,9 @@ COLUMNS = (
         lambda model, scene, state, report: dissipated_energy(model, state.contact),
         _with_friction,
     ),
+    Column("cycles", _represented, _with_cycles),
+    Column("jump", _jump, _with_jumps),
+    Column("jump_error", lambda model, scene, state, report: state.cycles.last_error, _with_jumps),
 )
 
 #: the columns of every run
@@ -80,6 +116,8 @@ HISTORY_COLUMNS = tuple(c.name for c in COLUMNS if c.applies is _always)
 WEAR_COLUMNS = tuple(c.name for c in COLUMNS if c.applies is _with_wear)
 #: the columns added with friction (with or without wear)
 FRICTION_COLUMNS = tuple(c.name for c in COLUMNS if c.applies is _with_friction)
+#: the columns added with [cycles] (with a tolerance: also the jumps')
+CYCLE_COLUMNS = tuple(c.name for c in COLUMNS if c.applies in (_with_cycles, _with_jumps))
 
 
 def columns(scene):

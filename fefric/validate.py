@@ -46,6 +46,9 @@ __all__ = [
     "MAX_AUGMENTATIONS",
     "MAX_ACCELERATE",
     "MAX_TURNS",
+    "MAX_CYCLES",
+    "MIN_CYCLE_TOLERANCE",
+    "CYCLE_TOLERANCE_FACTOR",
     "MAX_BETA_POINTS",
     "MAX_Q_VALUES",
     "MAX_FIT_TERMS",
@@ -85,8 +88,15 @@ MAX_ITERATIONS = 500
 MAX_AUGMENTATIONS = 500
 #: Cycle jumping's factor (each computed cycle's wear counts this many times at most).
 MAX_ACCELERATE = 1e6
-#: Turns of one ``arc`` segment.
+#: Turns of one ``arc`` or ``counterface`` segment.
 MAX_TURNS = 1e6
+#: Cycles a run represents (``cycles.count``): with a tolerance only the jumps' cycles
+#: are computed; a wear depth added 1e12 times stays far from overflow.
+MAX_CYCLES = 10**12
+#: ``cycles.tolerance`` at least this, and this many times ``solver.tolerance``: the wear
+#: added per cycle is known to the Newton's accuracy only.
+MIN_CYCLE_TOLERANCE = 1e-8
+CYCLE_TOLERANCE_FACTOR = 1e4
 #: ``fefric diagrams``: sliding directions, wear exponents.
 MAX_BETA_POINTS = 100_000
 MAX_Q_VALUES = 8

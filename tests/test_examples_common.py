@@ -11,11 +11,10 @@ from example_loader import EXAMPLES, load_example
 SCRIPTS = sorted(p.stem for p in EXAMPLES.glob("*.py") if not p.stem.startswith("_"))
 
 
-def test_there_are_the_fifteen_examples():
-    assert len(SCRIPTS) == 15
-    assert {"wear_circle_3d", "fit_jacobs", "cattaneo_mindlin_2d", "friction_map_3d"} <= set(
-        SCRIPTS
-    )
+def test_there_are_the_sixteen_examples():
+    assert len(SCRIPTS) == 16
+    named = {"wear_circle_3d", "fit_jacobs", "cattaneo_mindlin_2d", "friction_map_3d"}
+    assert named | {"pin_on_disc_3d"} <= set(SCRIPTS)
 
 
 @pytest.mark.parametrize("name", SCRIPTS)

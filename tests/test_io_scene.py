@@ -128,7 +128,7 @@ BAD = [
         _set("load.0.duration", 0.0),
         ["load[0].duration = 0.0", "must be in [1e-30, 1e+30]"],
     ),
-    ("cycles_zero", _set("cycles.count", 0), ["cycles.count = 0", "integer in [1, 100000]"]),
+    ("cycles_zero", _set("cycles.count", 0), ["cycles.count = 0", "integer in [1, 1000000000000]"]),
     ("cycles_first", _set("cycles.first", 7), ["cycles.first = 7", "1..2"]),
     (
         "accelerate",

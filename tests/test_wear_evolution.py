@@ -156,7 +156,8 @@ def history_volume(folder):
 
 
 def test_cycle_jumping_error_is_bounded_and_grows_with_k(out_dir):
-    """8 cycles vs 8/k cycles with ``accelerate = k``.
+    """8 cycles computed vs 8/k cycles computed with ``accelerate = k`` (count = 8: the
+    cycles represented).
 
     Where the pressure redistributes (γ = 2) the profile changes by a measured error
     that grows with k and stays bounded (k = 2: ~0.7 %, k = 4: ~2 %). In the linear
@@ -175,7 +176,7 @@ def test_cycle_jumping_error_is_bounded_and_grows_with_k(out_dir):
         per_cycle = np.diff(volume[1::steps_per_cycle])
         assert per_cycle.size == 8
         for k in (2, 4):
-            scene = block_2d(gamma, cycles=(8 // k, 2, float(k)), **args)
+            scene = block_2d(gamma, cycles=(8, 2, float(k)), **args)
             folder = out_dir / f"g{gamma}k{k}"
             wear = final_wear(scene, folder)
             errors[gamma, k] = np.max(np.abs(wear - reference)) / np.max(reference)

@@ -11,7 +11,7 @@ is a pair (keys (m, k) int, depth (m,)).
 
 import numpy as np
 
-__all__ = ["empty_grid", "deposit", "sample"]
+__all__ = ["empty_grid", "deposit", "sample", "combine"]
 
 
 def empty_grid(k):
@@ -57,3 +57,19 @@ def sample(grid, positions, spacing):
     lookup = {tuple(key): d for key, d in zip(keys.tolist(), depth.tolist(), strict=True)}
     values = np.array([lookup.get(tuple(c), 0.0) for c in corners.reshape(-1, k).tolist()])
     return np.sum(weights * values.reshape(weights.shape), axis=1)
+
+
+def combine(grids, weights):
+    """The grid Σ weights[i] · grids[i] on the union of their grid points (the counterface's
+    wear at a cycle jump: increments of different tracks added and scaled)."""
+    k = grids[0][0].shape[1]
+    keys = np.concatenate([g[0] for g in grids]).reshape(-1, k)
+    if len(keys) == 0:
+        return empty_grid(k)
+    values = np.concatenate(
+        [w * np.asarray(g[1], float) for g, w in zip(grids, weights, strict=True)]
+    )
+    unique, inverse = np.unique(keys, axis=0, return_inverse=True)
+    summed = np.zeros(len(unique))
+    np.add.at(summed, inverse.ravel(), values)
+    return unique, summed

@@ -37,6 +37,7 @@ class ContactState:
     counterface_keys: np.ndarray | None = None  # (m, k) grid points of the plane's wear
     counterface_depth: np.ndarray | None = None  # (m,) the plane's wear depth there
     time: float = 0.0  # time of the last converged step
+    angle: float = 0.0  # the counterface's angle about the plane normal at that step
 
     @classmethod
     def initial(cls, tangential_position, augmented=False, wear=False, counterface=False):
@@ -86,21 +87,29 @@ class NodeToPlane:
         g = reference + np.asarray(displacement) @ n - time * (self.plane.velocity @ n)
         return g if state.gap_offset is None else g + state.gap_offset
 
-    def slip_increment(self, displacement, time, state):
-        """Tangential displacement relative to the plane since the last converged step,
-        R_T (u − u_n) − R_T v (t − t_n), from differences of small numbers (a stiff
-        tangential penalty would amplify the rounding of positions R_T (X + u − P))."""
-        rt = self.plane.tangents
+    def slip_increment(self, displacement, time, state, angle=0.0):
+        """Tangential displacement relative to the counterface since the last converged
+        step, in its axes at ``angle``: R_T(φ) (u − u_n − v (t − t_n)) + (R_T(φ) − R_T(φ_n))
+        (x_n − C(t_n)), from differences of small numbers (a stiff tangential penalty would
+        amplify the rounding of positions R_T (X + u − P)); the second term is the turn of
+        the counterface under the node (a pin-on-disc), zero when it does not turn."""
+        rt = self.plane.tangents_at(angle)
         du = np.asarray(displacement) - state.displacement
-        return du @ rt.T - (time - state.time) * (rt @ self.plane.velocity)
+        slip = du @ rt.T - (time - state.time) * (rt @ self.plane.velocity)
+        if angle != state.angle:
+            turned = rt - self.plane.tangents_at(state.angle)
+            axis = self.plane.axis_point + self.plane.velocity * state.time
+            slip = slip + (self.coordinates + state.displacement - axis) @ turned.T
+        return slip
 
-    def response(self, displacement, time, state, tangent=False):
-        """Forces (nc, dim) on the block and the contact response (the return map), with
-        the return map's consistent tangent only if ``tangent`` (Newton's residual
-        evaluations need none: it linearizes with :meth:`linearize`)."""
-        n, rt = self.plane.normal, self.plane.tangents
+    def response(self, displacement, time, state, angle=0.0, tangent=False):
+        """Forces (nc, dim) on the block and the contact response (the return map), the
+        counterface at ``angle``, with the return map's consistent tangent only if
+        ``tangent`` (Newton's residual evaluations need none: it linearizes with
+        :meth:`linearize`)."""
+        n, rt = self.plane.normal, self.plane.tangents_at(angle)
         gap = self.gap(displacement, time, state)
-        slip_increment = self.slip_increment(displacement, time, state)
+        slip_increment = self.slip_increment(displacement, time, state, angle)
         resp = contact_response(
             gap,
             slip_increment,
@@ -115,15 +124,15 @@ class NodeToPlane:
         forces = self.areas[:, None] * (resp.pressure[:, None] * n - resp.traction @ rt)
         return forces, resp
 
-    def return_map_tangent(self, displacement, time, state):
+    def return_map_tangent(self, displacement, time, state, angle=0.0):
         """Forces (nc, dim), the return map's consistent tangent blocks K = −∂f/∂u
         (nc, dim, dim) and the response.
 
         Newton does not use this tangent (it linearizes the complementarity functions,
         :meth:`linearize`, which gives the same K at ``trial_weight`` 1); it is the
         derivative of the forces the tests check by finite differences."""
-        n, rt = self.plane.normal, self.plane.tangents
-        forces, resp = self.response(displacement, time, state, tangent=True)
+        n, rt = self.plane.normal, self.plane.tangents_at(angle)
+        forces, resp = self.response(displacement, time, state, angle, tangent=True)
         stiffness = -resp.dp_dgap[:, None, None] * np.outer(n, n)
         if self.law is not None:
             # Rᵀ (dT/dΔs) R + Rᵀ (dT/dg) ⊗ n, by batched matmul (BLAS) rather than a
@@ -132,19 +141,19 @@ class NodeToPlane:
             stiffness = stiffness + (resp.dT_dgap @ rt)[:, :, None] * n
         return forces, self.areas[:, None, None] * stiffness, resp
 
-    def linearize(self, displacement, time, state, iterate):
+    def linearize(self, displacement, time, state, iterate, angle=0.0):
         """Predicted forces (nc, dim), tangent blocks K = −∂f/∂u (nc, dim, dim) and the
         :class:`fefric.contact.complementarity.Linearization` of the contact laws at the
         traction iterate ``iterate`` (:class:`NodalTractions`), for a Newton step.
 
         The forces are f = A (p n − R_Tᵀ T) with the predicted tractions (p̂, T̂); at
         ``trial_weight`` 1 they and K are those of :meth:`return_map_tangent`."""
-        n, rt = self.plane.normal, self.plane.tangents
+        n, rt = self.plane.normal, self.plane.tangents_at(angle)
         gap = self.gap(displacement, time, state)
         p_trial = -self.penalty_normal * gap
         if state.multiplier is not None:
             p_trial = p_trial + state.multiplier
-        slip = self.slip_increment(displacement, time, state)
+        slip = self.slip_increment(displacement, time, state, angle)
         trial = state.traction + self.penalty_tangential * slip
         rho = np.ones(gap.size) if self.trial_weight is None else self.trial_weight
         lin = linearize(
@@ -169,22 +178,24 @@ class NodeToPlane:
         """The traction iterate of a response (the start of a Newton solve)."""
         return NodalTractions(resp.pressure, resp.traction)
 
-    def commit(self, displacement, time, state, resp):
+    def commit(self, displacement, time, state, resp, angle=0.0):
         """The state after a converged step (trial → committed)."""
         x = self.coordinates + displacement
         closed = resp.pressure > 0.0
         dissipation = np.sum(resp.traction * resp.slip_increment, axis=1)
         return replace(
             state,
-            tangential_position=self.plane.tangential_position(x, time),
+            tangential_position=self.plane.tangential_position(x, time, angle),
             traction=np.where(closed[:, None], resp.traction, 0.0),
             slip=state.slip + resp.slip_increment,
             dissipation=state.dissipation + np.where(resp.status == SLIP, dissipation, 0.0),
             status=resp.status,
             displacement=np.array(displacement),
             time=time,
+            angle=angle,
         )
 
-    def global_vectors(self, local):
-        """Local tangential vectors (nc, k) → global (nc, dim)."""
-        return local @ self.plane.tangents
+    def global_vectors(self, local, angle=0.0):
+        """Local tangential vectors (nc, k), in the counterface's axes at ``angle`` → global
+        (nc, dim)."""
+        return local @ self.plane.tangents_at(angle)

@@ -1,4 +1,12 @@
-"""The rigid plane: a point, a unit normal into the block, an optional velocity."""
+"""The rigid plane: a point, a unit normal into the block, an optional velocity, and the
+axis its counterface turns about (a pin-on-disc's disc).
+
+The plane's own frame (the counterface's) moves with it: it translates with ``velocity``
+and turns by an angle φ about the axis through ``center`` along the normal. The friction
+and wear laws' axes are the rows of :meth:`RigidPlane.tangents_at` (φ), and a point's
+tangential coordinates are those of the counterface's material point under it, so that
+a slip is always relative to the counterface and in its axes.
+"""
 
 from dataclasses import dataclass
 from functools import cached_property
@@ -40,23 +48,27 @@ def tangent_basis(normal):
 @dataclass(frozen=True)
 class RigidPlane:
     """A rigid plane through ``point`` with unit ``normal`` (into the block), moving with
-    ``velocity`` (tangential). Local coordinates of a point x at time t are
-    (R_T (x − P(t)), n·(x − P(t))), P(t) = point + velocity t.
+    ``velocity`` (tangential) and turned by φ about the axis through ``center`` along the
+    normal (default: through ``point``). Local coordinates of a point x at time t and
+    angle φ are (R_T(φ) (x − C(t)) + R_T (C − P), n·(x − P(t))), P(t) = point + velocity t,
+    C(t) = center + velocity t; at φ = 0 they are (R_T (x − P(t)), n·(x − P(t))).
     """
 
     point: np.ndarray
     normal: np.ndarray
     velocity: np.ndarray
+    center: np.ndarray | None = None
 
     @classmethod
-    def from_arrays(cls, point, normal, velocity=None):
+    def from_arrays(cls, point, normal, velocity=None, center=None):
         """A plane from array-likes; ``normal`` of any length is normalised (a scene's
         plane is normalised by the scene check and built directly)."""
         normal = np.asarray(normal, dtype=float)
         normal = normal / np.linalg.norm(normal)
         point = np.asarray(point, dtype=float)
         velocity = np.zeros_like(point) if velocity is None else np.asarray(velocity, float)
-        return cls(point, normal, velocity)
+        center = None if center is None else np.asarray(center, dtype=float)
+        return cls(point, normal, velocity, center)
 
     @property
     def dim(self):
@@ -72,10 +84,41 @@ class RigidPlane:
     def origin(self, time):
         return self.point + self.velocity * time
 
+    @property
+    def axis_point(self):
+        """The point the counterface turns about (at time 0)."""
+        return self.point if self.center is None else self.center
+
+    def tangents_at(self, angle):
+        """(dim − 1, dim): the counterface's axes turned by ``angle`` about the normal,
+        t1(φ) = cos φ t1 + sin φ t2, t2(φ) = −sin φ t1 + cos φ t2 (``tangents`` at 0)."""
+        if angle == 0.0:
+            return self.tangents
+        c, s = np.cos(angle), np.sin(angle)
+        return np.array([[c, s], [-s, c]]) @ self.tangents
+
     def gap(self, x, time):
-        """Normal gap n·(x − P(t)) of points x (…, dim); negative = penetration."""
+        """Normal gap n·(x − P(t)) of points x (…, dim); negative = penetration (a turn
+        about the normal moves no point off the plane)."""
         return (np.asarray(x) - self.origin(time)) @ self.normal
 
-    def tangential_position(self, x, time):
-        """Tangential coordinates R_T (x − P(t)), shape (…, dim − 1)."""
-        return (np.asarray(x) - self.origin(time)) @ self.tangents.T
+    def tangential_position(self, x, time, angle=0.0):
+        """Tangential coordinates of points x (…, dim) in the counterface's frame at
+        (time, angle), shape (…, dim − 1) (see the class docstring)."""
+        x = np.asarray(x)
+        if angle == 0.0:
+            return (x - self.origin(time)) @ self.tangents.T
+        axis = self.axis_point + self.velocity * time
+        offset = (self.axis_point - self.point) @ self.tangents.T
+        return (x - axis) @ self.tangents_at(angle).T + offset
+
+    def global_position(self, local, time, angle=0.0):
+        """The points (…, dim) on the plane with tangential coordinates ``local``
+        (…, dim − 1) at (time, angle): the inverse of :meth:`tangential_position`."""
+        local = np.asarray(local, dtype=float)
+        if angle == 0.0:
+            return self.origin(time) + local @ self.tangents
+        axis = self.axis_point + self.velocity * time
+        offset = (self.axis_point - self.point) @ self.tangents.T
+        in_plane = axis - ((axis - self.origin(time)) @ self.normal) * self.normal
+        return in_plane + (local - offset) @ self.tangents_at(angle)

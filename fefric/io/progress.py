@@ -48,6 +48,7 @@ class ProgressBar:
         self.clock = clock or _time.monotonic
         self.t0 = self.clock()
         self._bar_open = False
+        self.cycles = None  # (represented, count) of a run with [cycles]
         try:
             self.tty = bool(self.stream.isatty())
         except (AttributeError, ValueError):
@@ -68,7 +69,11 @@ class ProgressBar:
         return (self.clock() - self.t0) / done * (self.total - self.done)
 
     def _bar(self, text):
-        filled = round(self.width * self.done / max(self.total, 1))
+        cycles = self.cycles
+        if cycles is not None:  # the cycles represented, not the steps computed
+            filled = round(self.width * min(cycles[0] / max(cycles[1], 1), 1.0))
+        else:
+            filled = round(self.width * self.done / max(self.total, 1))
         bar = "#" * filled + "." * (self.width - filled)
         self.stream.write(f"\r[{bar}] {text}\x1b[K")
         self.stream.flush()
@@ -112,17 +117,28 @@ class Progress(ProgressBar):
     def __init__(self, total_steps, quiet=False, stream=None, start_step=0, clock=None):
         super().__init__(total_steps, start_step, quiet, stream, clock)
 
-    def update(self, step, time, iterations, residual=None, total=None):
+    def update(self, step, time, iterations, residual=None, total=None, cycles=None):
         """A step converged: its number (1-based), time, Newton iterations, residual;
         ``total``: the run's steps as now estimated (a plan that chooses its steps as it
-        goes), else unchanged."""
+        goes), else unchanged; ``cycles``: (represented, count) of a run with [cycles],
+        which the bar then counts.
+
+        >>> import io
+        >>> out = io.StringIO()
+        >>> p = Progress(10, stream=out, clock=iter(range(10)).__next__)
+        >>> p.update(4, time=2.0, iterations=1, cycles=(250.0, 1000))
+        >>> print(out.getvalue(), end="")
+        step 4/10  cycle 250/1000  t = 2  Newton 1  ETA 0:00:02
+        """
         self.done = int(step)
         if total is not None:
             self.total = int(total)
+        self.cycles = cycles
         if self.quiet:
             return
         eta = self.eta()
-        text = f"step {self.done}/{self.total}  t = {time:.6g}  Newton {iterations}"
+        counted = "" if cycles is None else f"  cycle {cycles[0]:.6g}/{cycles[1]}"
+        text = f"step {self.done}/{self.total}{counted}  t = {time:.6g}  Newton {iterations}"
         if residual is not None:
             text += f"  residual {residual:.2e}"
         text += f"  ETA {format_duration(eta) if eta is not None else '?'}"

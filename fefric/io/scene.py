@@ -15,6 +15,7 @@ law tables by :mod:`fefric.laws`.
 """
 
 import copy
+import math
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -25,6 +26,7 @@ from fefric.fem import check_facing
 from fefric.io.scene_loads import (
     Cycles,
     LoadSegment,
+    check_cycles,
     cycles_table,
     load_segments,
     loads_to_dict,
@@ -135,13 +137,16 @@ class Scene:
 
     @property
     def total_steps(self):
-        """Steps over all load segments and their cycles."""
+        """Steps over all load segments and their computed cycles (with a tolerance, those
+        of two cycles: the jumps are chosen as the run goes)."""
         if self.cycles is None:
             return sum(segment.steps for segment in self.loads)
         first = self.cycles.first - 1
         once = sum(segment.steps for segment in self.loads[:first])
         repeated = sum(segment.steps for segment in self.loads[first:])
-        return once + self.cycles.count * repeated
+        if self.cycles.tolerance is not None:
+            return once + min(self.cycles.count, 2) * repeated
+        return once + math.ceil(self.cycles.count / self.cycles.accelerate) * repeated
 
 
 def load_scene(path):
@@ -210,14 +215,18 @@ def _scene(d, file, base_dir):
     plane = plane_settings(check_table(d.get("plane", {}), "plane"), mesh.dim)
     if mesh.block is not None:
         check_facing(mesh.block, plane.normal)
+    cycles = cycles_table(d.get("cycles"), loads, d.get("load"))
+    solver = solver_settings(check_table(d.get("solver", {}), "solver"))
+    check_cycles(cycles, solver.tolerance, wear_law, plane.velocity)
+    _check_counterface_centres(loads, d.get("load"))
     return Scene(
         mesh=mesh,
         material=material_settings(check_table(d.get("material", {}), "material")),
         plane=plane,
         contact=contact_settings(check_table(d.get("contact", {}), "contact")),
         loads=loads,
-        cycles=cycles_table(d.get("cycles"), loads, d.get("load")),
-        solver=solver_settings(check_table(d.get("solver", {}), "solver")),
+        cycles=cycles,
+        solver=solver,
         output=output_settings(check_table(d.get("output", {}), "output")),
         friction=friction,
         wear=wear,
@@ -225,6 +234,20 @@ def _scene(d, file, base_dir):
         wear_law=wear_law,
         file=None if file is None else str(file),
     )
+
+
+def _check_counterface_centres(loads, tables):
+    """The counterface turns about one axis: every segment that turns it names the same
+    centre."""
+    turning = [i for i, segment in enumerate(loads) if segment.counterface is not None]
+    for i in turning[1:]:
+        if loads[i].counterface[0] != loads[turning[0]].counterface[0]:
+            raise InputError(
+                f"load[{i}].counterface.center",
+                list(loads[i].counterface[0]),
+                f"must be load[{turning[0]}]'s, {list(loads[turning[0]].counterface[0])}: "
+                "the counterface turns about one axis",
+            )
 
 
 def _check_contact_law(table, law):
@@ -281,5 +304,5 @@ def scene_to_dict(scene):
     if scene.wear is not None:
         d["wear"] = copy.deepcopy(scene.wear)
     if scene.cycles is not None:
-        d["cycles"] = asdict(scene.cycles)
+        d["cycles"] = {k: v for k, v in asdict(scene.cycles).items() if v is not None}
     return d

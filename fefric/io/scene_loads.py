@@ -5,18 +5,23 @@ A segment gives each component of the loaded boundary a mode (a
 value.
 """
 
+import math
 from dataclasses import dataclass
 
 from fefric.errors import InputError
 from fefric.fem.constraints import LoadMode
 from fefric.validate import (
+    CYCLE_TOLERANCE_FACTOR,
     MAX_ACCELERATE,
+    MAX_CYCLES,
     MAX_STEPS,
     MAX_TURNS,
+    MIN_CYCLE_TOLERANCE,
     MISSING,
     Shown,
     check_keys,
     check_table,
+    choice,
     coordinate,
     integer,
     number,
@@ -24,7 +29,15 @@ from fefric.validate import (
     vector,
 )
 
-__all__ = ["LoadSegment", "Cycles", "load_segments", "cycles_table", "loads_to_dict"]
+__all__ = [
+    "LoadSegment",
+    "Cycles",
+    "UNTIL",
+    "load_segments",
+    "cycles_table",
+    "check_cycles",
+    "loads_to_dict",
+]
 
 DISPLACEMENT, FORCE, FREE = LoadMode.DISPLACEMENT, LoadMode.FORCE, LoadMode.FREE
 
@@ -41,6 +54,8 @@ class LoadSegment:
     ``modes[c]`` is the :class:`~fefric.fem.LoadMode` of component c of the loaded
     boundary (global axes); ``values[c]`` the end value (None when free).
     ``arc = ((cx, cy), turns)``: components 0, 1 turn about the centre.
+    ``counterface = ((cx, cy, cz), turns)``: the plane turns by ``turns`` turns about the
+    axis through the centre along its normal (3D; a pin-on-disc's disc).
     """
 
     steps: int
@@ -48,16 +63,32 @@ class LoadSegment:
     values: tuple[float | None, ...]
     duration: float = 1.0
     arc: tuple | None = None
+    counterface: tuple | None = None
+
+
+#: ``[cycles] until``: run ``count`` cycles, or stop at the steady state of the wear
+UNTIL = ("count", "steady")
 
 
 @dataclass(frozen=True)
 class Cycles:
-    """``[cycles]``: the segments ``first``..last (1-based) repeated ``count`` times; the
-    wear of each computed cycle stands for ``accelerate`` cycles (cycle jumping)."""
+    """``[cycles]``: the segments ``first``..last (1-based) form a cycle, and the run
+    represents ``count`` cycles of them.
+
+    ``accelerate`` = k: each computed cycle's wear stands for k cycles (a fixed factor:
+    ⌈count / k⌉ cycles are computed). ``tolerance``: the cycles computed and the jumps
+    between them are chosen so that the wear depth's error stays within ``tolerance``
+    of the largest depth (:mod:`fefric.solve.cycle_jumps`). ``until = "steady"``: the
+    run stops once the wear added per cycle is the same at every node that carries load,
+    within ``steady_tolerance`` of its mean (at most ``count`` cycles).
+    """
 
     count: int = 1
     first: int = 1
     accelerate: float = 1.0
+    tolerance: float | None = None
+    until: str = "count"
+    steady_tolerance: float = 1e-2
 
 
 @dataclass(frozen=True)
@@ -122,35 +153,115 @@ def _check_total_steps(total, segments, key=None, value=None):
         key,
         value,
         f"the run would have {total:,} steps; at most {MAX_STEPS:,} are allowed (use fewer, "
-        "longer steps, or cycles.accelerate to let each computed cycle count for several)",
+        "longer steps, or cycles.tolerance to jump over cycles, or cycles.accelerate to let each "
+        "computed cycle count for several)",
     )
 
 
 def cycles_table(t, segments, tables=None):
     """The :class:`Cycles` of a ``[cycles]`` table (None if absent), for the load
-    ``segments`` (their ``[[load]]`` tables for messages)."""
+    ``segments`` (their ``[[load]]`` tables for messages). :func:`check_cycles` then
+    checks it against the rest of the scene."""
     if t is None:
         return None
     n_segments = len(segments)
     check_table(t, "cycles")
-    check_keys(t, ("count", "first", "accelerate"), "cycles")
+    keys = ("count", "first", "accelerate", "tolerance", "until", "steady_tolerance")
+    check_keys(t, keys, "cycles")
     d = Cycles()
-    count = integer(t.get("count", d.count), "cycles.count", low=1, high=MAX_STEPS)
+    count = integer(t.get("count", d.count), "cycles.count", low=1, high=MAX_CYCLES)
     first = integer(t.get("first", d.first), "cycles.first", low=1)
     if first > n_segments:
         raise InputError("cycles.first", first, f"must be a load segment, 1..{n_segments}")
     accelerate = number(
         t.get("accelerate", d.accelerate), "cycles.accelerate", low=1.0, high=MAX_ACCELERATE
     )
+    tolerance = None
+    if "tolerance" in t:
+        tolerance = number(t["tolerance"], "cycles.tolerance", low=0.0, high=0.5, low_open=True)
+        if "accelerate" in t:
+            raise InputError(
+                "cycles.accelerate",
+                t["accelerate"],
+                "cycles.tolerance chooses the jumps itself: give either accelerate (a fixed "
+                "factor) or tolerance, not both",
+            )
+    until = choice(t.get("until", d.until), "cycles.until", UNTIL)
+    steady = number(
+        t.get("steady_tolerance", d.steady_tolerance),
+        "cycles.steady_tolerance",
+        low=0.0,
+        high=1.0,
+        low_open=True,
+    )
     once = sum(segment.steps for segment in segments[: first - 1])
     repeated = sum(segment.steps for segment in segments[first - 1 :])
-    _check_total_steps(once + count * repeated, segments, "cycles.count", count)
+    if tolerance is None:  # the steps of the computed cycles are known in advance
+        computed = math.ceil(count / accelerate)
+        _check_total_steps(once + computed * repeated, segments, "cycles.count", count)
     if count > 1:  # the repeated block starts again after its last segment
         dim = len(segments[0].modes)
         tables = tables if tables is not None else [{} for _ in segments]
         wrap = f" (the last segment, before [cycles] repeats load[{first - 1}])"
         _check_mode_change(segments, tables, n_segments - 1, first - 1, dim, wrap)
-    return Cycles(count=count, first=first, accelerate=accelerate)
+    return Cycles(count, first, accelerate, tolerance, until, steady)
+
+
+def check_cycles(cycles, solver_tolerance, wear_law, plane_velocity):
+    """``[cycles]`` against the rest of the scene: a tolerance the Newton's can resolve,
+    a steady state of something that wears, cycles that repeat."""
+    if cycles is None:
+        return
+    if cycles.tolerance is not None:
+        smallest = max(MIN_CYCLE_TOLERANCE, CYCLE_TOLERANCE_FACTOR * solver_tolerance)
+        if cycles.tolerance < smallest:
+            raise InputError(
+                "cycles.tolerance",
+                cycles.tolerance,
+                f"must be at least {smallest:.3g} ({CYCLE_TOLERANCE_FACTOR:.0e} × "
+                f"solver.tolerance = {solver_tolerance:.3g}, and {MIN_CYCLE_TOLERANCE:g}): "
+                "the wear added per cycle is only known to the Newton's accuracy",
+            )
+        if wear_law is None:
+            raise InputError(
+                "cycles.tolerance",
+                cycles.tolerance,
+                "bounds the error of the wear: it needs [wear]",
+            )
+        if any(v != 0.0 for v in plane_velocity):
+            raise InputError(
+                "cycles.tolerance",
+                cycles.tolerance,
+                "jumps over cycles that repeat: a plane moving with plane.velocity makes every "
+                "cycle different (slide the block with [[load]] displacements, or turn the "
+                "counterface)",
+            )
+    if cycles.until == "steady" and wear_law is None:
+        raise InputError(
+            "cycles.until", "steady", "is the steady state of the wear: it needs a [wear] table"
+        )
+
+
+def _counterface(t, key, dim):
+    """``((cx, cy, cz), turns)`` of a segment's ``counterface`` table (None if absent)."""
+    if t is None:
+        return None
+    if dim != 3:
+        raise InputError(
+            key,
+            Shown("{...}"),
+            "turns the plane about its normal, which needs a 3D block (in 2D the plane has "
+            "no axis to turn about)",
+        )
+    check_table(t, key)
+    check_keys(t, ("center", "turns"), key)
+    centre = vector(t.get("center", [0.0, 0.0, 0.0]), f"{key}.center", length=3, item=coordinate)
+    if "turns" not in t:
+        raise InputError(f"{key}.turns", MISSING, "required: the turns of the plane, not 0")
+    turns = number(t["turns"], f"{key}.turns", low=-MAX_TURNS, high=MAX_TURNS)
+    if turns == 0.0:
+        raise InputError(f"{key}.turns", turns, "must not be 0 (a number of turns, ±)")
+    return (tuple(centre), turns)
 
 
 def _arc(t, key, modes):
@@ -171,7 +282,7 @@ def _arc(t, key, modes):
 
 
 def _segment(t, key, dim):
-    check_keys(t, ("steps", "duration", DISPLACEMENT, FORCE, "arc"), key)
+    check_keys(t, ("steps", "duration", DISPLACEMENT, FORCE, "arc", "counterface"), key)
     if "steps" not in t:
         raise InputError(f"{key}.steps", MISSING, "required: an integer >= 1")
     steps = integer(t["steps"], f"{key}.steps", low=1)
@@ -199,8 +310,14 @@ def _segment(t, key, dim):
             modes.append(FREE)
             values.append(None)
     arc = _arc(t.get("arc"), f"{key}.arc", modes)
+    counterface = _counterface(t.get("counterface"), f"{key}.counterface", dim)
     return LoadSegment(
-        steps=steps, modes=tuple(modes), values=tuple(values), duration=duration, arc=arc
+        steps=steps,
+        modes=tuple(modes),
+        values=tuple(values),
+        duration=duration,
+        arc=arc,
+        counterface=counterface,
     )
 
 
@@ -217,5 +334,8 @@ def loads_to_dict(loads):
                 ]
         if segment.arc is not None:
             t["arc"] = {"center": list(segment.arc[0]), "turns": segment.arc[1]}
+        if segment.counterface is not None:
+            centre, turns = segment.counterface
+            t["counterface"] = {"center": list(centre), "turns": turns}
         tables.append(t)
     return tables

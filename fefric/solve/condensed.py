@@ -131,6 +131,12 @@ class CondensedPath:
         z[idx] = x
         return z
 
+    def contact_compliance(self, blocks, forces):
+        """(nc, dim, m): (H + K_c)⁻¹ f for m sets of contact forces ``forces`` (nc, dim, m),
+        with a factorization of J of its own (the kept ones stay as they are)."""
+        factor = self.jacobian.base.factor(blocks)
+        return factor.solve(forces.reshape(-1, forces.shape[-1])).reshape(forces.shape)
+
     def statistics(self):
         """:class:`fefric.solve.paths.PathStatistics` of the path's corrections."""
         stats = self.jacobian.stats

@@ -42,21 +42,24 @@ def symmetric_components(tensor):
     return tensor[..., rows, columns]
 
 
-def point_fields(model, step_result):
+def point_fields(model, step_result, contact=None):
     """Point data of a step (arrays over all nodes); only what the scene has.
 
     A frictionless scene has no slip, dissipation or stick/slip state; wear fields
     appear only with wear. The Cauchy stress is symmetric: its six components, in the
     order of :data:`STRESS_COMPONENTS` (plane strain has σzz = ν(σxx + σyy)).
+    ``contact``: the contact state whose slip, dissipation and wear are shown (default
+    the step's; a cycle jump after the step changes them).
     """
     dim = model.dim
     u = step_result.displacement.reshape(-1, dim)
     stress = model.stress_recovery(step_result.displacement)
-    resp, state = step_result.response, step_result.state
+    resp = step_result.response
+    state = step_result.state if contact is None else contact
     node_to_plane = model.node_to_plane
     pressure = resp.pressure
     traction = pressure[:, None] * node_to_plane.plane.normal - node_to_plane.global_vectors(
-        resp.traction
+        resp.traction, state.angle
     )
     fields = {
         "displacement": u,
@@ -67,7 +70,8 @@ def point_fields(model, step_result):
         "contact_status": _on_contact(model, resp.status.astype(np.int32)),
     }
     if not model.frictionless:
-        fields["slip"] = _on_contact(model, node_to_plane.global_vectors(state.slip), dim)
+        slip = node_to_plane.global_vectors(state.slip, state.angle)
+        fields["slip"] = _on_contact(model, slip, dim)
         fields["dissipation"] = _on_contact(model, state.dissipation)
     if state.wear is not None:
         fields["wear_depth"] = _on_contact(model, state.wear)
@@ -77,12 +81,13 @@ def point_fields(model, step_result):
 def counterface_mesh(model, state, time, spacing):
     """The counterface's wear field as a mesh: (points (m, 3), cells, type, depth).
 
-    Grid points in global coordinates at ``time`` (the plane carries its track); quads
-    (3D) or lines (2D) between neighbouring grid points that all exist.
+    Grid points in global coordinates at ``time`` and the state's angle (the plane carries
+    its track, and turns it); quads (3D) or lines (2D) between neighbouring grid points
+    that all exist.
     """
     keys, depth = state.counterface_keys, state.counterface_depth
     plane = model.node_to_plane.plane
-    points = plane.origin(time) + (keys * spacing) @ plane.tangents
+    points = plane.global_position(keys * spacing, time, state.angle)
     index = {tuple(k): i for i, k in enumerate(keys.tolist())}
     if keys.shape[1] == 1:
         steps = [(0,), (1,)]

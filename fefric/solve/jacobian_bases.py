@@ -147,10 +147,15 @@ class SparseBase:
         np.add.at(self._values, _positions(pattern, k_rows, k_cols), k_values)
         self._positions = _positions(pattern, rows, cols)
 
-    def factor(self, blocks):
+    def matrix_at(self, blocks):
+        """J = K̄ + P blockdiag(blocks) Pᵀ in the stored pattern (the upper triangle of a
+        symmetric J that PARDISO factors)."""
         data = self._values.copy()
         np.add.at(data, self._positions, np.asarray(blocks).ravel()[self._keep])
-        jac = sp.csr_matrix((data, self._indices, self._indptr), shape=(self.n, self.n))
+        return sp.csr_matrix((data, self._indices, self._indptr), shape=(self.n, self.n))
+
+    def factor(self, blocks):
+        jac = self.matrix_at(blocks)
         try:
             factor = self.refactorization.factor(jac)
         except PardisoError as err:  # singular or not positive definite

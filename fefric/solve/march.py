@@ -19,6 +19,7 @@ import numpy as np
 from ..contact.nodes import ContactState
 from ..errors import ConvergenceError
 from ..interrupts import check as check_interrupt
+from .cycle_state import CycleState
 from .fields import contact_measures, resultants
 from .stepping import StepResult, Trend
 
@@ -40,6 +41,7 @@ class MarchState:
     contact: ContactState  # the committed contact history
     trend: Trend | None = None  # the last increment: the predictor of the next step
     wear_volume: float = 0.0  # worn volume of both bodies since the start
+    cycles: CycleState | None = None  # where the march is in its [cycles] (and its jump)
 
 
 @dataclass(frozen=True)
@@ -103,6 +105,7 @@ def advance(model, stepper, state, step, interior=True):
         contact=result.state,
         trend=result.trend,
         wear_volume=state.wear_volume + result.wear_volume_increment,
+        cycles=state.cycles,
     )
     wall = _time.perf_counter() - clock
     columns = {**resultants(model, result), **contact_measures(model, result)}
@@ -112,14 +115,20 @@ def advance(model, stepper, state, step, interior=True):
 def march(model, stepper, plan, state, every=1):
     """The steps of ``plan`` after ``state``, solved one by one: yields (the state after
     each step, its report, whether it is an output step). Output steps (every ``every``-th
-    and the plan's last) have the displacement everywhere; the others on the contact
-    DOFs only (``advance(interior=False)``). A Ctrl-C or SIGTERM of the run stops it
-    before a step (:mod:`fefric.interrupts`)."""
+    and the last) have the displacement everywhere; the others on the contact DOFs only
+    (``advance(interior=False)``). A step the plan says may be the last is solved
+    everywhere, and is an output step when it is. Before and after each step the plan
+    updates its own part of the state (``plan.before_step``, ``plan.after_step``: a
+    cycle's bookkeeping, a jump). A Ctrl-C
+    or SIGTERM of the run stops it before a step (:mod:`fefric.interrupts`)."""
     while (step := plan.next_step(state)) is not None:
         check_interrupt()
-        output = step.number % every == 0 or plan.is_last(step)
+        every_th = step.number % every == 0
         # the loaded face's mean displacement (history.csv) needs the interior DOFs where
         # a component there is a force or free
-        interior = output or any(mode != "displacement" for mode in step.modes)
-        state, report = advance(model, stepper, state, step, interior=interior)
-        yield state, report, output
+        loaded_free = any(mode != "displacement" for mode in step.modes)
+        interior = every_th or loaded_free or plan.is_last(step)
+        state = plan.before_step(state, step)
+        after, report = advance(model, stepper, state, step, interior=interior)
+        state = plan.after_step(model, stepper, state, after, step, report)
+        yield state, report, every_th or plan.next_step(state) is None

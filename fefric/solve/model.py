@@ -151,8 +151,12 @@ def build_model(scene, solver_kind=None, backend=None):
         check_facing(block, scene.plane.normal)
     nodes = block.contact_nodes
     E, nu = scene.material.E, scene.material.nu
+    turning = [s.counterface[0] for s in scene.loads if s.counterface is not None]
     plane = RigidPlane(
-        np.array(scene.plane.point), np.array(scene.plane.normal), np.array(scene.plane.velocity)
+        np.array(scene.plane.point),
+        np.array(scene.plane.normal),
+        np.array(scene.plane.velocity),
+        np.array(turning[0], dtype=float) if turning else None,
     )
     scale = E / block.h_contact
     K = stiffness_matrix(block, E, nu)

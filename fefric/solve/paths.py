@@ -69,6 +69,11 @@ class CorrectionPath(Protocol):
         """The reduced z of the last iterate (off the contact DOFs ``z0`` when
         ``interior`` is False, where the path allows it)."""
 
+    def contact_compliance(self, blocks, forces):
+        """(nc, dim, m): the contact DOFs' answer Pᵀ J⁻¹ P f to m sets of contact forces
+        (nc, dim, m), J at the tangent ``blocks`` (the wear's pressure sensitivities,
+        ``fefric.solve.wear_sensitivity``), leaving the path's kept state as it is."""
+
     def warm_state(self):
         """Arrays that let a resumed run take the same iterates (for a checkpoint)."""
 

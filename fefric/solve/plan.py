@@ -8,6 +8,7 @@ progress display and the resume checks take.
 
 from typing import Protocol
 
+from .cycle_plan import CyclePlan
 from .schedule import Step, schedule
 
 __all__ = ["Plan", "SchedulePlan", "scene_plan"]
@@ -24,7 +25,20 @@ class Plan(Protocol):
         (exact for a fixed schedule)."""
 
     def is_last(self, step) -> bool:
-        """Whether ``step`` ends the march (its fields and a checkpoint are written)."""
+        """Whether ``step`` may end the march (it is solved everywhere, for its fields)."""
+
+    def max_steps(self) -> int:
+        """An upper bound of the number of steps (a checkpoint's step is at most this)."""
+
+    def start(self, state):
+        """The march's first state, with the plan's own bookkeeping."""
+
+    def before_step(self, state, step):
+        """The state ``step`` is solved from (the plan may change its own part)."""
+
+    def after_step(self, model, stepper, before, after, step, report):
+        """The state after ``step`` (solved from ``before`` to ``after``) with the plan's
+        own part updated."""
 
 
 class SchedulePlan:
@@ -45,7 +59,29 @@ class SchedulePlan:
         """``step`` is the schedule's last."""
         return step.number == len(self.steps)
 
+    def max_steps(self):
+        """The number of steps."""
+        return len(self.steps)
 
-def scene_plan(scene, dim):
-    """The plan of a scene: its load segments and ``[cycles]`` as a fixed schedule."""
-    return SchedulePlan(schedule(scene.loads, dim, scene.cycles))
+    @staticmethod
+    def start(state):
+        """The state itself: a schedule keeps no bookkeeping of its own."""
+        return state
+
+    @staticmethod
+    def before_step(state, step):
+        """The state itself."""
+        return state
+
+    @staticmethod
+    def after_step(model, stepper, before, after, step, report):
+        """The state after the step, unchanged."""
+        return after
+
+
+def scene_plan(scene, dim, spacing=1.0):
+    """The plan of a scene: its load segments as a fixed schedule, or with ``[cycles]`` a
+    :class:`~fefric.solve.cycle_plan.CyclePlan` (``spacing``: the counterface grid's)."""
+    if scene.cycles is not None:
+        return CyclePlan(scene.loads, dim, scene.cycles, spacing)
+    return SchedulePlan(schedule(scene.loads, dim))

@@ -37,3 +37,15 @@ class ReducedIterate:
     def finish(x, forces, z0, interior=True):
         """The iterate is z itself."""
         return x
+
+    def contact_compliance(self, blocks, forces):
+        """(nc, dim, m): the contact DOFs' answer Pᵀ J⁻¹ P f to m sets of contact forces
+        ``forces`` (nc, dim, m), by one correction each (to 1e-12)."""
+        zeros = np.zeros(self.stiffness.shape[0])
+        columns = [
+            self.contact_displacement(
+                self.correct(blocks, self.subtract_forces(zeros, -forces[..., k]), 1e-12)
+            )
+            for k in range(forces.shape[-1])
+        ]
+        return np.stack(columns, axis=-1)

@@ -1,10 +1,11 @@
 """The load schedule: piecewise-linear (or circular) paths of the loaded boundary."""
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Step", "schedule"]
+__all__ = ["Step", "schedule", "segment_steps", "computed_cycle_factors"]
 
 
 @dataclass(frozen=True)
@@ -13,7 +14,9 @@ class Step:
 
     ``values[c]`` is a displacement or a total force according to ``modes[c]`` (NaN for
     a free component); ``wear_factor`` is the number of physical cycles the step's wear
-    stands for (cycle jumping), ``cycle`` its cycle (0 outside the repeated block).
+    stands for (a fixed cycle factor), ``cycle`` its computed cycle (0 outside the
+    repeated block, then 1, 2, ...), ``angle`` the counterface's angle about the plane
+    normal at the step's end (radians, cumulative).
     """
 
     number: int
@@ -23,6 +26,7 @@ class Step:
     segment: int
     cycle: int = 0
     wear_factor: float = 1.0
+    angle: float = 0.0
 
 
 def _end_values(segment):
@@ -49,14 +53,60 @@ def _segment_values(segment, begin, frac):
     return values
 
 
-def schedule(loads, dim, cycles=None):
-    """The steps of the load segments (``Scene.loads``) and the optional ``[cycles]``.
+def segment_steps(loads, order, dim, factors=None, first_number=1, time=0.0, start=None, angle=0.0):
+    """The steps of the segments in ``order`` ((segment index, cycle) pairs), numbered from
+    ``first_number``, from ``time``, the loaded boundary's values ``start`` (zero) and the
+    counterface ``angle``; ``factors`` maps a cycle to its wear factor (default 1).
 
-    Each segment moves from the previous segment's end values (zero at the start) to its
-    own values in ``steps`` equal steps over ``duration`` (linearly, or along an arc).
+    Each segment moves from the previous segment's end values to its own values in
+    ``steps`` equal steps over ``duration`` (linearly, or along an arc), and turns the
+    counterface by its ``counterface`` turns."""
+    steps = []
+    start = np.zeros(dim) if start is None else np.asarray(start, dtype=float)
+    for i, cycle in order:
+        segment = loads[i]
+        end = _end_values(segment)
+        begin = np.where(np.isnan(end), np.nan, start)
+        factor = 1.0 if factors is None else factors.get(cycle, 1.0)
+        turns = 0.0 if segment.counterface is None else segment.counterface[1]
+        for k in range(1, segment.steps + 1):
+            frac = k / segment.steps
+            steps.append(
+                Step(
+                    first_number + len(steps),
+                    time + frac * segment.duration,
+                    _segment_values(segment, begin, frac),
+                    tuple(segment.modes),
+                    i,
+                    cycle,
+                    factor,
+                    angle + 2.0 * np.pi * turns * frac,
+                )
+            )
+        time += segment.duration
+        angle += 2.0 * np.pi * turns
+        start = np.where(np.isnan(end), 0.0, steps[-1].values)
+    return steps
+
+
+def computed_cycle_factors(cycles):
+    """{computed cycle: the cycles its wear stands for} of a fixed factor k: ⌈count / k⌉
+    computed cycles of k each, the last of what is left of ``count``."""
+    k = cycles.accelerate
+    computed = math.ceil(cycles.count / k)
+    factors = {c: k for c in range(1, computed + 1)}
+    factors[computed] = cycles.count - k * (computed - 1)
+    return factors
+
+
+def schedule(loads, dim, cycles=None):
+    """The steps of the load segments (``Scene.loads``) and the optional ``[cycles]`` with
+    a fixed cycle factor.
+
     With ``cycles`` (a ``Scene.cycles``: ``count``, ``first``, ``accelerate``) the
-    segments from ``first`` (1-based) to the last are repeated ``count`` times; each
-    step's wear then stands for ``accelerate`` cycles.
+    segments from ``first`` (1-based) to the last form a cycle, computed ⌈count /
+    accelerate⌉ times; each computed cycle's wear stands for ``accelerate`` cycles (the
+    last for what is left of ``count``).
 
     >>> from fefric.io.scene_loads import LoadSegment
     >>> press = LoadSegment(steps=2, modes=("displacement",) * 2, values=(0.0, -0.1))
@@ -65,27 +115,11 @@ def schedule(loads, dim, cycles=None):
     """
     first = 1 if cycles is None else cycles.first
     order = [(i, 0) for i in range(first - 1)]
-    for c in range(1 if cycles is None else cycles.count):
-        order += [(i, c + 1) for i in range(first - 1, len(loads))]
-    steps, start, time = [], np.zeros(dim), 0.0
-    for i, cycle in order:
-        segment = loads[i]
-        end = _end_values(segment)
-        begin = np.where(np.isnan(end), np.nan, start)
-        factor = cycles.accelerate if cycles is not None and cycle > 0 else 1.0
-        for k in range(1, segment.steps + 1):
-            frac = k / segment.steps
-            steps.append(
-                Step(
-                    len(steps) + 1,
-                    time + frac * segment.duration,
-                    _segment_values(segment, begin, frac),
-                    tuple(segment.modes),
-                    i,
-                    cycle,
-                    factor,
-                )
-            )
-        time += segment.duration
-        start = np.where(np.isnan(end), 0.0, steps[-1].values)
-    return steps
+    factors = None
+    if cycles is not None:
+        factors = computed_cycle_factors(cycles)
+        for c in sorted(factors):
+            order += [(i, c) for i in range(first - 1, len(loads))]
+    else:
+        order += [(i, 0) for i in range(len(loads))]
+    return segment_steps(loads, order, dim, factors)

@@ -16,10 +16,12 @@ factorization but J's is kept: at 10⁶ DOFs a second one would not fit in memor
 
 import time as _time
 
+import numpy as np
 import scipy.linalg as sla
 
 from ..errors import ConvergenceError
 from .contact_jacobian import ContactJacobian
+from .factorization import factorize
 from .jacobian_bases import SparseBase
 from .reduced import ReducedIterate
 from .statistics import PathStatistics
@@ -51,6 +53,15 @@ class SparsePath(ReducedIterate):
             return None
         finally:
             self.timings["jacobian"] += _time.perf_counter() - t
+
+    def contact_compliance(self, blocks, forces):
+        """(nc, dim, m): Pᵀ J⁻¹ P f for m sets of contact forces ``forces`` (nc, dim, m),
+        with a factorization of J of its own (the kept ones stay as they are)."""
+        base = self.jacobian.base
+        factor = factorize(base.matrix_at(blocks), base.symmetric, base.refactorization.backend)
+        rhs = np.zeros((self.stiffness.shape[0], forces.shape[-1]))
+        rhs[self.contact_index.ravel()] = forces.reshape(-1, forces.shape[-1])
+        return factor.solve(rhs)[self.contact_index.ravel()].reshape(forces.shape)
 
     def statistics(self):
         """:class:`fefric.solve.paths.PathStatistics` of the path's corrections."""

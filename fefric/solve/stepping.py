@@ -37,6 +37,24 @@ class StepOptions:
 
 
 @dataclass(frozen=True)
+class LoadPoint:
+    """Where a (sub-)step ends: its time, the loaded boundary's values and the
+    counterface's angle."""
+
+    time: float
+    values: np.ndarray
+    angle: float = 0.0
+
+    def halfway(self, start):
+        """The point halfway from ``start`` (a step cut in half)."""
+        return LoadPoint(
+            0.5 * (start.time + self.time),
+            0.5 * (start.values + self.values),
+            0.5 * (start.angle + self.angle),
+        )
+
+
+@dataclass(frozen=True)
 class Trend:
     """The displacement increment of the last converged (sub-)step, over ``dt``, in load
     segment ``segment`` (load segment, cycle): the next step in the same segment starts
@@ -60,6 +78,7 @@ class StepResult:
     cuts: int
     wear_volume_increment: float = 0.0
     trend: Trend | None = None
+    start: object = None  # the committed ContactState the last (sub-)step started from
 
 
 @dataclass
@@ -84,27 +103,31 @@ class Attempt:
 
 class ContactAtStep:
     """The contact laws of the contact nodes at one load (time, prescribed displacement
-    of the contact DOFs, committed state), in the form :func:`fefric.solve.newton.newton`
-    uses: ``evaluate``, ``linearize`` and ``tractions`` of u_c (nc, dim)."""
+    of the contact DOFs, committed state, the counterface's angle), in the form
+    :func:`fefric.solve.newton.newton` uses: ``evaluate``, ``linearize`` and ``tractions``
+    of u_c (nc, dim)."""
 
-    def __init__(self, contact, prescribed, time, state):
+    def __init__(self, contact, prescribed, time, state, angle=0.0):
         self.contact = contact
         self.prescribed = prescribed  # (nc, dim) prescribed part of the contact DOFs
         self.time = time
         self.state = state
+        self.angle = angle
         self.tractions = contact.tractions
 
     def evaluate(self, uc):
         """(forces, response); NaN forces where the return map has no solution."""
         try:
-            return self.contact.response(uc + self.prescribed, self.time, self.state)
+            return self.contact.response(uc + self.prescribed, self.time, self.state, self.angle)
         except FloatingPointError:
             return np.full_like(uc, np.nan), None
 
     def linearize(self, uc, iterate):
         """(predicted forces, tangent blocks, linearization) at the traction iterate."""
         try:
-            return self.contact.linearize(uc + self.prescribed, self.time, self.state, iterate)
+            return self.contact.linearize(
+                uc + self.prescribed, self.time, self.state, iterate, self.angle
+            )
         except FloatingPointError:
             nan = np.full_like(uc, np.nan)
             return nan, np.full(uc.shape + uc.shape[-1:], np.nan), None
@@ -128,7 +151,7 @@ class StepSolver:
         self.wear_k = wear_stiffness(c.penalty_normal, model.E, model.block.h_contact)
         self.counterface_spacing = model.block.h_contact
 
-    def _split(self, modes, values):
+    def split(self, modes, values):
         """(prescribed displacements, total forces) per component."""
         disp, force = np.zeros(self.model.dim), np.zeros(self.model.dim)
         for c, mode in enumerate(modes):
@@ -138,21 +161,23 @@ class StepSolver:
                 force[c] = values[c]
         return disp, force
 
-    def _attempt(self, start, time, values, modes, state, wear_factor, interior=True):
-        """Newton at (time, values) from the displacement ``start`` and the committed
-        ``state``; with the augmented Lagrangian, repeated with updated multipliers until
-        the penetration is below the tolerance. ``interior``: see :meth:`step`."""
+    def _attempt(self, start, point, modes, state, wear_factor, interior=True):
+        """Newton at the :class:`LoadPoint` ``point`` from the displacement ``start`` and the
+        committed ``state``; with the augmented Lagrangian, repeated with updated
+        multipliers until the penetration is below the tolerance. ``interior``: see
+        :meth:`step`."""
         model = self.model
+        time = point.time
         mode_system = model.system_for(modes)
         system = mode_system.system
-        disp, force = self._split(modes, values)
+        disp, force = self.split(modes, point.values)
         load = system.reduced_load(disp, force)
         prescribed = system.prescribed_displacement(disp)[model.contact_dofs]
         z0 = system.restrict(start)
         tol, cap = self.settings.tolerance, self.settings.max_iterations
         iterations = 0
         for _ in range(self.max_augmentations if self.augmented else 1):
-            contact = ContactAtStep(model.node_to_plane, prescribed, time, state)
+            contact = ContactAtStep(model.node_to_plane, prescribed, time, state, point.angle)
             result = newton(
                 mode_system.path,
                 contact,
@@ -184,7 +209,9 @@ class StepSolver:
             )
         u = system.expand(result.z, disp)
         resp = result.response
-        committed = model.node_to_plane.commit(u[model.contact_dofs], time, state, resp)
+        committed = model.node_to_plane.commit(
+            u[model.contact_dofs], time, state, resp, point.angle
+        )
         if self.augmented:
             committed = replace(committed, multiplier=resp.pressure.copy())
         attempt = Attempt(True, iterations, newton=result, displacement=u, state=committed)
@@ -258,19 +285,20 @@ class StepSolver:
         """
         u, state = march.displacement, march.contact
         trend = march.trend if self.options.extrapolate else None
-        todo = [(step.time, np.asarray(step.values, dtype=float))]
-        t0, v0 = march.time, np.asarray(march.values, dtype=float)
+        end = LoadPoint(step.time, np.asarray(step.values, dtype=float), step.angle)
         # a released component ("free" now) starts from its current value: NaN either way
-        v0 = np.where(np.isnan(todo[0][1]), np.nan, v0)
+        values = np.where(np.isnan(end.values), np.nan, np.asarray(march.values, dtype=float))
+        begin = LoadPoint(march.time, values, state.angle)
+        todo = [end]
         segment = (step.segment, step.cycle)
         cuts, total_iterations, depth, volume = 0, 0, 0, 0.0
         while todo:
-            t1, v1 = todo[-1]
+            point, start_state = todo[-1], state
             start = u
             if trend is not None and trend.segment == segment and trend.dt > 0:
-                start = u + ((t1 - t0) / trend.dt) * trend.increment
+                start = u + ((point.time - begin.time) / trend.dt) * trend.increment
             attempt = self._attempt(
-                self._predict(start, state), t1, v1, step.modes, state, step.wear_factor, interior
+                self._predict(start, state), point, step.modes, state, step.wear_factor, interior
             )
             total_iterations += attempt.iterations
             if not attempt.converged:
@@ -279,21 +307,21 @@ class StepSolver:
                 if depth > self.settings.max_cuts:
                     raise ConvergenceError(
                         f"step {step.number}: {attempt.describe()} after "
-                        f"{self.settings.max_cuts} step cuts (t = {t1:.6g})"
+                        f"{self.settings.max_cuts} step cuts (t = {point.time:.6g})"
                     )
                 self.on_message(f"step {step.number}: {attempt.describe()}; cutting the increment")
-                todo.append((0.5 * (t0 + t1), 0.5 * (v0 + v1)))
+                todo.append(point.halfway(begin))
                 continue
             # the trend is the increment without the accommodation of the wear increment
             # this (sub-)step started from: the next start adds its own (``_predict``), so
             # a wear increment that changes from step to step (a moving contact patch) is
             # neither extrapolated nor counted twice
             increment = self._predict(attempt.displacement - u, state, sign=-1.0)
-            trend = Trend(increment, t1 - t0, segment)
+            trend = Trend(increment, point.time - begin.time, segment)
             state = attempt.state
             u = attempt.displacement
             volume += attempt.volume
-            t0, v0 = t1, v1
+            begin = point
             todo.pop()
             depth = max(depth - 1, 0)
         result = attempt.newton
@@ -307,4 +335,5 @@ class StepSolver:
             cuts,
             volume,
             trend,
+            start_state,
         )
