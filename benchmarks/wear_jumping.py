@@ -17,7 +17,7 @@ reference run of the same scene, in the same session.
 first against the second), and the pin on the 12 × 12 × 6 block (``full``) from its first
 contact to its steady state (``until = "steady"``), with their seconds.
 
-Run: ``python benchmarks/wear_jumping.py [--scene cylinder|pin|both] [--long]`` → tables,
+Run: ``python benchmarks/wear_jumping.py [--scene cylinder|pin|both|none] [--long]`` → tables,
 results/bench/wear_jumping.csv and wear_jumping.png.
 """
 
@@ -175,11 +175,11 @@ def picture(rows):
 
 def main():
     parser = argparse.ArgumentParser()
-    parser.add_argument("--scene", choices=("cylinder", "pin", "both"), default="both")
+    parser.add_argument("--scene", choices=("cylinder", "pin", "both", "none"), default="both")
     parser.add_argument("--long", action="store_true")
     args = parser.parse_args()
     print(machine())
-    names = ("cylinder", "pin") if args.scene == "both" else (args.scene,)
+    names = {"both": ("cylinder", "pin"), "none": ()}.get(args.scene, (args.scene,))
     rows = [row for name in names for row in study(name)]
     columns = [
         "scene",
@@ -192,9 +192,10 @@ def main():
         "fewer_cycles",
         "speedup",
     ]
-    table(rows, columns, "error of the final wear profile against run time")
-    write_csv("wear_jumping.csv", rows, columns)
-    picture(rows)
+    if rows:
+        table(rows, columns, "error of the final wear profile against run time")
+        write_csv("wear_jumping.csv", rows, columns)
+        picture(rows)
     if args.long:
         long = long_runs()
         table(long, ["run", "wall_s", "computed", "error_vs_2.5e-3", "represented"], "long runs")
