@@ -2,6 +2,7 @@
 
 import ast
 import importlib.util
+import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -60,3 +61,69 @@ def test_no_test_imports_or_patches_a_private_name_of_fefric():
         for line, what in _private_uses(path)
     }
     assert uses == {}
+
+
+#: the names of the files in a results folder (a run's, a sweep's), each written in the
+#: code of one module only (the others import it; docstrings may name it)
+FILE_NAMES = (
+    "scene.toml",
+    "history.csv",
+    "results.pvd",
+    "checkpoint.json",
+    "mesh.msh",
+    "summary.csv",
+    "sweep.json",
+    "sweep.toml",
+    ".tmp-",
+)
+#: the numbered files: a literal of the name followed by its number's pattern
+NUMBERED = re.compile(r"(?<![\w])(step|checkpoint)_[\d{*N(\\]")
+#: the folders in a results folder: a literal joined to a path, or ending in "/"
+FOLDER_NAMES = ("counterface", "contact_face", ".scratch", ".sweep-token")
+
+
+def _docstrings(tree):
+    """The ids of the docstring constants of a module's definitions."""
+    ids = set()
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if isinstance(body, list) and body and isinstance(body[0], ast.Expr):
+            value = body[0].value
+            if isinstance(value, ast.Constant) and isinstance(value.value, str):
+                ids.add(id(value))
+    return ids
+
+
+def _modules():
+    return sorted((ROOT / "fefric").rglob("*.py"))
+
+
+def _folder_names_written(tree, docstrings):
+    """The results-folder names a module's code writes."""
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Assign | ast.AnnAssign) and isinstance(node.value, ast.Constant):
+            if node.value.value in FOLDER_NAMES:  # NAME = "counterface"
+                found.add(node.value.value)
+        if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Div):
+            for side in (node.left, node.right):
+                if isinstance(side, ast.Constant) and side.value in FOLDER_NAMES:
+                    found.add(side.value)
+        if not (isinstance(node, ast.Constant) and isinstance(node.value, str)):
+            continue
+        if id(node) in docstrings:
+            continue
+        found.update(name for name in FILE_NAMES if name in node.value)
+        found.update(f"{m}_N" for m in NUMBERED.findall(node.value))
+        found.update(name for name in FOLDER_NAMES if f"{name}/" in node.value)
+    return found
+
+
+def test_each_results_folder_name_is_written_in_one_module():
+    where = {}
+    for path in _modules():
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for name in _folder_names_written(tree, _docstrings(tree)):
+            where.setdefault(name, []).append(str(path.relative_to(ROOT)))
+    assert {name: m for name, m in where.items() if len(m) > 1} == {}
+    assert {"scene.toml", "step_N", "counterface", ".scratch"} <= set(where)  # it finds them

@@ -29,7 +29,7 @@ def add_parser(sub):
     run.add_argument(
         "--resume",
         metavar="DIR",
-        help="continue the run in DIR from its last checkpoint (its scene is DIR/scene.toml)",
+        help="continue the run in DIR from its last checkpoint (with the scene saved in DIR)",
     )
     run.add_argument(
         "--overwrite",
@@ -137,6 +137,8 @@ def _saved_scene(out_dir):
 
 def _report_end(summary, out_dir, progress):
     """The last line of a run: where its results are (or that it was complete)."""
+    from fefric.io.folder import HISTORY_FILE, SERIES_FILE
+
     total = summary.total_steps
     if summary.first_step and summary.first_step == total:
         print(
@@ -147,7 +149,7 @@ def _report_end(summary, out_dir, progress):
         return
     progress.message(
         f"fefric: done, steps {summary.first_step + 1}-{total} in {summary.wall_seconds:.3g} s; "
-        f"results in {out_dir} (results.pvd for ParaView, history.csv)"
+        f"results in {out_dir} ({SERIES_FILE} for ParaView, {HISTORY_FILE})"
     )
 
 

@@ -360,7 +360,7 @@ def msh_block(data, element):
     from skfem.io.meshio import INV_HEX_MAPPING
 
     with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "mesh.msh"
+        path = Path(folder) / "read.msh"  # meshio reads a file, by its suffix
         path.write_bytes(data)
         with contextlib.redirect_stdout(io.StringIO()):  # meshio prints a blank line
             m = meshio.read(path)

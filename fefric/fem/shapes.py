@@ -284,7 +284,7 @@ def shape_msh(shape):
         if shape.order == 2:
             gmsh.model.mesh.setOrder(2)
         with tempfile.TemporaryDirectory() as folder:
-            path = Path(folder) / "mesh.msh"
+            path = Path(folder) / "generated.msh"  # Gmsh writes a file, by its suffix
             gmsh.write(str(path))
             return path.read_bytes()
     except Exception as err:  # Gmsh raises Exception with its last error

@@ -15,6 +15,7 @@ from fefric.io.folder import (
     COUNTERFACE_FOLDER,
     SCENE_FILE,
     SERIES_FILE,
+    STEP_FILES,
     step_of,
 )
 from fefric.validate import Shown, check_table
@@ -47,7 +48,7 @@ def written_steps(out_dir):
         name, time = entry.get("file"), entry.get("timestep")
         number = step_of(name or "")
         if number is None:
-            raise _damaged(path, f"a DataSet's file is {name!r}, not step_NNNNN.vtu")
+            raise _damaged(path, f"a DataSet's file is {name!r}, not {STEP_FILES}")
         try:
             value = float(time)
         except (TypeError, ValueError):
@@ -66,10 +67,10 @@ def read_vtu(path):
 
     path = Path(path)
     if not path.exists():
-        raise InputError(str(path), Shown("missing"), "listed in results.pvd, but no such file")
+        raise InputError(str(path), Shown("missing"), f"listed in {SERIES_FILE}, but no such file")
     if not path.is_file():
         raise InputError(
-            str(path), Shown("not a file"), "listed in results.pvd, must be a VTU file"
+            str(path), Shown("not a file"), f"listed in {SERIES_FILE}, must be a VTU file"
         )
     try:  # the VTU reader itself: meshio.read prints and exits where it fails
         mesh = meshio.vtu.read(str(path))
