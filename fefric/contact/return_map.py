@@ -273,39 +273,36 @@ def contact_response(
     p, dp_dg, active = normal_pressure(gap, penalty_normal, multiplier)
     dT_dslip = dT_dgap = None
     if law is None:
-        traction = np.zeros((nc, k))
+        traction, dslip = np.zeros((nc, k)), np.zeros((nc, k))
         if tangent:
             dT_dslip, dT_dp = np.zeros((nc, k, k)), np.zeros((nc, k))
         status = np.where(active, STICK, OPEN)
-        dslip = np.zeros((nc, k))
     else:
-        closed = active & (p > 0.0)
-        trial = np.where(closed[:, None], traction_old + penalty_tangential * slip_increment, 0.0)
-        traction, dT_dtrial, dT_dp, status = friction_response(
-            trial,
-            p,
-            active,
-            law,
-            slipping_before,
-            tangent=tangent,
-            nearest_cells_first=nearest_cells_first,
+        friction = (law, penalty_tangential, slipping_before, tangent, nearest_cells_first)
+        traction, dT_dslip, dT_dp, status, dslip = _tangential_response(
+            slip_increment, traction_old, p, active, *friction
         )
-        if tangent:
-            dT_dslip = penalty_tangential * dT_dtrial
-        slipping = status == SLIP
-        dslip = np.zeros((nc, k))
-        dslip[slipping] = (trial[slipping] - traction[slipping]) / penalty_tangential
     if tangent:
         dT_dgap = dT_dp * dp_dg[:, None]
-    return ContactResponse(
-        pressure=p,
-        dp_dgap=dp_dg,
-        traction=traction,
-        dT_dslip=dT_dslip,
-        dT_dgap=dT_dgap,
-        status=status,
-        slip_increment=dslip,
+    return ContactResponse(p, dp_dg, traction, dT_dslip, dT_dgap, status, dslip)
+
+
+def _tangential_response(
+    slip_increment, traction_old, p, active, law, penalty, slipping_before, tangent, nearest
+):
+    """(traction, dT/dslip, dT/dp, status, slip increment) of the frictional nodes: the
+    return map of the trial traction T_n + k_t Δs at the pressures ``p``."""
+    nc, k = np.shape(slip_increment)
+    closed = active & (p > 0.0)
+    trial = np.where(closed[:, None], traction_old + penalty * slip_increment, 0.0)
+    traction, dT_dtrial, dT_dp, status = friction_response(
+        trial, p, active, law, slipping_before, tangent=tangent, nearest_cells_first=nearest
     )
+    dT_dslip = penalty * dT_dtrial if tangent else None
+    slipping = status == SLIP
+    dslip = np.zeros((nc, k))
+    dslip[slipping] = (trial[slipping] - traction[slipping]) / penalty
+    return traction, dT_dslip, dT_dp, status, dslip
 
 
 def friction_response(

@@ -40,6 +40,37 @@ class LoadMode(StrEnum):
 MODES = tuple(LoadMode)
 
 
+def _held_and_tied(n, loaded, modes, fixed_dofs):
+    """(prescribed, tied): masks of the full DOFs held at a value (fixed, or loaded in a
+    ``"displacement"`` component) and tied to a master (loaded in a ``"force"`` one)."""
+    prescribed = np.zeros(n, dtype=bool)
+    if fixed_dofs is not None:
+        prescribed[np.asarray(fixed_dofs, dtype=np.int64)] = True
+    tied = np.zeros(n, dtype=bool)
+    for c, mode in enumerate(modes):
+        if mode is LoadMode.DISPLACEMENT:
+            prescribed[loaded[:, c]] = True
+        elif mode is LoadMode.FORCE:
+            tied[loaded[:, c]] = True
+    if np.any(prescribed & tied):
+        raise ValueError("fixed_dofs overlap the loaded DOFs of a 'force' component")
+    return prescribed, tied
+
+
+def _reduced_numbering(n, free_dofs, loaded, modes):
+    """(z index of each full DOF, -1 where prescribed; {component: its master's z index}):
+    the free DOFs in increasing order, then one master per ``"force"`` component."""
+    nfree = len(free_dofs)
+    master_index = {}
+    z_of = np.full(n, -1, dtype=np.int64)
+    z_of[free_dofs] = np.arange(nfree)
+    for c, mode in enumerate(modes):
+        if mode is LoadMode.FORCE:
+            master_index[c] = nfree + len(master_index)
+            z_of[loaded[:, c]] = master_index[c]
+    return z_of, master_index
+
+
 class ConstrainedSystem:
     """The stiffness ``K`` reduced by the loaded boundary's load modes.
 
@@ -74,41 +105,21 @@ class ConstrainedSystem:
             names = [str(m) for m in MODES]
             raise ValueError(f"modes must be {dim} of {names}, got {list(modes)}")
         modes = [LoadMode(m) for m in modes]
-        self.K = sp.csr_matrix(K)
+        self.K, self.dim, self.modes = sp.csr_matrix(K), dim, modes
         self.n = self.K.shape[0]
-        self.dim = dim
-        self.modes = modes
         self.loaded_nodes = np.unique(np.asarray(loaded_nodes, dtype=np.int64))
         loaded = dim * self.loaded_nodes[:, None] + np.arange(dim)  # (nloaded, dim)
         self.loaded_dofs = loaded
-        prescribed = np.zeros(self.n, dtype=bool)
-        if fixed_dofs is not None:
-            prescribed[np.asarray(fixed_dofs, dtype=np.int64)] = True
-        tied = np.zeros(self.n, dtype=bool)
-        for c, mode in enumerate(modes):
-            if mode is LoadMode.DISPLACEMENT:
-                prescribed[loaded[:, c]] = True
-            elif mode is LoadMode.FORCE:
-                tied[loaded[:, c]] = True
-        if np.any(prescribed & tied):
-            raise ValueError("fixed_dofs overlap the loaded DOFs of a 'force' component")
+        prescribed, tied = _held_and_tied(self.n, loaded, modes, fixed_dofs)
         self.prescribed_dofs = np.flatnonzero(prescribed)
         self.free_dofs = np.flatnonzero(~prescribed & ~tied)
-        nfree = len(self.free_dofs)
-        self.master_index = {}
-        z_of = np.full(self.n, -1, dtype=np.int64)
-        z_of[self.free_dofs] = np.arange(nfree)
-        for c, mode in enumerate(modes):
-            if mode is LoadMode.FORCE:
-                self.master_index[c] = nfree + len(self.master_index)
-                z_of[loaded[:, c]] = self.master_index[c]
+        z_of, self.master_index = _reduced_numbering(self.n, self.free_dofs, loaded, modes)
         self._z_of = z_of
-        self.nz = nfree + len(self.master_index)
+        self.nz = len(self.free_dofs) + len(self.master_index)
         rows = np.flatnonzero(z_of >= 0)
         self.T = sp.csr_matrix((np.ones(len(rows)), (rows, z_of[rows])), shape=(self.n, self.nz))
-        self._reduced = None
+        self._reduced = self._units = None  # computed once, when first asked for
         self._displaced = np.array([mode is LoadMode.DISPLACEMENT for mode in modes])
-        self._units = None
 
     def reduce(self, A):
         """:math:`T^T A T` of any (n, n) sparse matrix, as CSR."""

@@ -122,14 +122,7 @@ class PotentialLaw(_LawBase):
 
     def tan_delta(self, alpha):
         """h = g′/g = tan δ (eqn 29) and dh/dα."""
-        return self._tan_delta(*self.potential.g_dg_d2g(alpha))
-
-    @staticmethod
-    def _tan_delta(g, dg, d2g):
-        h = dg / g
-        with np.errstate(invalid="ignore"):
-            dh = d2g / g - h * h
-        return h, dh
+        return _tan_delta(*self.potential.g_dg_d2g(alpha))
 
     def slip_angle_local(self, alpha):
         """β = α − arctan(g′/g), eqn (29)."""
@@ -212,16 +205,7 @@ class PotentialLaw(_LawBase):
         """(T_x, T_y)/N in the law's axes for slip directions β (law axes)."""
         beta = np.asarray(beta, dtype=float)
         if self._resolve(method) == "closed":
-            lim, form = self.limit, self.closed_form
-            if form == "coulomb":
-                return closed_forms.coulomb_traction(lim.mu, beta)
-            if form == "(45)":
-                return closed_forms.elliptic_traction(lim.c1, lim.c2, self._exponent_p(), beta)
-            if form == "(63)":
-                return closed_forms.superelliptic_associated_traction(lim.c1, lim.c2, lim.n, beta)
-            return closed_forms.superelliptic_elliptic_traction(
-                lim.c1, lim.c2, lim.n, self._exponent_p(), beta
-            )
+            return _closed_traction(self.limit, self.closed_form, self._exponent_p(), beta)
         alpha = self.force_angle_local(beta, "general")
         f = self.limit.f(alpha)
         return f * np.cos(alpha), f * np.sin(alpha)
@@ -240,7 +224,7 @@ class PotentialLaw(_LawBase):
             g_dg_d2g = pot.g_dg_d2g_of_limit(f, df, d2f)  # g = f or f^p: f once
         else:
             g_dg_d2g = pot.g_dg_d2g(s, c, sn)
-        h, dh = self._tan_delta(*g_dg_d2g)
+        h, dh = _tan_delta(*g_dg_d2g)
         dbeta = 1.0 - dh / (1.0 + h * h)
         dbeta = np.where(np.isfinite(dbeta), dbeta, 1e300)
         return CurvePoint(t, dt, s - np.arctan(h), dbeta)
@@ -252,6 +236,26 @@ class PotentialLaw(_LawBase):
     def limit_convexity_margin(self, alpha):
         lim = self.limit
         return convexity_margin(lim.f(alpha), lim.df(alpha), lim.d2f(alpha))
+
+
+def _tan_delta(g, dg, d2g):
+    """h = g′/g = tan δ (eqn 29) and dh/dα from g and its two derivatives."""
+    h = dg / g
+    with np.errstate(invalid="ignore"):
+        dh = d2g / g - h * h
+    return h, dh
+
+
+def _closed_traction(lim, form, p, beta):
+    """(T_x, T_y)/N of the paper's closed form ``form`` (PotentialLaw.closed_form) of the
+    limit ``lim`` with the potential's exponent ``p``, at slip directions β."""
+    if form == "coulomb":
+        return closed_forms.coulomb_traction(lim.mu, beta)
+    if form == "(45)":
+        return closed_forms.elliptic_traction(lim.c1, lim.c2, p, beta)
+    if form == "(63)":
+        return closed_forms.superelliptic_associated_traction(lim.c1, lim.c2, lim.n, beta)
+    return closed_forms.superelliptic_elliptic_traction(lim.c1, lim.c2, lim.n, p, beta)
 
 
 @dataclass(frozen=True)

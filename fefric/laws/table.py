@@ -187,20 +187,7 @@ def law_from_table(table, key="friction"):
     name = choice(table.get("limit"), f"{prefix}.limit", tuple(LIMIT_KEYS))
     check_keys(table, COMMON_KEYS + LIMIT_KEYS[name], prefix)
     theta = angle(table.get("theta", PotentialLaw.theta), f"{prefix}.theta")
-    default_pot = "asperity" if name == "asperity" else "associated"
-    pot_name = choice(table.get("potential", default_pot), f"{prefix}.potential", POTENTIALS)
-    if pot_name == "asperity" and name != "asperity":
-        raise InputError(f"{prefix}.potential", pot_name, "only for limit = 'asperity'")
-    if pot_name == "elliptic" and name not in ("elliptic", "superelliptic"):
-        raise InputError(
-            f"{prefix}.potential", pot_name, "only for limit = 'elliptic' or 'superelliptic'"
-        )
-    p = None
-    if pot_name in ("elliptic", "power"):
-        p = _parameter(table, "p", prefix, low=0.0, high=1.0)
-    elif "p" in table:
-        raise InputError(f"{prefix}.p", table["p"], f"not used with potential = '{pot_name}'")
-
+    pot_name, p = _potential_choice(table, name, prefix)
     if name == "asperity":
         mu = _parameter(table, "mu", prefix, **_COEFFICIENT)
         phi1, phi2, keys = _asperity_angles(table, prefix)
@@ -234,20 +221,44 @@ def law_from_table(table, key="friction"):
     else:
         potential = PowerPotential(limit, p)
     law = PotentialLaw(limit, potential, theta, p)
-    worst = float(np.min(law.potential_convexity_margin(_GRID)))
-    if worst < _MARGIN_TOL:
-        if pot_name == "power":
-            allowed_p = _format_intervals(admissible_p(limit))
-            raise InputError(
-                f"{prefix}.p", p, f"g = f^p is not convex for this limit; admissible p: {allowed_p}"
-            )
-        raise InputError(
-            f"{prefix}.potential",
-            pot_name,
-            f"the potential (g = f) is not convex (curvature margin {worst:.3g}); "
-            "use potential = 'power' with an admissible p",
-        )
+    _check_convex(law, pot_name, prefix)
     return law
+
+
+def _potential_choice(table, limit_name, prefix):
+    """The potential's name and its exponent p (None where it has none), checked against
+    the limit surface's name."""
+    default = "asperity" if limit_name == "asperity" else "associated"
+    name = choice(table.get("potential", default), f"{prefix}.potential", POTENTIALS)
+    if name == "asperity" and limit_name != "asperity":
+        raise InputError(f"{prefix}.potential", name, "only for limit = 'asperity'")
+    if name == "elliptic" and limit_name not in ("elliptic", "superelliptic"):
+        raise InputError(
+            f"{prefix}.potential", name, "only for limit = 'elliptic' or 'superelliptic'"
+        )
+    if name in ("elliptic", "power"):
+        return name, _parameter(table, "p", prefix, low=0.0, high=1.0)
+    if "p" in table:
+        raise InputError(f"{prefix}.p", table["p"], f"not used with potential = '{name}'")
+    return name, None
+
+
+def _check_convex(law, pot_name, prefix):
+    """An InputError where the law's potential is not convex on the grid of directions."""
+    worst = float(np.min(law.potential_convexity_margin(_GRID)))
+    if worst >= _MARGIN_TOL:
+        return
+    if pot_name == "power":
+        allowed_p = _format_intervals(admissible_p(law.limit))
+        raise InputError(
+            f"{prefix}.p", law.p, f"g = f^p is not convex for this limit; admissible p: {allowed_p}"
+        )
+    raise InputError(
+        f"{prefix}.potential",
+        pot_name,
+        f"the potential (g = f) is not convex (curvature margin {worst:.3g}); "
+        "use potential = 'power' with an admissible p",
+    )
 
 
 def _check_monotone(law, prefix):

@@ -40,7 +40,7 @@ import scipy.sparse as sp
 from .reduced import ReducedIterate
 from .statistics import PathStatistics
 
-__all__ = ["IterativePath", "polar_rotation"]
+__all__ = ["IterativePath", "RotatedAMG", "polar_rotation"]
 
 
 def _pyamg():
@@ -111,48 +111,22 @@ class IterativePath(ReducedIterate):
         self.rtol = rtol
         self.forcing = forcing
         self.eta_max = eta_max
-        self.rebuild_fraction = rebuild_fraction
         self.reuse_iterations = reuse_iterations
         self.restart = restart
         self.near_null = None if near_null is None else np.asarray(near_null, dtype=float)
         self.timings = {"amg_setup": 0.0, "krylov": 0.0, "jacobian": 0.0}
-        self._krylov_iterations = 0
-        self._krylov_solves = 0
-        self._rebuilds = 0
+        self._krylov_iterations = self._krylov_solves = 0
         self._cdofs = self.contact_index.ravel()
         nc, dim = self.contact_index.shape
         self._rows = np.broadcast_to(self.contact_index[:, :, None], (nc, dim, dim)).ravel()
         self._cols = np.broadcast_to(self.contact_index[:, None, :], (nc, dim, dim)).ravel()
-        idx = self.contact_index
-        self._k_nodes = np.empty((nc, dim, dim))  # the nodal diagonal blocks K̄_ii
-        for a in range(dim):
-            for b in range(dim):
-                self._k_nodes[:, a, b] = np.asarray(self.stiffness[idx[:, a], idx[:, b]]).ravel()
-        self._amg = None
-        self._built = None  # the M_ii = K̄_ii + S_i of the hierarchy
+        self.preconditioner = RotatedAMG(self, (self._rows, self._cols), rebuild_fraction)
         self._previous = None
-
-    def _hierarchy(self, matrix, near_null):
-        t = _time.perf_counter()
-        ml = self.pyamg.smoothed_aggregation_solver(
-            matrix, B=near_null, symmetry="symmetric", max_coarse=1000, coarse_solver="splu"
-        )
-        self.timings["amg_setup"] += _time.perf_counter() - t
-        return ml
 
     def _count(self, t, iterations):
         self.timings["krylov"] += _time.perf_counter() - t
         self._krylov_iterations += iterations
         self._krylov_solves += 1
-
-    def _preconditioner_blocks(self, stiffness):
-        """Rotations U_i (nc, d, d) and the SPD M_ii = K̄_ii + S_i of the current J."""
-        u, h = polar_rotation(self._k_nodes + stiffness)
-        s = h - self._k_nodes
-        s = 0.5 * (s + s.transpose(0, 2, 1))
-        lam, vec = np.linalg.eigh(s)
-        s = np.einsum("nik,nk,njk->nij", vec, np.clip(lam, 0.0, None), vec)
-        return u, self._k_nodes + s
 
     def _forcing_term(self, norm, requested):
         if self.forcing == "fixed":
@@ -166,27 +140,6 @@ class IterativePath(ReducedIterate):
         eta = min(max(eta, requested, self.rtol), self.eta_max)
         self._previous = (norm, eta)
         return eta
-
-    def _stale(self, m_nodes):
-        """More than ``rebuild_fraction`` of the contact nodes have moved by more than a
-        factor 4 in some direction (contact opened or closed, stick ↔ slip): the
-        generalised eigenvalues of (M_ii, M_ii of the hierarchy) leave [1/4, 4]."""
-        if self._built is None:
-            return True
-        chol = np.linalg.cholesky(self._built)
-        x = np.linalg.solve(chol, m_nodes)
-        x = np.linalg.solve(chol, x.transpose(0, 2, 1))
-        lam = np.linalg.eigvalsh(0.5 * (x + x.transpose(0, 2, 1)))
-        moved = np.any((lam > 4.0) | (lam < 0.25), axis=1)
-        return bool(np.mean(moved) > self.rebuild_fraction)
-
-    def _rebuild(self, m_nodes):
-        n = self.stiffness.shape[0]
-        s = (m_nodes - self._k_nodes).ravel()
-        dm = sp.csr_matrix((s, (self._rows, self._cols)), shape=(n, n))
-        self._amg = self._hierarchy((self.stiffness + dm).tocsr(), self.near_null)
-        self._built = m_nodes
-        self._rebuilds += 1
 
     def begin(self, load, z0):
         """:meth:`ReducedIterate.begin`; a new Newton solve restarts the forcing terms."""
@@ -205,10 +158,11 @@ class IterativePath(ReducedIterate):
         kc = sp.csr_matrix((blocks.ravel(), (self._rows, self._cols)), shape=(n, n))
         jac = (self.stiffness + kc).tocsr()
         eta = self._forcing_term(norm, rtol)
-        u, m_nodes = self._preconditioner_blocks(blocks)
-        fresh = self._stale(m_nodes)
+        kept = self.preconditioner
+        u, m_nodes = kept.blocks(blocks)
+        fresh = kept.stale(m_nodes)
         if fresh:
-            self._rebuild(m_nodes)
+            kept.rebuild(m_nodes)
         idx = self.contact_index
 
         def rotate(v):  # G v: the contact rows of node i times U_iᵀ
@@ -230,7 +184,7 @@ class IterativePath(ReducedIterate):
                 tol=eta,
                 restart=min(self.restart, budget),
                 maxiter=max(budget // self.restart, 1),
-                M=self._amg.aspreconditioner(cycle="V"),
+                M=kept.v_cycle(),
                 residuals=history,
             )
             total += max(len(history) - 1, 0)
@@ -239,7 +193,7 @@ class IterativePath(ReducedIterate):
             # the kept hierarchy no longer fits J (nodes changed stick/slip or contact):
             # rebuild it from the current Jacobian and go on from x
             self.timings["krylov"] += _time.perf_counter() - t
-            self._rebuild(m_nodes)
+            kept.rebuild(m_nodes)
             t = _time.perf_counter()
             fresh = True
         self._count(t, total)
@@ -252,7 +206,10 @@ class IterativePath(ReducedIterate):
     def statistics(self):
         """:class:`fefric.solve.paths.PathStatistics`: hierarchies built, Krylov solves."""
         return PathStatistics(
-            dict(self.timings), self._rebuilds, self._krylov_solves, self._krylov_iterations
+            dict(self.timings),
+            self.preconditioner.rebuilds,
+            self._krylov_solves,
+            self._krylov_iterations,
         )
 
     def warm_state(self):
@@ -261,3 +218,67 @@ class IterativePath(ReducedIterate):
 
     def restore(self, state):
         """Nothing to restore (:meth:`warm_state`)."""
+
+
+class RotatedAMG:
+    """The preconditioner of an :class:`IterativePath`'s rotated Jacobian G J (module
+    docstring): the contact nodes' rotations U_i and one V-cycle of pyamg's smoothed
+    aggregation on M = K̄ + P S Pᵀ, its hierarchy kept until :meth:`stale`.
+    ``path.timings["amg_setup"]`` counts its setups."""
+
+    def __init__(self, path, pattern, rebuild_fraction):
+        self.path, self.pattern = path, pattern  # (rows, cols) of the nodal blocks
+        self.rebuild_fraction = rebuild_fraction
+        self.rebuilds = 0
+        idx, stiffness = path.contact_index, path.stiffness
+        nc, dim = idx.shape
+        self._k_nodes = np.empty((nc, dim, dim))  # the nodal diagonal blocks K̄_ii
+        for a in range(dim):
+            for b in range(dim):
+                self._k_nodes[:, a, b] = np.asarray(stiffness[idx[:, a], idx[:, b]]).ravel()
+        self._amg = None
+        self._built = None  # the M_ii = K̄_ii + S_i of the hierarchy
+
+    def blocks(self, stiffness):
+        """Rotations U_i (nc, d, d) and the SPD M_ii = K̄_ii + S_i of the current J."""
+        u, h = polar_rotation(self._k_nodes + stiffness)
+        s = h - self._k_nodes
+        s = 0.5 * (s + s.transpose(0, 2, 1))
+        lam, vec = np.linalg.eigh(s)
+        s = np.einsum("nik,nk,njk->nij", vec, np.clip(lam, 0.0, None), vec)
+        return u, self._k_nodes + s
+
+    def stale(self, m_nodes):
+        """More than ``rebuild_fraction`` of the contact nodes have moved by more than a
+        factor 4 in some direction (contact opened or closed, stick ↔ slip): the
+        generalised eigenvalues of (M_ii, M_ii of the hierarchy) leave [1/4, 4]."""
+        if self._built is None:
+            return True
+        chol = np.linalg.cholesky(self._built)
+        x = np.linalg.solve(chol, m_nodes)
+        x = np.linalg.solve(chol, x.transpose(0, 2, 1))
+        lam = np.linalg.eigvalsh(0.5 * (x + x.transpose(0, 2, 1)))
+        moved = np.any((lam > 4.0) | (lam < 0.25), axis=1)
+        return bool(np.mean(moved) > self.rebuild_fraction)
+
+    def rebuild(self, m_nodes):
+        """The hierarchy of M with the nodal blocks ``m_nodes``."""
+        path = self.path
+        n = path.stiffness.shape[0]
+        s = (m_nodes - self._k_nodes).ravel()
+        matrix = (path.stiffness + sp.csr_matrix((s, self.pattern), shape=(n, n))).tocsr()
+        t = _time.perf_counter()
+        self._amg = path.pyamg.smoothed_aggregation_solver(
+            matrix,
+            B=path.near_null,
+            symmetry="symmetric",
+            max_coarse=1000,
+            coarse_solver="splu",
+        )
+        path.timings["amg_setup"] += _time.perf_counter() - t
+        self._built = m_nodes
+        self.rebuilds += 1
+
+    def v_cycle(self):
+        """One V-cycle of the hierarchy, as FGMRES's preconditioner."""
+        return self._amg.aspreconditioner(cycle="V")

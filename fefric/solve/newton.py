@@ -169,14 +169,9 @@ def newton(path, contact, load, z0, tol, max_iter, interior=True, observer=None,
             result.singular = True
             break
         target = linearization.after(-path.contact_displacement(step))
+        norm, halvings = np.linalg.norm(residual), 3 if line_search else 0
         length, evaluated = _step_length(
-            path,
-            contact,
-            x,
-            step,
-            np.linalg.norm(residual),
-            _status(response),
-            halvings=3 if line_search else 0,
+            path, contact, x, step, norm, _status(response), halvings=halvings
         )
         x = x - length * step
         iterate = iterate.toward(target, length)

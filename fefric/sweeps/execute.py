@@ -121,14 +121,7 @@ def run_sweep(
     out_dir = Path(out_dir).resolve()
     folders.check_free(out_dir, resume)
     session = _Session(out_dir, spec.keys)
-    todo = []
-    for v in all_variants:
-        if resume and folders.is_finished(out_dir, v):
-            record = folders.read_record(out_dir / v.id)
-            session.rows[v.index] = {**record["row"], **dict(v.values), "variant": v.id}
-        else:
-            session.rows[v.index] = empty_row(v)
-            todo.append(v)
+    todo = session.rows_to_run(all_variants, resume)
     outcome = SweepOutcome(out_dir, [], skipped=len(all_variants) - len(todo))
     progress = SweepProgress(len(all_variants), outcome.skipped, quiet, stream)
     session.progress = progress
@@ -145,11 +138,7 @@ def run_sweep(
                 )
             if todo:
                 own = client is None and scheduler is None
-                where = (
-                    f"{workers or local_cores()} local worker processes"
-                    if own
-                    else f"the cluster at {dask.scheduler.address}"
-                )
+                where = _where(own, workers, dask)
                 progress.message(f"running {len(todo)} variants on {where}; results in {out_dir}")
                 session.run(dask, todo, write_vtu, cancel_on_interrupt=not own)
         folders.finish(out_dir)
@@ -165,6 +154,13 @@ def run_sweep(
     return outcome
 
 
+def _where(own, workers, dask):
+    """Where the variants run, as the progress says it."""
+    if own:
+        return f"{workers or local_cores()} local worker processes"
+    return f"the cluster at {dask.scheduler.address}"
+
+
 class _Session:
     """The client's side of one sweep session: submit, publish, summarise."""
 
@@ -174,6 +170,19 @@ class _Session:
         self.rows = {}  # variant index -> summary row
         self.variants = {}  # variant id -> Variant, of the submitted ones
         self.progress = None
+
+    def rows_to_run(self, all_variants, resume):
+        """The variants to run; each finished one (with ``resume``) has its recorded row,
+        each other an empty one."""
+        todo = []
+        for v in all_variants:
+            if resume and folders.is_finished(self.out_dir, v):
+                record = folders.read_record(self.out_dir / v.id)
+                self.rows[v.index] = {**record["row"], **dict(v.values), "variant": v.id}
+            else:
+                self.rows[v.index] = empty_row(v)
+                todo.append(v)
+        return todo
 
     def ordered_rows(self):
         return [self.rows[i] for i in sorted(self.rows)]
