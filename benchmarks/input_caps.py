@@ -2,7 +2,8 @@
 
 - ``schedule``: seconds and peak memory (tracemalloc) to build the schedule of a run of
   ``MAX_STEPS`` steps (it is built before the first step);
-- ``refuse``: seconds to refuse an oversize mesh (scene check with the memory floor);
+- ``refuse``: seconds to refuse an oversize mesh (the scene check and the preflight's
+  memory floor), in the process and as ``fefric run`` in a new one (its imports);
 - ``fit``: seconds of ``fit_limit`` with ``MAX_FIT_TERMS`` harmonics on 60 directions;
 - ``resume``: an uninterrupted run against one stopped after step k and resumed (the
   wear scene of tests/test_run_resume.py, and the 2D Coulomb scene of
@@ -11,10 +12,13 @@
   above 1e-8 and absolute for all, of the history's forces and of the last step's
   fields (the worst field named), each relative to its largest value.
 
-Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/input_caps.py``
+Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/input_caps.py`` (``--caps-only``:
+the first table alone, seconds)
 """
 
+import argparse
 import copy
+import subprocess
 import sys
 import tempfile
 import time
@@ -29,7 +33,9 @@ from _common import machine, table
 from fefric.errors import InputError
 from fefric.io.scene import scene_from_dict
 from fefric.io.scene_loads import LoadSegment
+from fefric.io.toml_writer import dumps
 from fefric.laws.fitting import fit_limit
+from fefric.preflight import preflight
 from fefric.run import run_scene
 from fefric.solve.schedule import schedule
 from fefric.validate import MAX_FIT_TERMS, MAX_STEPS
@@ -50,17 +56,36 @@ def schedule_cost():
     return {"what": f"schedule of {MAX_STEPS:,} steps", "seconds": seconds, "MB": peak / 1e6}
 
 
+#: a scene whose mesh no machine of today assembles (the memory estimate's floor)
+OVERSIZE = {
+    "mesh": {"box": [1.0, 1.0, 0.5], "cells": [2000, 2000, 1000]},
+    "load": [{"steps": 1, "displacement": [0.0, 0.0, -0.001]}],
+}
+
+
 def refuse_cost():
-    d = {
-        "mesh": {"box": [1.0, 1.0, 0.5], "cells": [2000, 2000, 1000]},
-        "load": [{"steps": 1, "displacement": [0.0, 0.0, -0.001]}],
-    }
+    """The scene check and the preflight (the memory estimate) refusing OVERSIZE."""
     start = time.perf_counter()
     try:
-        scene_from_dict(d)
+        preflight(scene_from_dict(OVERSIZE))
     except InputError:
         pass
     return {"what": "refuse a 2000x2000x1000 hex box", "seconds": time.perf_counter() - start}
+
+
+def refuse_process_cost():
+    """``fefric run`` of OVERSIZE in a new process: the imports, then exit 2."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "big.toml"
+        path.write_text(dumps(OVERSIZE), encoding="utf-8")
+        start = time.perf_counter()
+        proc = subprocess.run(
+            [sys.executable, "-m", "fefric", "run", str(path), "--out", f"{tmp}/out"],
+            capture_output=True,
+        )
+        seconds = time.perf_counter() - start
+    assert proc.returncode == 2, proc.stderr
+    return {"what": "fefric run of that box, a new process, exit 2", "seconds": seconds}
 
 
 def fit_cost():
@@ -121,8 +146,14 @@ def main():
     from test_run_faults import SMALL
     from test_run_resume import SCENE
 
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--caps-only", action="store_true", help="the caps' table only")
+    args = parser.parse_args()
     print(machine())
-    table([schedule_cost(), refuse_cost(), fit_cost()], ["what", "seconds", "MB"])
+    caps = [schedule_cost(), refuse_cost(), refuse_process_cost(), fit_cost()]
+    table(caps, ["what", "seconds", "MB"])
+    if args.caps_only:
+        return
     wear = tomllib.loads(SCENE)
     rows = [
         resume_differences("3D wear, 43 steps", wear, 12),

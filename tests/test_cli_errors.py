@@ -383,14 +383,11 @@ def _one_line(err):
 def test_bad_scene_exit_2_one_line_before_any_file(tmp_path, capsys, change, shown, allowed):
     scene = _scene_file(tmp_path, change)
     out = tmp_path / "out"
-    start = time.perf_counter()
     assert main(["run", str(scene), "--out", str(out), "--quiet"]) == 2
-    seconds = time.perf_counter() - start
     err = _one_line(capsys.readouterr().err)
     assert err.startswith(f"fefric: error: {scene}: {shown}"), err
     assert allowed in err
     assert not out.exists()  # refused before the results folder was made
-    assert seconds < 2.0  # caps and the memory estimate refuse at once
 
 
 def _iterative_without_pyamg(d):
@@ -409,11 +406,11 @@ def test_iterative_without_pyamg_is_an_input_error(tmp_path, capsys):
     assert "solver.linear = 'iterative': needs pyamg, which is not installed" in err
 
 
-def test_oversize_mesh_refused_in_well_under_a_second(tmp_path):
+def test_oversize_mesh_refused_before_the_model(tmp_path):
     """The memory estimate, in a real process: the [200, 200, 100] box of the issue (a
     floor of 37 GB; larger than this machine's memory, else a box that is) is refused
-    with the estimate in a fraction of a second of its own (the check after the
-    imports)."""
+    with the estimate, before a model is built (the seconds it takes are measured by
+    ``benchmarks/input_caps.py``)."""
     from fefric.io.scene import scene_from_dict
     from fefric.machine import available_memory
     from fefric.preflight import preflight
@@ -423,21 +420,17 @@ def test_oversize_mesh_refused_in_well_under_a_second(tmp_path):
     if available is not None and available > 3.6e10:
         cells = [2000, 2000, 1000]
     d = _scene_dict_3d(cells)
-    start = time.perf_counter()
     with pytest.raises(InputError) as info:
         preflight(scene_from_dict(d))
-    assert time.perf_counter() - start < 0.2
     assert info.value.key == "mesh.cells" and "GB of memory to assemble" in str(info.value)
     scene = tmp_path / "big.toml"
     scene.write_text(dumps(d), encoding="utf-8")
-    start = time.monotonic()
     proc = subprocess.run(
         [sys.executable, "-m", "fefric", "run", str(scene), "--out", str(tmp_path / "o")],
         capture_output=True,
         text=True,
         timeout=60,
     )
-    assert time.monotonic() - start < 10  # the imports, on a loaded machine
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1, proc.stderr
     assert f"mesh.cells = {cells}" in proc.stderr and "GB are available" in proc.stderr
 

@@ -104,19 +104,15 @@ def test_sharpest_superellipse_allowed_converges(tmp_path):
 
 
 def test_largest_step_count_is_scheduled_at_once():
-    """The cap on steps is a schedule that is quick to build (a run of 100,000 steps is
-    accepted; one more is not)."""
-    import time
-
+    """The cap on steps: a run of 100,000 steps is accepted and scheduled whole; one more
+    is not (the seconds and memory of that schedule: ``benchmarks/input_caps.py``)."""
     from fefric.solve.schedule import schedule
     from fefric.validate import MAX_STEPS
 
     d = copy.deepcopy(PRESS_SLIDE)
     d["load"] = [{"steps": MAX_STEPS, "displacement": [0.0, -0.001]}]
     scene = scene_from_dict(d)
-    start = time.perf_counter()
     assert len(schedule(scene.loads, 2, scene.cycles)) == MAX_STEPS
-    assert time.perf_counter() - start < 10.0  # BENCHMARKS.md, "Input caps and resume"
     d["load"][0]["steps"] = MAX_STEPS + 1
     with pytest.raises(InputError):
         scene_from_dict(d)

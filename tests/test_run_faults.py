@@ -121,7 +121,6 @@ def test_second_run_into_a_busy_folder_stops_at_once(tmp_path):
     while not ((out / "history.csv").exists() and len(_rows(out)) >= 2):
         assert time.monotonic() < deadline and first.poll() is None
         time.sleep(0.02)
-    start = time.monotonic()
     second = _fefric("run", str(scene), "--out", str(out), "--quiet")
     _, err = second.communicate(timeout=120)
     assert second.returncode == 2
@@ -129,7 +128,7 @@ def test_second_run_into_a_busy_folder_stops_at_once(tmp_path):
         f"fefric: error: --out = '{out}': is in use by another fefric run (it holds the "
         "folder's lock); wait for that run to end, or choose another folder\n"
     )
-    assert time.monotonic() - start < 30  # the imports; it does not wait for the first
+    assert first.poll() is None  # it did not wait for the first to end
     resume = _fefric("run", "--resume", str(out), "--quiet")  # a resume is refused too
     assert resume.wait(timeout=120) == 2 and first.poll() is None
     assert first.wait(timeout=300) == 0, first.stderr.read()

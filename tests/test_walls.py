@@ -127,3 +127,36 @@ def test_each_results_folder_name_is_written_in_one_module():
             where.setdefault(name, []).append(str(path.relative_to(ROOT)))
     assert {name: m for name, m in where.items() if len(m) > 1} == {}
     assert {"scene.toml", "step_N", "counterface", ".scratch"} <= set(where)  # it finds them
+
+
+def _timed(node):
+    """True where ``node`` is an elapsed time: a clock's reading minus another value."""
+    clocks = {"perf_counter", "monotonic", "time", "process_time"}
+    for sub in ast.walk(node):
+        if isinstance(sub, ast.BinOp) and isinstance(sub.op, ast.Sub):
+            for call in ast.walk(sub.left):
+                if isinstance(call, ast.Call) and getattr(call.func, "attr", None) in clocks:
+                    return True
+    return False
+
+
+def test_no_test_asserts_a_wall_clock_time():
+    """Speed is measured by benchmarks/, not asserted by tests (a deadline that stops a
+    wait is not an assertion on speed)."""
+    timed = {}
+    for path in sorted((ROOT / "tests").glob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        elapsed = {  # seconds = time.perf_counter() - start
+            target.id
+            for node in ast.walk(tree)
+            if isinstance(node, ast.Assign) and _timed(node.value)
+            for target in node.targets
+            if isinstance(target, ast.Name)
+        }
+        for node in ast.walk(tree):
+            if not isinstance(node, ast.Assert):
+                continue
+            names = {n.id for n in ast.walk(node.test) if isinstance(n, ast.Name)}
+            if _timed(node.test) or names & elapsed:
+                timed.setdefault(path.name, []).append(node.lineno)
+    assert timed == {}
