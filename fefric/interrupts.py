@@ -4,9 +4,9 @@ A run records them and stops at its next check (:func:`recorded`, :func:`check`)
 each Newton iteration, each step, after the model is built. A handler that raises
 KeyboardInterrupt raises it wherever the main thread is, and inside an import CPython
 drops it (an exception in a module lock's weakref callback is only printed) or turns it
-into a RuntimeError (in a class's ``__set_name__``): 4 of 600 SIGTERMs sent while
-``fefric run`` started were lost, the run going on to exit 0, and others ended in a
-traceback (BENCHMARKS.md, "Signals while a run starts"). A recorded signal is never
+into a RuntimeError (in a class's ``__set_name__``): a signal sent while ``fefric run``
+started could be lost, the run going on to exit 0, or end in a traceback (TRIED.md,
+signals; BENCHMARKS.md, "Signals while a run or a sweep starts"). A recorded signal is never
 lost, and a step's files, which contain no check, are written whole.
 
 A sweep waits on Dask's futures, not on a loop of its own, so there SIGTERM raises as

@@ -48,7 +48,7 @@ def test_readme_shows_the_committed_pictures_and_links_only_inside_the_repositor
     for name in PICTURES:
         assert f"docs/img/{name}" in readme, name
         assert (ROOT / "docs" / "img" / name).stat().st_size < 300_000
-    for doc in ("README.md", "DESIGN.md", "docs/CONVENTIONS.md"):
+    for doc in ("README.md", "DESIGN.md", "docs/CONVENTIONS.md", "BENCHMARKS.md", "TRIED.md"):
         text = (ROOT / doc).read_text(encoding="utf-8")
         assert "../shared" not in text and "/work/" not in text, doc
         for target in re.findall(r"\]\(([^)#]+)\)", text):  # relative links resolve

@@ -35,7 +35,7 @@ do not depend on the penalties. (With one ρ for both, a stiff ε_N and a soft �
 q = ⟨B_n⟩, the pressure the limit surface scales with, swing between iterates, and a
 node at the edge of the contact zone cycled between open and closed.) A node that was
 open (p = T = 0) compares ρ_T T_trial with the limit at ρ_N p_trial: at ρ_N = ρ_T that
-is the decision of ρ = 1 (BENCHMARKS.md, the Newton section).
+is the decision of ρ = 1 (TRIED.md, the contact Newton's formulations).
 
 Linearized at the iterate (p_k, T_k) and solved for (Δp, ΔT) node by node, the equations
 give the predicted tractions at the current displacement and their derivatives in u::

@@ -17,7 +17,7 @@ __all__ = ["RigidPlane", "tangent_basis"]
 
 
 def tangent_basis(normal):
-    """Rows (t1[, t2]) of the plane's tangent basis (DESIGN.md, conventions).
+    """Rows (t1[, t2]) of the plane's tangent basis (docs/CONVENTIONS.md).
 
     t1 is the global x-axis projected onto the plane (the y-axis if x is normal to it,
     to 1e-8), t2 = n × t1 in 3D. The projection is taken twice: near the axis it is the

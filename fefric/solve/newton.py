@@ -18,7 +18,7 @@ primal–dual active set (``fefric.contact.complementarity``). Each iteration
 
 The traction iterate keeps a slipping node from jumping to the opposite slip direction
 in one step, which is what made the full step of Newton on the displacements alone cycle
-and a line search on it crawl (BENCHMARKS.md, the Newton section). The paths
+and a line search on it crawl (TRIED.md, the contact Newton). The paths
 (``fefric.solve.paths``) give the same iterates to their linear solvers' tolerance:
 
 * ``condensed`` (:class:`fefric.solve.condensed.CondensedPath`): the iterate is u_c; the
@@ -201,8 +201,8 @@ def _step_length(path, contact, x, step, norm, status, halvings=3, enough=0.5):
     monotonically). One that changes none is a step of Newton on a smooth function,
     which near the solution lowers the residual by far more than ``enough``; when it
     does not, the function is strongly curved over the step (a superellipse near n = 1,
-    where full steps can overshoot back and forth between two iterates: BENCHMARKS.md,
-    the Newton section), and a shorter step is taken."""
+    where full steps can overshoot back and forth between two iterates: TRIED.md, the
+    contact Newton), and a shorter step is taken."""
     trial = x - step
     values = _evaluate(path, contact, trial)
     best, best_norm = (1.0, (trial, *values)), np.linalg.norm(values[3])

@@ -4,8 +4,8 @@ The local cluster has one single-threaded worker process per core, with BLAS and
 OpenMP pinned to one thread per worker before it imports numpy (the solver's small
 dense solves are fastest single-threaded, and a core per worker is the point). Two of
 Dask's defaults are left out there: ``MALLOC_TRIM_THRESHOLD_``, which fixes glibc's mmap
-threshold, so that every array above 128 kB is mapped and unmapped afresh (7 times the
-page faults, and a variant 7 % slower: BENCHMARKS.md, the sweep section), and the
+threshold, so that every array above 128 kB is mapped and unmapped afresh (its cost
+in page faults and time: BENCHMARKS.md, the sweep section), and the
 statistical profiler, a thread that samples the stacks every 10 ms for a dashboard the
 local cluster does not start; and its event loops tick every 500 ms, not 20 ms.
 
@@ -41,8 +41,8 @@ SINGLE_THREADED = {
 WORKER_SETTINGS = {
     "distributed.worker.profile.enabled": False,
     # every event loop (scheduler, client, nannies, workers) wakes at each tick to time
-    # itself, which only serves to warn of a blocked loop: with Dask's 20 ms tick and its
-    # profiler an idle cluster of 2 takes 19 % of a core, with these 5 % (BENCHMARKS.md)
+    # itself, which only serves to warn of a blocked loop; Dask's 20 ms tick and its
+    # profiler keep an idle cluster busy (BENCHMARKS.md, the sweep section)
     "distributed.admin.tick.interval": "500ms",
     "distributed.admin.system-monitor.interval": "2s",  # the dashboard's CPU graph
 }
