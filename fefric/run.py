@@ -113,37 +113,48 @@ def run_scene(
             if not resume:
                 same = lambda saved: saved_scene_matches(saved, scene)  # noqa: E731
                 folder.check_owner(same, overwrite, scene.file)
-            model = build_model(scene, solver)
-            check()  # the model can take minutes to build; nothing written yet
-            message = progress.message if progress is not None else None
-            stepper = StepSolver(
-                model, scene.solver, scene.contact, scene.wear_law, message, options
-            )
-            plan = scene_plan(scene, model.dim, stepper.counterface_spacing)
-            start = _begin(folder, scene, model, plan, notify)
-            total = plan.total_steps(start)
-            summary = RunSummary(folder.path, start.step, model.solver_kind, total_steps=total)
-            summary.first_step = start.step
-            _announce(progress, folder, start.step, total)
-            summary.setup_seconds = _time.perf_counter() - wall_start
-            try:
-                with np.errstate(over="raise", divide="raise", invalid="raise"):
-                    every = scene.output.every
-                    for state, report, output in march(model, stepper, plan, start, every):
-                        _record(folder, scene, model, stepper, state, report, output, write)
-                        _count(summary, plan, state, report, progress)
-            except ConvergenceError as err:
-                err.out_dir = folder.path
-                raise
-            finally:
-                summary.wall_seconds = _time.perf_counter() - wall_start
-                summary.path_statistics = model.path_statistics()
+            summary = _run_in(folder, scene, solver, progress, options, write, wall_start)
+    _warn_if_never_touched(summary, notify)
+    return summary
+
+
+def _run_in(folder, scene, solver, progress, options, write, wall_start):
+    """The run in its held folder: the model, the solver, the plan, the start, then the
+    march, each step recorded; the :class:`RunSummary`."""
+    notify = (progress.message if progress is not None else None) or _warn
+    model = build_model(scene, solver)
+    check()  # the model can take minutes to build; nothing written yet
+    message = progress.message if progress is not None else None
+    stepper = StepSolver(model, scene.solver, scene.contact, scene.wear_law, message, options)
+    plan = scene_plan(scene, model.dim, stepper.counterface_spacing)
+    start = _begin(folder, scene, model, plan, notify)
+    total = plan.total_steps(start)
+    summary = RunSummary(folder.path, start.step, model.solver_kind, total_steps=total)
+    summary.first_step = start.step
+    _announce(progress, folder, start.step, total)
+    summary.setup_seconds = _time.perf_counter() - wall_start
+    try:
+        with np.errstate(over="raise", divide="raise", invalid="raise"):
+            every = scene.output.every
+            for state, report, output in march(model, stepper, plan, start, every):
+                _record(folder, scene, model, stepper, state, report, output, write)
+                _count(summary, plan, state, report, progress)
+    except ConvergenceError as err:
+        err.out_dir = folder.path
+        raise
+    finally:
+        summary.wall_seconds = _time.perf_counter() - wall_start
+        summary.path_statistics = model.path_statistics()
+    return summary
+
+
+def _warn_if_never_touched(summary, notify):
+    """A warning when the block, after steps, never touched the plane."""
     if not summary.ever_touched and summary.steps > summary.first_step:
         notify(
             "the block never touched the plane: no contact force at any step (check "
             "plane.point, plane.normal and the loads)"
         )
-    return summary
 
 
 def _warn(text):

@@ -1,4 +1,6 @@
-"""The walls of the package, checked on its source: tests use fefric's public names only."""
+"""The walls of the package, checked on its source: tests use fefric's public names only,
+no test times the wall clock, each results-folder name has one module, no definition is
+long."""
 
 import ast
 import importlib.util
@@ -160,3 +162,26 @@ def test_no_test_asserts_a_wall_clock_time():
             if _timed(node.test) or names & elapsed:
                 timed.setdefault(path.name, []).append(node.lineno)
     assert timed == {}
+
+
+#: definitions longer than the limits, each with the reason it stays whole (none now)
+LONG_DEFINITIONS = {}
+FUNCTION_LINES, CLASS_LINES = 60, 150
+
+
+def test_no_function_over_60_lines_and_no_class_over_150():
+    """Every line of a definition counts, its docstring and comments included."""
+    long = {}
+    for path in _modules():
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+                lines = node.end_lineno - node.lineno + 1
+                limit = CLASS_LINES if isinstance(node, ast.ClassDef) else FUNCTION_LINES
+                name = f"{path.relative_to(ROOT)}::{node.name}"
+                if lines > limit and name not in LONG_DEFINITIONS:
+                    long[name] = lines
+    assert long == {}
+    assert {"fefric/run.py", "fefric/solve/stepping.py"} <= {
+        str(p.relative_to(ROOT)) for p in _modules()
+    }  # it reads the package

@@ -129,7 +129,7 @@ def newton(path, contact, load, z0, tol, max_iter, interior=True, observer=None,
     contact : the contact laws at the load step, with ``evaluate(u_c)`` → (forces,
         response), ``linearize(u_c, iterate)`` → (predicted forces, tangent blocks,
         linearization) and ``tractions(response)`` → the traction iterate
-        (:class:`fefric.solve.stepping.ContactAtStep`)
+        (:class:`fefric.solve.equilibrium.ContactAtStep`)
     load : (nz,) the reduced load F̄
     z0 : (nz,) the start
     tol, max_iter : relative residual to reach, corrections allowed

@@ -14,10 +14,10 @@ import numpy as np
 from ..contact.counterface import deposit, sample
 from ..contact.wear import wear_increment, wear_stiffness
 from ..errors import ConvergenceError
-from ..fem.constraints import LoadMode
-from .newton import NewtonResult, newton
+from .equilibrium import Equilibrium, split_values
+from .newton import NewtonResult
 
-__all__ = ["Attempt", "ContactAtStep", "StepOptions", "StepResult", "StepSolver", "Trend"]
+__all__ = ["Attempt", "LoadPoint", "StepOptions", "StepResult", "StepSolver", "Trend"]
 
 
 @dataclass(frozen=True)
@@ -101,38 +101,6 @@ class Attempt:
         return "Newton did not converge"
 
 
-class ContactAtStep:
-    """The contact laws of the contact nodes at one load (time, prescribed displacement
-    of the contact DOFs, committed state, the counterface's angle), in the form
-    :func:`fefric.solve.newton.newton` uses: ``evaluate``, ``linearize`` and ``tractions``
-    of u_c (nc, dim)."""
-
-    def __init__(self, contact, prescribed, time, state, angle=0.0):
-        self.contact = contact
-        self.prescribed = prescribed  # (nc, dim) prescribed part of the contact DOFs
-        self.time = time
-        self.state = state
-        self.angle = angle
-        self.tractions = contact.tractions
-
-    def evaluate(self, uc):
-        """(forces, response); NaN forces where the return map has no solution."""
-        try:
-            return self.contact.response(uc + self.prescribed, self.time, self.state, self.angle)
-        except FloatingPointError:
-            return np.full_like(uc, np.nan), None
-
-    def linearize(self, uc, iterate):
-        """(predicted forces, tangent blocks, linearization) at the traction iterate."""
-        try:
-            return self.contact.linearize(
-                uc + self.prescribed, self.time, self.state, iterate, self.angle
-            )
-        except FloatingPointError:
-            nan = np.full_like(uc, np.nan)
-            return nan, np.full(uc.shape + uc.shape[-1:], np.nan), None
-
-
 class StepSolver:
     """Solves the load steps of a model: Newton, augmentations, wear, cutting."""
 
@@ -142,81 +110,36 @@ class StepSolver:
         self.model = model
         self.options = options or StepOptions()
         self.settings = settings
-        self.augmented = contact_settings.method == "augmented"
-        self.penetration_tol = contact_settings.tolerance * model.block.h_contact
-        self.max_augmentations = contact_settings.max_augmentations
         self.wear_law = wear_law
         self.on_message = on_message or (lambda text: None)
         c = model.node_to_plane
         self.wear_k = wear_stiffness(c.penalty_normal, model.E, model.block.h_contact)
         self.counterface_spacing = model.block.h_contact
+        self.equilibrium = Equilibrium(
+            model, settings, contact_settings, self.options, self.on_message
+        )
 
     def split(self, modes, values):
-        """(prescribed displacements, total forces) per component."""
-        disp, force = np.zeros(self.model.dim), np.zeros(self.model.dim)
-        for c, mode in enumerate(modes):
-            if mode is LoadMode.DISPLACEMENT:
-                disp[c] = values[c]
-            elif mode is LoadMode.FORCE:
-                force[c] = values[c]
-        return disp, force
+        """(prescribed displacements, total forces) per component
+        (:func:`~fefric.solve.equilibrium.split_values`)."""
+        return split_values(modes, values)
 
     def _attempt(self, start, point, modes, state, wear_factor, interior=True):
-        """Newton at the :class:`LoadPoint` ``point`` from the displacement ``start`` and the
-        committed ``state``; with the augmented Lagrangian, repeated with updated
-        multipliers until the penetration is below the tolerance. ``interior``: see
-        :meth:`step`."""
-        model = self.model
-        time = point.time
-        mode_system = model.system_for(modes)
-        system = mode_system.system
-        disp, force = self.split(modes, point.values)
-        load = system.reduced_load(disp, force)
-        prescribed = system.prescribed_displacement(disp)[model.contact_dofs]
-        z0 = system.restrict(start)
-        tol, cap = self.settings.tolerance, self.settings.max_iterations
-        iterations = 0
-        for _ in range(self.max_augmentations if self.augmented else 1):
-            contact = ContactAtStep(model.node_to_plane, prescribed, time, state, point.angle)
-            result = newton(
-                mode_system.path,
-                contact,
-                load,
-                z0,
-                tol,
-                cap,
-                interior,
-                observer=self.options.observer,
-                line_search=self.options.line_search,
-            )
-            iterations += result.iterations
-            if not result.converged:
-                return Attempt(False, iterations, "newton", result)
-            z0 = result.z
-            if not self.augmented:
-                break
-            gap = model.node_to_plane.gap(
-                result.z[mode_system.contact_index] + prescribed, time, state
-            )
-            penetration = np.max(-gap, where=result.response.pressure > 0, initial=0.0)
-            state = replace(state, multiplier=result.response.pressure.copy())
-            if penetration <= self.penetration_tol:
-                break
-        else:
-            self.on_message(
-                f"augmented Lagrangian: penetration {penetration:.3g} > tolerance "
-                f"{self.penetration_tol:.3g} after {self.max_augmentations} updates"
-            )
-        u = system.expand(result.z, disp)
-        resp = result.response
-        committed = model.node_to_plane.commit(
-            u[model.contact_dofs], time, state, resp, point.angle
+        """The equilibrium at the :class:`LoadPoint` ``point`` from the displacement
+        ``start`` and the committed ``state`` (:class:`~fefric.solve.equilibrium.
+        Equilibrium`), then its wear. ``interior``: see :meth:`step`."""
+        solved = self.equilibrium.solve(start, point, modes, state, interior)
+        if solved.state is None:
+            return Attempt(False, solved.iterations, "newton", solved.newton)
+        attempt = Attempt(
+            True,
+            solved.iterations,
+            newton=solved.newton,
+            displacement=solved.displacement,
+            state=solved.state,
         )
-        if self.augmented:
-            committed = replace(committed, multiplier=resp.pressure.copy())
-        attempt = Attempt(True, iterations, newton=result, displacement=u, state=committed)
         if self.wear_law is not None:
-            self._wear(attempt, resp, wear_factor)
+            self._wear(attempt, solved.newton.response, wear_factor)
         return attempt
 
     def _wear(self, attempt, resp, factor):
@@ -294,21 +217,14 @@ class StepSolver:
         cuts, total_iterations, depth, volume = 0, 0, 0, 0.0
         while todo:
             point, start_state = todo[-1], state
-            start = u
-            if trend is not None and trend.segment == segment and trend.dt > 0:
-                start = u + ((point.time - begin.time) / trend.dt) * trend.increment
+            start = _extrapolated(u, trend, segment, point.time - begin.time)
             attempt = self._attempt(
                 self._predict(start, state), point, step.modes, state, step.wear_factor, interior
             )
             total_iterations += attempt.iterations
             if not attempt.converged:
-                depth += 1
-                cuts += 1
-                if depth > self.settings.max_cuts:
-                    raise ConvergenceError(
-                        f"step {step.number}: {attempt.describe()} after "
-                        f"{self.settings.max_cuts} step cuts (t = {point.time:.6g})"
-                    )
+                depth, cuts = depth + 1, cuts + 1
+                _check_cuts(step, attempt, depth, self.settings.max_cuts, point.time)
                 self.on_message(f"step {step.number}: {attempt.describe()}; cutting the increment")
                 todo.append(point.halfway(begin))
                 continue
@@ -318,22 +234,26 @@ class StepSolver:
             # neither extrapolated nor counted twice
             increment = self._predict(attempt.displacement - u, state, sign=-1.0)
             trend = Trend(increment, point.time - begin.time, segment)
-            state = attempt.state
-            u = attempt.displacement
+            state, u, begin = attempt.state, attempt.displacement, point
             volume += attempt.volume
-            begin = point
             todo.pop()
             depth = max(depth - 1, 0)
-        result = attempt.newton
-        return StepResult(
-            u,
-            result.forces,
-            result.response,
-            state,
-            total_iterations,
-            result.residuals,
-            cuts,
-            volume,
-            trend,
-            start_state,
+        newton = attempt.newton
+        rest = (state, total_iterations, newton.residuals, cuts, volume, trend, start_state)
+        return StepResult(u, newton.forces, newton.response, *rest)
+
+
+def _extrapolated(u, trend, segment, dt):
+    """The start of a (sub-)step of ``dt`` in ``segment``: u extrapolated along the
+    trend of the same segment, else u."""
+    if trend is not None and trend.segment == segment and trend.dt > 0:
+        return u + (dt / trend.dt) * trend.increment
+    return u
+
+
+def _check_cuts(step, attempt, depth, max_cuts, time):
+    """A ConvergenceError when the failed ``attempt`` is one cut more than allowed."""
+    if depth > max_cuts:
+        raise ConvergenceError(
+            f"step {step.number}: {attempt.describe()} after {max_cuts} step cuts (t = {time:.6g})"
         )

@@ -17,7 +17,7 @@ load a uniform offset only moves the block (S 1 = 0); under a held one it unload
 
 import numpy as np
 
-from .stepping import ContactAtStep
+from .equilibrium import ContactAtStep
 
 __all__ = ["pressure_sensitivity"]
 
