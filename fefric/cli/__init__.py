@@ -1,4 +1,4 @@
-"""The command line: ``fefric run | sweep | diagrams | fit | plot``.
+"""The command line: ``fefric run | sweep | diagrams | fit | plot | paraview``.
 
 Bad input ends with one line ``fefric: error: <file>: <key> = <value>: <allowed>`` and
 exit status 2 (a traceback only with ``--debug``), as does a results folder or file that
@@ -9,7 +9,8 @@ command on) with 130 — in both cases the results of the converged steps are ke
 
 Each subcommand has its module here, with its arguments (``add_parser``) and its action
 (``command``): :mod:`~fefric.cli.run`, :mod:`~fefric.cli.sweep`,
-:mod:`~fefric.cli.diagrams`, :mod:`~fefric.cli.fit`, :mod:`~fefric.cli.plot`; the exit
+:mod:`~fefric.cli.diagrams`, :mod:`~fefric.cli.fit`, :mod:`~fefric.cli.plot`,
+:mod:`~fefric.cli.paraview`; the exit
 statuses and the error line are in :mod:`~fefric.cli.exits`.
 """
 
@@ -19,7 +20,7 @@ import tomllib
 import traceback
 
 from fefric import __version__
-from fefric.cli import diagrams, fit, plot, run, sweep
+from fefric.cli import diagrams, fit, paraview, plot, run, sweep
 from fefric.cli.exits import EXIT_CONVERGENCE, EXIT_INPUT, EXIT_INTERRUPT, error, os_error
 from fefric.errors import FitError, InputError
 from fefric.interrupts import sigterm_as_interrupt
@@ -27,7 +28,14 @@ from fefric.interrupts import sigterm_as_interrupt
 __all__ = ["main", "build_parser"]
 
 #: the subcommands in the order of ``fefric --help``
-_COMMANDS = {"run": run, "sweep": sweep, "diagrams": diagrams, "fit": fit, "plot": plot}
+_COMMANDS = {
+    "run": run,
+    "sweep": sweep,
+    "diagrams": diagrams,
+    "fit": fit,
+    "plot": plot,
+    "paraview": paraview,
+}
 
 
 def build_parser():
