@@ -7,7 +7,7 @@ and then back: −Ft1/Fn of the plane's force on the block settles at μ⁺ and 
 −μ⁻.
 
 Run ``python examples/block_sliding_2d.py [small|full]``; outputs in
-results/block_sliding_2d/.
+results/examples/block_sliding_2d/SIZE/.
 """
 
 from pathlib import Path
@@ -17,7 +17,8 @@ import numpy as np
 from fefric.io.scene import scene_from_dict
 from fefric.run import run_scene
 
-OUT = Path(__file__).resolve().parents[1] / "results" / "block_sliding_2d"
+#: the example's own folders, OUT / size (never a shipped scene's results/NAME/)
+OUT = Path(__file__).resolve().parents[1] / "results" / "examples" / "block_sliding_2d"
 SIZES = {"small": ([20, 5], 10), "full": ([80, 20], 40)}
 FRICTION = {"limit": "asperity", "mu": 0.3, "phi1": 0.5, "phi2": 0.2, "theta": 0.0}
 
@@ -40,9 +41,9 @@ def scene_dict(size="small"):
 
 def main(size="small", out_dir=None):
     """Force history and the two coefficients of the law."""
-    out_dir = Path(out_dir or OUT)
+    out_dir = Path(out_dir or OUT / size)
     scene = scene_from_dict(scene_dict(size))
-    summary = run_scene(scene, out_dir)
+    summary = run_scene(scene, out_dir, overwrite=True)
     h = np.genfromtxt(out_dir / "history.csv", delimiter=",", names=True)
     mu_forward, mu_backward = scene.law.in_plane_coefficients()
     _, steps = SIZES[size]

@@ -8,7 +8,7 @@ block is −T), points at α ≠ β: the law is non-associated and anisotropic. 
 value is the rule of :func:`fefric.laws.point_rule` at β, eqns (29)–(31).
 
 Run ``python examples/block_sliding_3d.py [small|full]``; outputs in
-results/block_sliding_3d/.
+results/examples/block_sliding_3d/SIZE/.
 """
 
 import copy
@@ -22,7 +22,8 @@ from fefric.io.scene import DEFAULT_SCENE, scene_from_dict
 from fefric.laws import point_rule
 from fefric.run import run_scene
 
-OUT = Path(__file__).resolve().parents[1] / "results" / "block_sliding_3d"
+#: the example's own folders, OUT / size (never a shipped scene's results/NAME/)
+OUT = Path(__file__).resolve().parents[1] / "results" / "examples" / "block_sliding_3d"
 SIZES = {"small": ([6, 6, 3], 5, 12), "full": ([12, 12, 6], 5, 40)}
 
 
@@ -40,9 +41,9 @@ def scene_dict(size="small"):
 
 def main(size="small", out_dir=None):
     """Run the scene; return the force and slip directions per step and the rule's."""
-    out_dir = Path(out_dir or OUT)
+    out_dir = Path(out_dir or OUT / size)
     scene = scene_from_dict(scene_dict(size))
-    summary = run_scene(scene, out_dir)
+    summary = run_scene(scene, out_dir, overwrite=True)
     h = np.genfromtxt(out_dir / "history.csv", delimiter=",", names=True)
     steps = h["step"].astype(int)
     slip_dir = np.full(len(steps), np.nan)

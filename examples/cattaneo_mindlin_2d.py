@@ -16,7 +16,7 @@ scene file names. The run folder holds the series for ParaView: colour by
 ``contact_status`` (1 stick, 2 slip) and ``contact_traction``.
 
 Run ``python examples/cattaneo_mindlin_2d.py [small|full]``; results in
-results/cattaneo_mindlin_2d/.
+results/examples/cattaneo_mindlin_2d/SIZE/.
 """
 
 from pathlib import Path
@@ -31,7 +31,8 @@ from fefric.validate import read_toml
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "examples" / "scenes" / "cattaneo_mindlin_2d.toml"
-OUT = ROOT / "results" / "cattaneo_mindlin_2d"
+#: the example's own folders, OUT / size (never a shipped scene's results/NAME/)
+OUT = ROOT / "results" / "examples" / "cattaneo_mindlin_2d"
 MESHES = {"small": "half_cylinder_2d.msh", "full": "half_cylinder_2d_fine.msh"}
 E, NU, R, MU = 1.0, 0.45, 1.0, 0.3
 E_STAR = E / (1.0 - NU**2)
@@ -90,10 +91,10 @@ def stick_half_width(x, status):
 
 def main(size="small", out_dir=None, penalty_tangential=None):
     """Run the scene; Hertz after the press and the stick zone after the shear."""
-    out_dir = Path(out_dir or OUT)
+    out_dir = Path(out_dir or OUT / size)
     d = scene_dict(size, penalty_tangential)
     expected = theory(d)
-    summary = run_scene(scene_from_dict(d), out_dir)
+    summary = run_scene(scene_from_dict(d), out_dir, overwrite=True)
     press_steps = d["load"][0]["steps"]
     x, p, _, _ = contact_profile(out_dir, press_steps)
     x_end, p_end, q_end, status = contact_profile(out_dir, summary.steps)

@@ -6,7 +6,7 @@ direction is α = 0 and the block slides (drifts) at β = ``law.slip_direction(0
 eqn (29): β = −arctan(g′/g) at α = 0 in global axes. Shown for a few orientations θ of
 the elliptic non-associated law.
 
-Run ``python examples/drift_3d.py [small|full]``; outputs in results/drift_3d/.
+Run ``python examples/drift_3d.py [small|full]``; outputs in results/examples/drift_3d/SIZE/.
 """
 
 from pathlib import Path
@@ -18,7 +18,8 @@ from fefric.io.output import step_file
 from fefric.io.scene import scene_from_dict
 from fefric.run import run_scene
 
-OUT = Path(__file__).resolve().parents[1] / "results" / "drift_3d"
+#: the example's own folders, OUT / size (never a shipped scene's results/NAME/)
+OUT = Path(__file__).resolve().parents[1] / "results" / "examples" / "drift_3d"
 SIZES = {
     "small": ([6, 6, 2], (0.0, 0.5, 1.0)),
     "full": ([12, 12, 4], tuple(np.linspace(0, 1.5, 7))),
@@ -57,13 +58,13 @@ def drift_angle(out_dir, n_steps):
 
 def main(size="small", out_dir=None):
     """Drift angle (FE) and the rule's slip direction at α = 0, per θ."""
-    out_dir = Path(out_dir or OUT)
+    out_dir = Path(out_dir or OUT / size)
     cells, thetas = SIZES[size]
     rows = []
     for theta in thetas:
         folder = out_dir / f"theta_{theta:.3f}"
         scene = scene_from_dict(scene_dict(theta, cells))
-        summary = run_scene(scene, folder)
+        summary = run_scene(scene, folder, overwrite=True)
         n = scene.total_steps
         rows.append(
             {

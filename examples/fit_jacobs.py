@@ -4,7 +4,7 @@ wear rate = a3 t_n^q, with a1 = 0.111, a2 = 0.018, a3 = 6.72, q = 2.78.
 Points are sampled from (37) on β ∈ [0, π] (the paper's Fig. 6 range), exactly and
 with small seeded multiplicative noise, and the four constants recovered by
 ``fit_jacobs_model``. Run ``python examples/fit_jacobs.py [small|full]`` (25 or 100 points) to
-print the table and write results/fit_jacobs/fit.png and the samples as CSV.
+print the table and write results/examples/fit_jacobs/SIZE/fit.png and the samples as CSV.
 """
 
 from pathlib import Path
@@ -15,7 +15,8 @@ from fefric.laws import jacobs_model
 from fefric.laws.fitting import fit_jacobs_model, fit_wear
 
 TRUE = {"a1": 0.111, "a2": 0.018, "a3": 6.72, "q": 2.78}
-OUT = Path(__file__).resolve().parents[1] / "results" / "fit_jacobs"
+#: the example's own folders, OUT / size (never a shipped scene's results/NAME/)
+OUT = Path(__file__).resolve().parents[1] / "results" / "examples" / "fit_jacobs"
 SIZES = {"small": 25, "full": 100}
 
 
@@ -50,7 +51,7 @@ def main(size="small", out_dir=None, n_points=None, noise=0.01, seed=1994):
     return results
 
 
-def plot(results, out_dir=OUT):
+def plot(results, out_dir):
     """fit.png (samples and fit) and samples.csv (β [rad], t_n, wear rate)."""
     from matplotlib.figure import Figure
 
@@ -86,7 +87,8 @@ def plot(results, out_dir=OUT):
 if __name__ == "__main__":
     from _common import report, shown, size_from_argv
 
-    results = main(size_from_argv("fit_jacobs"), OUT)
+    size = size_from_argv("fit_jacobs")
+    results = main(size, OUT / size)
     print(f"{'':10s}" + "".join(f"{k:>12s}" for k in TRUE))
     print(f"{'true':10s}" + "".join(f"{v:12.6g}" for v in TRUE.values()))
     for name in ("exact", "noisy"):

@@ -23,7 +23,7 @@ the pressure, so the macroscopic ratios equal the point rule although the pressu
 far from uniform: the edges change where the force is carried, not its ratios.
 
 Run ``python examples/friction_map_3d.py [small|full]``; outputs in
-results/friction_map_3d/ (the two sweeps' folders and friction_map.png).
+results/examples/friction_map_3d/SIZE/ (the two sweeps' folders and friction_map.png).
 """
 
 import math
@@ -41,7 +41,8 @@ from fefric.validate import read_toml
 
 ROOT = Path(__file__).resolve().parents[1]
 SWEEPS = ROOT / "examples" / "sweeps"
-OUT = ROOT / "results" / "friction_map_3d"
+#: the example's own folders, OUT / size (never a shipped scene's results/NAME/)
+OUT = ROOT / "results" / "examples" / "friction_map_3d"
 #: per size: (mesh cells, number of values) of the map and the drift sweeps
 SIZES = {
     "small": {"map": ([4, 4, 2], 8), "drift": ([4, 4, 2], 6)},
@@ -200,7 +201,7 @@ def drift_map(rows, table, theta_map):
 
 def main(size="small", out_dir=None, client=None):
     """Run both sweeps; return the FE map, the drift and the errors against the rule."""
-    out_dir = Path(out_dir or OUT)
+    out_dir = Path(out_dir or OUT / size)
     tables = {name: sweep_table(name, *SIZES[size][name]) for name in ("map", "drift")}
     with local_client() if client is None else _given(client) as c:
         rows = {name: _run(t, out_dir / f"{name}_sweep", c) for name, t in tables.items()}

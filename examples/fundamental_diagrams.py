@@ -5,7 +5,7 @@ Fig. 9: superelliptic f (58), n = 4, m = ½, potential (42)₂ with p = 0, 0.5, 
 Fig. 10: Fourier f = 2 + 0.5 cos 4α (70), g = f^p with admissible p ≤ 3/16 (ERRATA §3.5).
 
 Run ``python examples/fundamental_diagrams.py [small|full]`` (``full``: 1441 sliding
-directions instead of 361) to write results/fundamental_diagrams/fig7.png, fig9.png,
+directions instead of 361) to write results/examples/fundamental_diagrams/SIZE/fig7.png, fig9.png,
 fig10.png and the tables as CSV.
 """
 
@@ -14,7 +14,8 @@ from pathlib import Path
 from fefric.laws import law_from_table
 from fefric.laws.diagrams import diagram_comparison, diagram_table, write_table
 
-OUT = Path(__file__).resolve().parents[1] / "results" / "fundamental_diagrams"
+#: the example's own folders, OUT / size (never a shipped scene's results/NAME/)
+OUT = Path(__file__).resolve().parents[1] / "results" / "examples" / "fundamental_diagrams"
 SIZES = {"small": 361, "full": 1441}
 
 C1, C2 = 0.4, 0.2
@@ -63,7 +64,7 @@ def main(size="small", out_dir=None, n_beta=None, q_values=(0.5, 1, 2)):
     return results
 
 
-def plot(results, out_dir=OUT):
+def plot(results, out_dir):
     """fig7.png, fig9.png, fig10.png and one CSV per law in ``out_dir``."""
     out_dir = Path(out_dir)
     pictures = []
@@ -82,14 +83,15 @@ def plot(results, out_dir=OUT):
 if __name__ == "__main__":
     from _common import report, shown, size_from_argv
 
-    main(size_from_argv("fundamental_diagrams"), OUT)
-    pictures = [OUT / f"{name}.png" for name in FIGURES]
+    size = size_from_argv("fundamental_diagrams")
+    main(size, OUT / size)
+    pictures = [OUT / size / f"{name}.png" for name in FIGURES]
     report(
         [
             f"{', '.join(shown(p) for p in pictures)}: panels (a)–(f) of Figs 7, 9, 10 with "
             "one colour per p; angles in degrees",
             "(c): t_n (solid) and t_t (dashed), the force components along and across the "
             "slip per unit normal force; (d): δ = α − β, the angle from slip to force",
-            f"{shown(OUT)}/fig*_p*.csv: the diagram columns of each law (angles in radians)",
+            f"{shown(OUT / size)}/fig*_p*.csv: the diagram columns of each law (angles in radians)",
         ]
     )

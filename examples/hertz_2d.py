@@ -6,7 +6,7 @@ p0 = √(P E*/(π R)), a = √(4 P R/(π E*)), p(x) = p0 √(1 − x²/a²). The
 read from the profile where the line p² vs x² reaches zero. P gives a/R = 0.1.
 
 Run ``python examples/hertz_2d.py [small|full]`` (``full`` adds a finer mesh); outputs
-in results/hertz_2d/.
+in results/examples/hertz_2d/SIZE/.
 """
 
 from pathlib import Path
@@ -19,7 +19,8 @@ from fefric.io.scene import scene_from_dict
 from fefric.run import run_scene
 
 ROOT = Path(__file__).resolve().parents[1]
-OUT = ROOT / "results" / "hertz_2d"
+#: the example's own folders, OUT / size (never a shipped scene's results/NAME/)
+OUT = ROOT / "results" / "examples" / "hertz_2d"
 E, NU, R, A = 1.0, 0.3, 1.0, 0.1
 E_STAR = E / (1.0 - NU**2)
 P = A**2 * np.pi * E_STAR / (4.0 * R)
@@ -55,7 +56,7 @@ def _press(mesh, out_dir):
             "load": [{"steps": 4, "displacement": [0.0, "free"], "force": ["free", -P]}],
         }
     )
-    summary = run_scene(scene, out_dir)
+    summary = run_scene(scene, out_dir, overwrite=True)
     last = meshio.read(out_dir / step_file(scene.total_steps))
     x, p = last.points[:, 0], last.point_data["contact_pressure"]
     on = p > 0.0
@@ -77,7 +78,7 @@ def _press(mesh, out_dir):
 
 def main(size="small", out_dir=None):
     """Profiles and errors per mesh; Hertz's p0 and a."""
-    out_dir = Path(out_dir or OUT)
+    out_dir = Path(out_dir or OUT / size)
     rows = [solve(name, out_dir / Path(name).stem) for name in SIZES[size]]
     return {"rows": rows, "p0": P0, "a": A, "P": P, "out_dir": out_dir}
 

@@ -19,7 +19,7 @@ An ellipse at θ with axes (c1, c2) is the one at θ + π/2 with (c2, c1), and �
 defined modulo π: the result is given with c1 ≥ c2 and θ in [0, π).
 
 Run ``python examples/identify_law_3d.py [small|full]``; outputs in
-results/identify_law_3d/.
+results/examples/identify_law_3d/SIZE/.
 """
 
 import dataclasses
@@ -35,7 +35,8 @@ from fefric.laws import point_rule
 from fefric.laws.fitting import fit_limit, limit_law
 
 ROOT = Path(__file__).resolve().parents[1]
-OUT = ROOT / "results" / "identify_law_3d"
+#: the example's own folders, OUT / size (never a shipped scene's results/NAME/)
+OUT = ROOT / "results" / "examples" / "identify_law_3d"
 HIDDEN = {"c1": 0.35, "c2": 0.2, "theta": 0.7, "p": 0.4}
 #: per size: mesh cells, number of sliding directions, trial θ of the scan
 SIZES = {"small": ([4, 4, 2], 6, 6), "full": ([8, 8, 4], 18, 24)}
@@ -112,7 +113,7 @@ def identify(beta, t_n, t_t, n_trials):
 
 def main(size="small", out_dir=None, client=None):
     """Measure with a sweep, identify, and compare with the hidden law."""
-    out_dir = Path(out_dir or OUT)
+    out_dir = Path(out_dir or OUT / size)
     cells, n_directions, n_trials = SIZES[size]
     beta, t_n, t_t = measure(cells, n_directions, out_dir / "sweep", client)
     found, rms, scan = identify(beta, t_n, t_t, n_trials)

@@ -19,7 +19,7 @@ bottom's slip differ in length and direction by a few per cent, π-periodically
 to about 1 % once the turn has started (the nodes do not slide exactly alike).
 
 Run ``python examples/wear_circle_3d.py [small|full]``; the run and the picture go to
-results/wear_circle_3d/.
+results/examples/wear_circle_3d/SIZE/.
 """
 
 from pathlib import Path
@@ -32,7 +32,8 @@ from fefric.io.scene import scene_from_dict
 from fefric.laws import point_rule
 from fefric.run import run_scene
 
-OUT = Path(__file__).resolve().parents[1] / "results" / "wear_circle_3d"
+#: the example's own folders, OUT / size (never a shipped scene's results/NAME/)
+OUT = Path(__file__).resolve().parents[1] / "results" / "examples" / "wear_circle_3d"
 FORCE, RADIUS, GAMMA, Q, THETA = 0.005, 0.1, 0.01, 2.0, 0.5
 SIZES = {"small": {"cells": [4, 4, 2], "steps": 36}, "full": {"cells": [12, 12, 4], "steps": 180}}
 
@@ -78,9 +79,9 @@ def _mean_slip(out_dir):
 
 def main(size="small", out_dir=None):
     """Measured wear rate per step of the turn against γ j(β) of the slip direction."""
-    out_dir = Path(out_dir or OUT)
+    out_dir = Path(out_dir or OUT / size)
     sc = scene_from_dict(scene(size))
-    run_scene(sc, out_dir)
+    run_scene(sc, out_dir, overwrite=True)
     history = np.genfromtxt(out_dir / "history.csv", delimiter=",", names=True)
     n = SIZES[size]["steps"]
     volume = history["wear_volume"][-(n + 1) :]

@@ -18,8 +18,20 @@ here are therefore the mean of the snapshots at the ends of the forward and the
 backward stroke (the tilt changes sign with the sliding direction), and the pressure
 measured is the centre pressure p(0), which falls every cycle.
 
+Why p(0) at the end of the press (cycle 0) is above Hertz's p0 (+5.5 %), although the
+same press without friction gives Hertz's pressure on this mesh (its peak within 0.1 %,
+printed as "frictionless press"): the friction during the press. An elastic body
+(ν < ½) pressed onto a rigid plane has its surface drawn inward, towards the centre of
+the contact (the (1 − 2ν) term of the half-plane's tangential displacement under a
+normal pressure). Friction holds it back: the plane's traction on the block points
+outward (q > 0 where x > 0; a stick zone in the middle, slip at the edges), and that
+shear, through the same (1 − 2ν) coupling, pulls the surface down near the centre,
+raising the central pressure — Hertz's contact with friction (Spence 1975). The effect
+vanishes for ν = ½ (no coupling) and grows as ν falls (here +24 % at ν = 0). Hertz's
+p0 is the frictionless reference; the wear then lowers p(0) from the pressed value.
+
 Run ``python examples/wear_cylinder_2d.py [small|full]``; the run and the picture of
-p(x) and of the wear profile at several cycles go to results/wear_cylinder_2d/.
+p(x) and of the wear profile at several cycles go to results/examples/wear_cylinder_2d/SIZE/.
 """
 
 from pathlib import Path
@@ -32,7 +44,8 @@ from fefric.run import run_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 MESH = ROOT / "meshes" / "half_cylinder_2d.msh"
-OUT = ROOT / "results" / "wear_cylinder_2d"
+#: the example's own folders, OUT / size (never a shipped scene's results/NAME/)
+OUT = ROOT / "results" / "examples" / "wear_cylinder_2d"
 FORCE, NU, STROKE = 0.01, 0.3, 0.05
 SIZES = {
     "small": {"steps": 4, "cycles": 12, "accelerate": 2.0, "gamma": 0.5},
@@ -65,18 +78,36 @@ def scene(size="small", mesh_file=MESH):
     }
 
 
-def main(size="small", out_dir=None):
-    """p(x) and the wear profile at the end of the press and after every cycle."""
-    out_dir = Path(out_dir or OUT)
-    sc = scene_from_dict(scene(size, MESH))
-    run_scene(sc, out_dir)
-    meshes = [m for _, m in read_series(out_dir)]
-    points = meshes[0].points
-    # nodes of the arc (radius 1 about (0, 1)) near the bottom: the contact surface
+def pressed(size, out_dir, friction=True):
+    """The press alone (the first load segment), with or without the friction:
+    (x, p, q) along the arc at its end, sorted by x."""
+    d = scene(size, MESH)
+    d["load"] = d["load"][:1]
+    del d["cycles"]
+    if not friction:
+        del d["friction"], d["wear"]
+    run_scene(scene_from_dict(d), out_dir, overwrite=True)
+    last = read_series(out_dir)[-1][1]
+    order = _contact_nodes(last.points)
+    q = last.point_data["contact_traction"][order, 0]
+    return last.points[order, 0], last.point_data["contact_pressure"][order], q
+
+
+def _contact_nodes(points):
+    """The nodes of the arc (radius 1 about (0, 1)) near the bottom, sorted by x."""
     on_arc = np.abs(np.hypot(points[:, 0], points[:, 1] - 1.0) - 1.0) < 1e-9
     near = np.flatnonzero(on_arc & (points[:, 1] < 0.05))
-    order = near[np.argsort(points[near, 0])]
-    x = points[order, 0]
+    return near[np.argsort(points[near, 0])]
+
+
+def main(size="small", out_dir=None):
+    """p(x) and the wear profile at the end of the press and after every cycle."""
+    out_dir = Path(out_dir or OUT / size)
+    sc = scene_from_dict(scene(size, MESH))
+    run_scene(sc, out_dir, overwrite=True)
+    meshes = [m for _, m in read_series(out_dir)]
+    order = _contact_nodes(meshes[0].points)  # the contact surface
+    x = meshes[0].points[order, 0]
     s = SIZES[size]
     press, per_cycle = 2, 2 * s["steps"]  # index of the last press step; steps per cycle
     pressure = [meshes[press].point_data["contact_pressure"][order]]
@@ -101,6 +132,7 @@ def main(size="small", out_dir=None):
         "hertz_p0": p0,
         "centre_pressure": pressure[:, centre],
         "contact_width": width,
+        "frictionless_press": pressed(size, out_dir / "frictionless_press", friction=False)[1],
         "out_dir": out_dir,
     }
 
@@ -132,6 +164,14 @@ if __name__ == "__main__":
 
     r = main(size_from_argv("wear_cylinder_2d"))
     print(f"Hertz a = {r['hertz_a']:.4f}, p0 = {r['hertz_p0']:.4f}")
+    p0, pressed = r["hertz_p0"], r["centre_pressure"][0]
+    frictionless = r["frictionless_press"]
+    print(
+        f"the press: p(0) = {pressed:.4f} ({pressed / p0 - 1:+.1%} of Hertz's p0) with "
+        f"friction; frictionless press: peak {frictionless.max():.4f} "
+        f"({frictionless.max() / p0 - 1:+.1%}): the friction during the press raises p(0) "
+        "(the module's docstring says why)"
+    )
     print("cycle  p(0)    contact width (between the outer nodes in contact)")
     for c, pc, w in zip(r["cycles"], r["centre_pressure"], r["contact_width"], strict=True):
         print(f"{c:5.0f}  {pc:.4f}  {w:.4f}")

@@ -11,7 +11,7 @@ The scene is examples/scenes/wear_punch_3d.toml (the ``small`` size); ``full`` r
 the mesh and the strokes and runs ten cycles.
 
 Run ``python examples/wear_punch_3d.py [small|full]``; the run, the table and the
-picture go to results/wear_punch_3d/.
+picture go to results/examples/wear_punch_3d/SIZE/.
 """
 
 from pathlib import Path
@@ -25,7 +25,8 @@ from fefric.run import run_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "examples" / "scenes" / "wear_punch_3d.toml"
-OUT = ROOT / "results" / "wear_punch_3d"
+#: the example's own folders, OUT / size (never a shipped scene's results/NAME/)
+OUT = ROOT / "results" / "examples" / "wear_punch_3d"
 #: the full size: a finer mesh, finer strokes and more cycles than the scene file's
 FULL = {"cells": [16, 16, 6], "steps": 20, "cycles": 10}
 
@@ -52,10 +53,10 @@ def _constants(data):
 
 def main(size="small", out_dir=None):
     """Run the punch; the worn volume per cycle against 2 s γ F d̃(0)^q, and the profile."""
-    out_dir = Path(out_dir or OUT)
+    out_dir = Path(out_dir or OUT / size)
     data = scene(size)
     sc = scene_from_dict(data, file=str(SCENE), base_dir=SCENE.parent)
-    run_scene(sc, out_dir)
+    run_scene(sc, out_dir, overwrite=True)
     history = np.genfromtxt(out_dir / "history.csv", delimiter=",", names=True)
     arrays, _ = read_checkpoint(out_dir)
     volume = history["wear_volume"]

@@ -10,12 +10,15 @@ one :class:`~fefric.errors.InputError` line naming the key, its value and what i
 missing.
 """
 
+from decimal import Decimal
+
 from . import machine
 from .errors import InputError
 from .fem import shapes
 from .fem.elasticity import assembly_bytes
 from .fem.mesh import box_cell_count
 from .solve import factorization
+from .validate import Shown
 
 __all__ = ["preflight"]
 
@@ -51,7 +54,25 @@ def _check_solver(scene, solver):
 
 
 def _gigabytes(n):
-    return f"{n / 1e9:.3g} GB"
+    """``n`` bytes in GB, also for counts beyond the floating-point range (a mesh that
+    could never exist: cells = [1e308, 1e308, 1e308]).
+
+    >>> _gigabytes(2_500_000_000), _gigabytes(10**930)
+    ('2.5 GB', '1.00e+921 GB')
+    """
+    try:
+        return f"{n / 1e9:.3g} GB"
+    except OverflowError:  # an int beyond the floats
+        return f"{Decimal(n) / 10**9:.3g} GB"
+
+
+def _count(n):
+    """A count with thousands separators, or in powers of ten past 1e15 (not 600 digits).
+
+    >>> _count(4_000_000_000), _count(10**616)
+    ('4,000,000,000', '1.00e+616')
+    """
+    return f"{n:,}" if n < 10**15 else f"{Decimal(n):.3g}"
 
 
 def _check_memory(spec):
@@ -66,6 +87,8 @@ def _check_memory(spec):
         n_cells = int(shapes.estimated_cells(spec.shape) / 2.5)
     else:
         key, value, element = "mesh.cells", list(spec.cells), spec.element
+        if max(value) >= 10**30:  # a float such as 1e308 read as its 309 digits
+            value = Shown("[" + ", ".join(map(_count, value)) + "]")
         n_cells = box_cell_count(spec.cells, spec.element)
     need = assembly_bytes(element, n_cells)
     available = machine.available_memory()
@@ -73,7 +96,7 @@ def _check_memory(spec):
         raise InputError(
             key,
             value,
-            f"{n_cells:,} {element} elements need at least {_gigabytes(need)} of memory to "
+            f"{_count(n_cells)} {element} elements need at least {_gigabytes(need)} of memory to "
             f"assemble the stiffness (the run several times more); "
             f"{_gigabytes(available)} are available",
         )

@@ -59,3 +59,25 @@ def test_cylinder_wears_flat(out_dir):
     worn = r["wear"][-1]
     mirrored = np.interp(-r["x"], r["x"], worn)
     assert np.abs(worn - mirrored).max() < 0.03 * worn.max()
+    # the press without friction is Hertz's; with it p(0) is higher (the next test)
+    assert r["frictionless_press"].max() == pytest.approx(r["hertz_p0"], rel=0.01)
+    assert r["centre_pressure"][0] > 1.03 * r["frictionless_press"].max()
+
+
+def test_the_friction_of_the_press_raises_the_centre_pressure(out_dir, monkeypatch):
+    """Why p(0) after the press exceeds Hertz's: friction holds back the inward slip of
+    the surface (the plane's traction on the block points outward), and the effect comes
+    with the (1 − 2ν) coupling of normal and tangential displacements: larger at ν = 0
+    than at ν = 0.3; without friction the press is Hertz's at both."""
+    module = load_example("wear_cylinder_2d")
+    rise = {}
+    for nu in (0.0, 0.3):
+        monkeypatch.setattr(module, "NU", nu)
+        x, p, q = module.pressed("small", out_dir / f"friction_{nu}")
+        _, p_free, _ = module.pressed("small", out_dir / f"free_{nu}", friction=False)
+        p0 = module.hertz(x, nu=nu)[2]
+        assert p_free.max() == pytest.approx(p0, rel=0.01)
+        loaded = p > 0.1 * p.max()
+        assert np.all(q[loaded & (x > 0.02)] > 0) and np.all(q[loaded & (x < -0.02)] < 0)
+        rise[nu] = p[np.argmin(np.abs(x))] / p0 - 1.0
+    assert 0.03 < rise[0.3] < rise[0.0]

@@ -110,7 +110,7 @@ def mesh_spec(t, base_dir):
 
 def _element(value, dim, what="box"):
     context = f" for a {dim}D {what}"
-    if value in UNSUPPORTED_ELEMENTS:
+    if isinstance(value, str) and value in UNSUPPORTED_ELEMENTS:  # not a list: unhashable
         context += f" ({value}: {UNSUPPORTED_ELEMENTS[value]})"
     return choice(value, "mesh.element", element_names(dim), ELEMENT_ALIASES, context)
 
