@@ -23,6 +23,8 @@ def entry():
     try:
         with recorded():
             from fefric.cli import main
+            from fefric.cli.streams import robust_streams
+        robust_streams()  # an ASCII locale, a closed pipe (fefric.cli.streams)
         status = main()
     except KeyboardInterrupt:  # while importing the command line
         print("fefric: interrupted; nothing written", file=sys.stderr)

@@ -378,6 +378,10 @@ def read_toml(path):
         raise InputError("file", str(path), f"cannot be read: {err}") from None
     try:
         return tomllib.loads(text)
+    except RecursionError:  # tomllib recurses once per level of arrays and tables
+        raise InputError(
+            "file", str(path), "nests arrays or tables too deeply to be read (a few hundred levels)"
+        ) from None
     except tomllib.TOMLDecodeError as err:
         match = re.search(r"at line (\d+)", str(err))
         lines = text.splitlines()
