@@ -81,7 +81,7 @@ def run_scene(
         (without it, InputError; the results of the same scene are always replaced)
     progress : a fefric.io.progress.Progress or None (its ``message`` is told where the
         results go)
-    solver : "condensed" | "full" | "iterative" | "auto" (default: the scene's
+    solver : "condensed" | "sparse" | "full" | "iterative" | "auto" (default: the scene's
         ``solver.linear``)
     write : write VTU files (the history is written every step, and checkpoints every
         ``output.every`` steps and at the last, whether or not VTU files are)

@@ -54,3 +54,38 @@ def test_readme_shows_the_committed_pictures_and_links_only_inside_the_repositor
         for target in re.findall(r"\]\(([^)#]+)\)", text):  # relative links resolve
             if not target.startswith("http"):
                 assert ((ROOT / doc).parent / target).exists(), (doc, target)
+
+
+def _readme():
+    return (ROOT / "README.md").read_text(encoding="utf-8")
+
+
+def test_the_readme_names_every_example_scene_and_sweep_file():
+    """The Cattaneo–Mindlin example and scene and dead_load_3d.toml were missing."""
+    readme = _readme()
+    for script in sorted((ROOT / "examples").glob("*.py")):
+        if not script.stem.startswith("_"):
+            assert f"examples/{script.name}" in readme, script.name
+    for folder in ("scenes", "sweeps"):
+        for path in sorted((ROOT / "examples" / folder).glob("*.toml")):
+            assert path.name in readme, path.name
+
+
+def test_the_readme_names_every_make_target():
+    """make test-superlu, make clean (which deletes results/), make setup and make format
+    were missing."""
+    makefile = (ROOT / "Makefile").read_text(encoding="utf-8")
+    targets = re.search(r"^\.PHONY: (.*)$", makefile, re.M).group(1).split()
+    readme = " ".join(_readme().split())
+    for target in targets:
+        assert f"make {target}" in readme, target
+    assert "`make clean` deletes" in readme and "`results/`, the default folder" in readme
+
+
+def test_run_scene_names_every_solver_path():
+    from fefric.run import run_scene
+    from fefric.solve.paths import PATHS
+
+    doc = " ".join(run_scene.__doc__.split())
+    for path in PATHS:
+        assert f'"{path}"' in doc, path
