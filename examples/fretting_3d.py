@@ -15,7 +15,7 @@ it is cycled:
 
 The cycles are ``[cycles]`` with cycle jumping (``accelerate``: each computed cycle's
 wear counts that many times). Run ``python examples/fretting_3d.py [small|full]``;
-results in results/fretting_3d/.
+results in results/examples/fretting_3d/SIZE/.
 """
 
 from pathlib import Path
@@ -31,7 +31,8 @@ from fefric.io.scene import scene_from_dict
 from fefric.run import run_scene
 
 ROOT = Path(__file__).resolve().parents[1]
-OUT = ROOT / "results" / "fretting_3d"
+#: the example's own folders, OUT / size (never a shipped scene's results/NAME/)
+OUT = ROOT / "results" / "examples" / "fretting_3d"
 X_PARTIAL = 0.8
 GAMMA = 0.04  # Archard's wear coefficient per unit dissipation (q = 1)
 #: (a/h, steps per quarter cycle, computed cycles, accelerate)
@@ -86,7 +87,7 @@ def run_case(kind, size, out_dir):
 
 
 def main(size="small", out_dir=None):
-    out_dir = Path(out_dir or OUT)
+    out_dir = Path(out_dir or OUT / size)
     return {kind: run_case(kind, size, out_dir / kind) for kind in ("partial", "gross")}
 
 
@@ -154,11 +155,11 @@ if __name__ == "__main__":
         f"pressure {g['pressure'].max() / P0:.3f} p0; contact area "
         f"{gross['contact_area'][len(RAMP) - 1]:.4g} → {gross['contact_area'][-1]:.4g}"
     )
-    picture = plot(result, OUT)
+    picture = plot(result, OUT / size)
     report(
         [
             f"{shown(picture)}: the scars' depth against r/a, and the gross-slip pressure",
-            f"{shown(OUT / 'partial' / 'contact_face' / 'results.pvd')} in ParaView: colour "
+            f"{shown(OUT / size / 'partial' / 'contact_face' / 'results.pvd')} in ParaView: colour "
             "by wear_depth (the annulus) and contact_status",
         ]
     )

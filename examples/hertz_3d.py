@@ -16,7 +16,7 @@ BENCHMARKS.md) while the fitted profile is within 2 %.
 ``small`` runs linear tetrahedra at a/h = 5 (seconds); ``full`` adds a/h = 10 and
 quadratic hexahedra (hex2), for the error against mesh size and run time (the
 benchmark ``benchmarks/hertz_3d.py`` measures more). Run ``python examples/hertz_3d.py
-[small|full]``; results in results/hertz_3d/.
+[small|full]``; results in results/examples/hertz_3d/SIZE/.
 """
 
 import time
@@ -30,7 +30,8 @@ from fefric.io.scene import scene_from_dict
 from fefric.run import run_scene
 
 ROOT = Path(__file__).resolve().parents[1]
-OUT = ROOT / "results" / "hertz_3d"
+#: the example's own folders, OUT / size (never a shipped scene's results/NAME/)
+OUT = ROOT / "results" / "examples" / "hertz_3d"
 E, NU, R, A = 1.0, 0.45, 1.0, 0.1
 E_STAR = E / (1.0 - NU**2)
 P = 4.0 * E_STAR * A**3 / (3.0 * R)
@@ -111,7 +112,7 @@ def solve(element, a_over_h, out_dir):
 
 def main(size="small", out_dir=None):
     """The presses of ``size``; a row per mesh."""
-    out_dir = Path(out_dir or OUT)
+    out_dir = Path(out_dir or OUT / size)
     rows = [
         solve(element, ratio, out_dir / f"{element}_a_h_{ratio:g}")
         for element, ratio in SIZES[size]

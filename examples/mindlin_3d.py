@@ -21,7 +21,7 @@ turns away from the load, and the loop dissipates less than the isotropic one.
 
 ``small``: a/h = 5, x = 0.5 and 0.8; ``full``: a/h = 10, x = 0.2, 0.5, 0.8 and gross
 slip, and the stiff penalty. Run ``python examples/mindlin_3d.py [small|full]``;
-results in results/mindlin_3d/.
+results in results/examples/mindlin_3d/SIZE/.
 """
 
 from pathlib import Path
@@ -36,7 +36,8 @@ from fefric.io.scene import scene_from_dict
 from fefric.run import run_scene
 
 ROOT = Path(__file__).resolve().parents[1]
-OUT = ROOT / "results" / "mindlin_3d"
+#: the example's own folders, OUT / size (never a shipped scene's results/NAME/)
+OUT = ROOT / "results" / "examples" / "mindlin_3d"
 MU = 0.3
 G = E / (2.0 * (1.0 + NU))
 #: (a/h, load steps per quarter cycle, the amplitudes x = Q*/μP; "gross": δ* cycled)
@@ -180,7 +181,7 @@ def _centre_slip(out_dir, first, last):
 
 def main(size="small", out_dir=None, stiff=None):
     """Every amplitude of ``size`` (and, with ``stiff``, x = 0.5 at that stick penalty)."""
-    out_dir = Path(out_dir or OUT)
+    out_dir = Path(out_dir or OUT / size)
     a_over_h, steps, amplitudes = SIZES[size]
     rows = [run_case(x, a_over_h, steps, out_dir / f"x_{x}") for x in amplitudes]
     if stiff is not None or size == "full":
