@@ -299,7 +299,7 @@ SCENE_CASES = [
     ("cells_1e308", _with("mesh.cells", [1e308, 1e308]), "mesh.cells = [1.00e+308, 1.00e+308]",
      "1.00e+616 quad1 elements need at least 1.28e+610 GB of memory"),
     ("element_a_list", _with("mesh.element", []), "mesh.element = []",
-     "must be one of 'quad1', 'tri1' for a 2D box"),
+     "must be one of 'quad1', 'tri1', "),
     ("element_hex20", _all(_with("mesh.box", [1.0, 1.0, 0.5]), _with("mesh.cells", [2, 2, 1]),
                            _with("mesh.element", "hex20")),
      "mesh.element = 'hex20'", "serendipity elements have negative corner contact areas"),

@@ -2,6 +2,7 @@
 (pvpython, under xvfb-run), at the last step, with the contact face coloured in the
 face's range; skipped where ParaView is not installed."""
 
+import os
 import shutil
 import subprocess
 
@@ -47,8 +48,14 @@ SCENES = {
 
 
 @needs_paraview
-@pytest.mark.parametrize("name", list(SCENES))
-def test_the_script_opens_the_run_at_its_last_step_in_the_faces_range(tmp_path, capsys, name):
+def test_the_script_opens_the_run_at_its_last_step_in_the_faces_range(tmp_path, capsys):
+    """Each scene in turn (one display at a time)."""
+    for name in SCENES:
+        _open_in_pvpython(tmp_path / name.replace(" ", "_"), capsys, name)
+
+
+def _open_in_pvpython(tmp_path, capsys, name):
+    tmp_path.mkdir()
     table, field = SCENES[name]
     scene = scene_from_dict(table)
     out = tmp_path / "run"
@@ -58,7 +65,10 @@ def test_the_script_opens_the_run_at_its_last_step_in_the_faces_range(tmp_path, 
     assert f"paraview --script={script}" in capsys.readouterr().err
     picture = tmp_path / "view.png"
     shown = subprocess.run(
-        [XVFB, "-a", PVPYTHON, str(script), "--screenshot", str(picture)],
+        # -a searches for a free display from -n: from a number of this process, so
+        # that two xvfb-run started at once (other tests' workers) do not take the same
+        [XVFB, "-a", "-n", str(100 + os.getpid() % 500), PVPYTHON, str(script)]
+        + ["--screenshot", str(picture)],
         capture_output=True,
         text=True,
         timeout=300,

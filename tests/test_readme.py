@@ -41,7 +41,8 @@ HANDLED = {
     "sudo apt-get install": "skipped: system packages, as root (.ci/run installs them)",
     "fefric run [SCENE.toml]": "test_the_synopsis_is_the_parsers",
     "import fefric\n\nscene": "test_the_api_example_runs_as_a_script",
-    "[mesh]": "test_the_scene_file_fragments_are_scenes",
+    "[mesh]\nbox": "test_the_scene_file_fragments_are_scenes",
+    "[mesh]\nshape": "test_the_scene_file_fragments_are_scenes",
     "[cycles]": "test_the_scene_file_fragments_are_scenes",
     ".venv/bin/fefric sweep examples/sweeps/quick.toml": "test_the_quick_sweep_runs",
     'scene = "../scenes/block_sliding_3d.toml"': "test_the_sweep_file_is_a_sweep",
@@ -133,13 +134,17 @@ def test_the_api_example_runs_as_a_script(fresh):
 
 
 def test_the_scene_file_fragments_are_scenes(tmp_path):
-    """The [mesh] block, with the loads of a 3D press, is a scene; the [cycles] block
-    repeats its segments."""
+    """The [mesh] blocks (a box, a curved body), with the loads of a 3D press, are
+    scenes; the [cycles] block repeats its segments."""
     press = "\n[[load]]\nsteps = 1\ndisplacement = [0.0, 0.0, -0.01]\n"
     mesh = tmp_path / "mesh.toml"
-    mesh.write_text(_block("[mesh]") + press, encoding="utf-8")
+    mesh.write_text(_block("[mesh]\nbox") + press, encoding="utf-8")
     scene = scene_from_dict(read_toml(mesh), file=mesh)
     assert scene.mesh.box == (1.0, 1.0, 0.5) and scene.mesh.cells == (16, 16, 8)
+    shape = tmp_path / "shape.toml"
+    shape.write_text(_block("[mesh]\nshape") + press, encoding="utf-8")
+    scene = scene_from_dict(read_toml(shape), file=shape)
+    assert scene.mesh.shape is not None and scene.mesh.element == "tet1"
     cycles = tmp_path / "cycles.toml"
     slide = "\n[[load]]\nsteps = 2\ndisplacement = [0.1, 0.0, -0.01]\n"
     cycles.write_text(press + slide + _block("[cycles]"), encoding="utf-8")
