@@ -29,7 +29,7 @@ from .io.scene import saved_scene_matches, scene_to_dict
 from .io.toml_writer import dumps
 from .preflight import preflight
 from .run_history import FRICTION_COLUMNS, HISTORY_COLUMNS, WEAR_COLUMNS, columns, history_row
-from .run_resume import restore
+from .run_resume import restore, starts_again
 from .solve.fields import counterface_mesh, point_fields
 from .solve.march import initial_state, march
 from .solve.model import build_model
@@ -169,13 +169,26 @@ def _begin(folder, scene, model, plan, notify):
     if step is not None:  # factorise before the clock of step 1
         model.system_for(step.modes)
     history, compression = columns(scene), scene.output.compression
-    if folder.resume:
+    if folder.resume and starts_again(folder, scene):
+        notify(f"{folder.path} has no checkpoint yet: the run starts again from its first step")
+    if folder.resume and folder.checkpoint_file.exists():
         state = restore(folder, scene, model, plan.max_steps(), state)
-        folder.reopen(model.block, history, compression, state.step)
+        _report_lost(folder, folder.reopen(model.block, history, compression, state.step), notify)
     else:
         folder.start(dumps(scene_to_dict(scene)), model.block, history, compression)
         _report_initial_gap(model, notify)
     return state
+
+
+def _report_lost(folder, lost, notify):
+    """Say which VTU files the resume found gone or cut short (and dropped)."""
+    if lost:
+        names = ", ".join(str(path.relative_to(folder.path)) for path in lost[:5])
+        more = f" and {len(lost) - 5} more" if len(lost) > 5 else ""
+        notify(
+            f"{len(lost)} VTU files listed in the series are gone or cut short ({names}"
+            f"{more}): dropped from their results.pvd; their steps keep their history rows"
+        )
 
 
 def _announce(progress, folder, first, total):

@@ -7,29 +7,53 @@ never a traceback (:func:`fefric.io.run_folder.damaged`).
 """
 
 import json
+import math
+import re
 import zipfile
 
 from .errors import InputError
 from .io.codec import array_shapes, decode
 from .io.folder import CHECKPOINT_FILE, HISTORY_FILE
-from .io.output import last_history_step
+from .io.output import history_steps, last_history_step
 from .io.run_folder import damaged
-from .io.scene import saved_scene_matches
+from .io.scene import load_scene, saved_scene_matches
 from .solve.march import MarchState
 
-__all__ = ["check_saved_scene", "restore"]
+__all__ = ["check_saved_scene", "restore", "starts_again"]
 
 
 def check_saved_scene(folder, scene):
     """InputError unless the folder's saved scene (if any) is ``scene``."""
     saved = folder.scene_file
     if saved.exists() and not saved_scene_matches(saved, scene):
+        _check_pinned_mesh(saved)
         raise InputError(
             "--resume",
             str(folder.path),
             f"was run with another scene ({saved}); resume with that scene (or without "
             "a scene file) or choose a new --out",
         )
+
+
+def _check_pinned_mesh(saved):
+    """The saved scene's own error when its mesh file changed since the run (its
+    ``mesh.sha256``): a clearer reason than "another scene"."""
+    try:
+        load_scene(saved)
+    except InputError as err:
+        if err.key == "mesh.sha256":
+            raise
+
+
+def starts_again(folder, scene):
+    """Whether a resume of ``folder`` starts the run from its first step: the run stopped
+    before its first checkpoint (an interrupt in the first steps), so nothing could be
+    continued and nothing is lost by computing its steps again. The saved scene, if
+    any, must be ``scene``."""
+    if folder.checkpoint_file.exists():
+        return False
+    check_saved_scene(folder, scene)
+    return True
 
 
 def restore(folder, scene, model, total_steps, start):
@@ -52,7 +76,7 @@ def _read(folder):
         raise InputError("--resume", str(out_dir), f"has no {CHECKPOINT_FILE} to resume from")
     try:
         content = json.loads(folder.checkpoint_file.read_text(encoding="utf-8"))
-        arrays_name, _ = str(content["arrays"]), content["meta"]["step"]
+        arrays_name = _index_arrays(content)
     except (OSError, ValueError, KeyError, TypeError) as err:
         raise damaged(out_dir, CHECKPOINT_FILE, f"{type(err).__name__}: {err}") from None
     try:
@@ -60,6 +84,17 @@ def _read(folder):
     except (OSError, ValueError, KeyError, TypeError, zipfile.BadZipFile, EOFError) as err:
         reason = err.strerror if isinstance(err, OSError) and err.strerror else err
         raise damaged(out_dir, arrays_name, f"{type(err).__name__}: {reason}") from None
+
+
+def _index_arrays(content):
+    """The npz file named by the checkpoint's index ``content`` (its JSON), checked: a
+    table of ``arrays`` (a checkpoint file of this folder) and ``meta`` (a table)."""
+    if not isinstance(content, dict) or not isinstance(content.get("meta"), dict):
+        raise ValueError(f"not a table of 'arrays' and 'meta' (found {type(content).__name__})")
+    name = content.get("arrays")
+    if not (isinstance(name, str) and re.fullmatch(r"checkpoint_\d+\.npz", name)):
+        raise ValueError(f"arrays = {name!r} is not a checkpoint file of the folder")
+    return name
 
 
 def _checked_state(folder, arrays, tree, total_steps, start):
@@ -71,8 +106,17 @@ def _checked_state(folder, arrays, tree, total_steps, start):
             raise ValueError(f"step {step!r} is not a step of this scene, 1..{total_steps}")
         state = decode(MarchState, arrays, tree)
         _check_shapes(array_shapes(state), array_shapes(start))
+        if not math.isfinite(state.time):
+            raise ValueError(f"its time {state.time!r} is not a number")
     except (ValueError, KeyError, TypeError) as err:  # CodecError is a ValueError
         raise damaged(folder.path, CHECKPOINT_FILE, err) from None
+    _check_history_rows(folder, step)
+    return state
+
+
+def _check_history_rows(folder, step):
+    """history.csv holds the rows of steps 1 … ``step`` (the checkpoint's), each once and
+    in order (the rows after it are dropped by the resume); else it is damaged."""
     history_end = last_history_step(folder.path)
     if history_end is None or history_end < step:
         raise damaged(
@@ -80,7 +124,16 @@ def _checked_state(folder, arrays, tree, total_steps, start):
             HISTORY_FILE,
             f"its rows end at step {history_end}, before the checkpoint's {step}",
         )
-    return state
+    steps = [s for s in history_steps(folder.path) if s <= step]
+    if steps != list(range(1, step + 1)):
+        wrong = next((i for i, s in enumerate(steps) if s != i + 1), len(steps))
+        shown = ", ".join(map(str, steps[max(wrong - 2, 0) : wrong + 3]))
+        raise damaged(
+            folder.path,
+            HISTORY_FILE,
+            f"its rows up to the checkpoint's step {step} are not steps 1 to {step}, each "
+            f"once in order (… {shown} …)",
+        )
 
 
 def _check_shapes(found, expected):

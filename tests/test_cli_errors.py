@@ -81,7 +81,10 @@ def test_keyboard_interrupt_exit_130(tmp_path, monkeypatch, capsys):
     out = tmp_path / "out"
     assert main(["run", str(SCENE), "--out", str(out), "--quiet"]) == 130
     err = capsys.readouterr().err
-    assert err == f"fefric: interrupted; results up to step 1 kept in {out}\n"
+    assert err == (
+        f"fefric: interrupted; results up to step 1 kept in {out}; continue with: "
+        f"fefric run --resume {out}\n"
+    )
 
 
 def test_no_command_prints_help(capsys):
@@ -210,7 +213,10 @@ def test_signal_in_subprocess_keeps_results(tmp_path, signum):
     assert proc.returncode == 130, err
     step = last_step(out)
     assert 2 <= step < 25
-    assert err.splitlines()[-1] == f"fefric: interrupted; results up to step {step} kept in {out}"
+    assert err.splitlines()[-1] == (
+        f"fefric: interrupted; results up to step {step} kept in {out}; continue with: "
+        f"fefric run --resume {out}"
+    )
     assert "Traceback" not in err
     assert "step 1/25" in err  # one progress line per step when not a terminal
 

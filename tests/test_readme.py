@@ -83,6 +83,9 @@ def fresh(tmp_path):
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(source, target)
     (copy / ".venv").symlink_to(ROOT / ".venv")
+    # this checkout's .venv is set up: make must not redo it for an older stamp
+    stamp = (ROOT / ".venv" / ".installed").stat().st_mtime
+    os.utime(copy / "pyproject.toml", (stamp - 1, stamp - 1))
     return copy
 
 

@@ -2,6 +2,7 @@
 folder; its end (exit 3 for a step that cannot converge, 130 for an interrupt) names the
 steps kept."""
 
+import shlex
 import sys
 import traceback
 import warnings
@@ -91,7 +92,11 @@ def command(args):
     except KeyboardInterrupt:
         if args.debug:
             traceback.print_exc()
-        print(f"fefric: interrupted{_kept(out_dir)}", file=sys.stderr)
+        print(
+            f"fefric: interrupted{_kept(out_dir)}; continue with: fefric run --resume "
+            f"{shlex.quote(str(out_dir))}",
+            file=sys.stderr,
+        )
         return EXIT_INTERRUPT
     except OSError as err:  # a full disk, a folder removed under the run
         error(f"{os_error(err)}; the folder is consistent{_kept(out_dir)}", args.debug)
@@ -163,6 +168,8 @@ def _kept(out_dir, written=None):
     if not written and checkpoint is None:
         return f"; no step converged, nothing kept in {out_dir}"
     text = f"; results up to step {written or checkpoint} kept in {out_dir}"
+    if checkpoint is None:
+        return text + " (no checkpoint yet: --resume starts the run again)"
     if checkpoint is not None and written and checkpoint < written:
         text += f" (--resume continues from the checkpoint of step {checkpoint})"
     return text

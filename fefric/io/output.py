@@ -46,6 +46,7 @@ __all__ = [
     "read_pvd",
     "last_step",
     "last_history_step",
+    "history_steps",
     "atomic_write",
     "remove_stale_temporaries",
     "clear_results",
@@ -216,6 +217,13 @@ class SeriesWriter:
         self.entries = [e for e in self.entries if e[1] != name] + [(float(time), name)]
         _atomic_text(self.out_dir / SERIES_FILE, _pvd_text(self.entries))
 
+    def drop(self, names):
+        """Drop the entries of the files ``names`` from ``results.pvd`` (files a resume
+        found gone or cut short, :mod:`fefric.io.series_check`)."""
+        names = set(names)
+        self.entries = [e for e in self.entries if e[1] not in names]
+        _atomic_text(self.out_dir / SERIES_FILE, _pvd_text(self.entries))
+
     def truncate_after(self, step):
         """Drop the entries of steps after ``step`` (on resume) and their files."""
         keep = []
@@ -362,14 +370,14 @@ def last_step(out_dir):
         checkpoint = Path(out_dir) / CHECKPOINT_FILE
         if checkpoint.exists():
             return int(json.loads(checkpoint.read_text(encoding="utf-8"))["meta"]["step"])
-    except (OSError, ValueError, KeyError):
+    except (OSError, ValueError, KeyError, TypeError):  # TypeError: JSON of another shape
         return None
     return last_history_step(out_dir)
 
 
-def last_history_step(out_dir):
-    """The last step with a row in ``out_dir``'s history.csv, or None. It may be after
-    the checkpoint: checkpoints are written with the output steps only."""
+def history_steps(out_dir):
+    """The step numbers of the rows of ``out_dir``'s history.csv, in the file's order
+    (a row cut short, or without a step number, is not a step); [] if none."""
     try:
         history = Path(out_dir) / HISTORY_FILE
         if history.exists():
@@ -377,8 +385,14 @@ def last_history_step(out_dir):
             if lines and not lines[-1].endswith("\n"):
                 lines.pop()  # a row cut short (a kill, a full disk) is not a step
             rows = csv.DictReader(lines)
-            steps = [int(r["step"]) for r in rows if (r.get("step") or "").strip().isdigit()]
-            return steps[-1] if steps else None
+            return [int(r["step"]) for r in rows if (r.get("step") or "").strip().isdigit()]
     except (OSError, ValueError, KeyError, UnicodeDecodeError):
-        return None
-    return None
+        return []
+    return []
+
+
+def last_history_step(out_dir):
+    """The last step with a row in ``out_dir``'s history.csv, or None. It may be after
+    the checkpoint: checkpoints are written with the output steps only."""
+    steps = history_steps(out_dir)
+    return steps[-1] if steps else None

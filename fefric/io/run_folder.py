@@ -45,6 +45,7 @@ from .output import (
     remove_stale_temporaries,
     write_checkpoint,
 )
+from .series_check import drop_lost_steps
 
 __all__ = ["RunFolder", "damaged"]
 
@@ -117,7 +118,8 @@ class RunFolder:
     def reopen(self, block, columns, compression, step):
         """A resume after ``step`` (the checkpoint's): a killed run's temporary files
         removed, the writers reopened (as in :meth:`start`), the rows and files of later
-        steps dropped."""
+        steps dropped, and the entries of VTU files gone or cut short
+        (:func:`~fefric.io.series_check.drop_lost_steps`). Returns the paths of those."""
         for folder in (self.path, *(self.path / name for name in SERIES_FOLDERS)):
             if folder.is_dir():
                 remove_stale_temporaries(folder)
@@ -140,6 +142,10 @@ class RunFolder:
             except ET.ParseError as err:
                 raise damaged(self.path, f"{COUNTERFACE_FOLDER}/{SERIES_FILE}", err) from None
             writer.truncate_after(step)
+        else:
+            writer = None
+        series = (self.series, self.face.series, writer)
+        return [path for w in series if w is not None for path in drop_lost_steps(w)]
 
     def _open(self, block, columns, compression):
         cell_type, cells = vtk_cells(block)

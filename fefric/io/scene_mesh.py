@@ -8,6 +8,7 @@ shape's lengths, element and estimated size are checked here, and Gmsh loaded; t
 is meshed when the model is built (:meth:`MeshSpec.block_mesh`).
 """
 
+import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import ClassVar
@@ -28,7 +29,7 @@ from .scene_shape import SHAPE_KEYS, shape_spec, shape_to_dict
 
 __all__ = ["MeshSpec", "mesh_spec", "mesh_to_dict"]
 
-_KEYS = ("box", "cells", "element", "file", "contact", "loaded", *SHAPE_KEYS)
+_KEYS = ("box", "cells", "element", "file", "contact", "loaded", "sha256", *SHAPE_KEYS)
 
 
 @dataclass(frozen=True)
@@ -38,8 +39,10 @@ class MeshSpec:
 
     For a box the contact boundary is the face at the lowest coordinate of the last
     axis and the loaded boundary the face opposite; for a file and a shape they are the
-    named boundaries ``contact`` and ``loaded``. ``file`` is an absolute path, and
-    ``block`` the mesh read from it (None for a box and a shape: the model meshes them).
+    named boundaries ``contact`` and ``loaded``. ``file`` is an absolute path, ``sha256``
+    the SHA-256 of its bytes (a run's saved scene pins its mesh: a resume or a sweep's
+    finished variant on a file changed since is refused or rerun), and ``block`` the
+    mesh read from it (None for a box and a shape: the model meshes them).
     """
 
     default_box: ClassVar[tuple] = (1.0, 1.0, 0.5)
@@ -53,6 +56,7 @@ class MeshSpec:
     contact: str | None = None
     loaded: str | None = None
     shape: Shape | None = None
+    sha256: str | None = None
     block: BlockMesh | None = field(default=None, compare=False, repr=False)
 
     def block_mesh(self, plane_normal):
@@ -71,7 +75,7 @@ def mesh_spec(t, base_dir):
     ``base_dir``."""
     check_keys(t, _KEYS, "mesh")
     if "shape" in t:
-        for key in ("box", "cells", "file", "contact", "loaded"):
+        for key in ("box", "cells", "file", "contact", "loaded", "sha256"):
             if key in t:
                 raise InputError(f"mesh.{key}", t[key], "not with mesh.shape (a shape is meshed)")
         shape = shape_spec(t, _element)
@@ -86,7 +90,7 @@ def mesh_spec(t, base_dir):
             if key in t:
                 raise InputError(f"mesh.{key}", t[key], "only with mesh.box (a file sets it)")
         return _mesh_file(t, base_dir)
-    for key in ("contact", "loaded"):
+    for key in ("contact", "loaded", "sha256"):
         if key in t:
             raise InputError(f"mesh.{key}", t[key], "only with mesh.file (a box names its faces)")
     if "box" in t:
@@ -133,7 +137,17 @@ def _mesh_file(t, base_dir):
         if err.key != "mesh.file":
             raise
         raise InputError("mesh.file", name, f"{err.allowed} ({path})") from None
-    return MeshSpec(dim=block.dim, element=block.element, file=str(path), block=block, **names)
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    if "sha256" in t and t["sha256"] != digest:
+        raise InputError(
+            "mesh.sha256",
+            t["sha256"],
+            f"the mesh file {path} has changed since (its SHA-256 is now {digest}): the "
+            "run or scene that pinned it was made on another mesh",
+        )
+    return MeshSpec(
+        dim=block.dim, element=block.element, file=str(path), block=block, sha256=digest, **names
+    )
 
 
 def mesh_to_dict(spec):
@@ -142,4 +156,9 @@ def mesh_to_dict(spec):
         return shape_to_dict(spec.shape)
     if spec.file is None:
         return {"box": list(spec.box), "cells": list(spec.cells), "element": spec.element}
-    return {"file": spec.file, "contact": spec.contact, "loaded": spec.loaded}
+    return {
+        "file": spec.file,
+        "contact": spec.contact,
+        "loaded": spec.loaded,
+        "sha256": spec.sha256,
+    }
