@@ -54,6 +54,26 @@ def test_the_script_opens_the_run_at_its_last_step_in_the_faces_range(tmp_path, 
         _open_in_pvpython(tmp_path / name.replace(" ", "_"), capsys, name)
 
 
+def _pvpython(args, attempts=3):
+    """pvpython ARGS on a display of its own (xvfb-run -a). A display that took no client
+    is asked again: on this busy machine 3 of 8 runs of this file had one of their calls
+    abort with 'bad X server connection' before the script ran, whatever the display
+    number (xvfb-run ends without waiting for its Xvfb, and other sessions start
+    displays at the same moments); that is the machine's, not the script's."""
+    for attempt in range(attempts):
+        shown = subprocess.run(
+            # -n: from a number of this process, so that two xvfb-run started at once
+            # (other tests' workers) do not search from the same display
+            [XVFB, "-a", "-n", str(200 + 8 * (os.getpid() % 100) + attempt), PVPYTHON, *args],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        if "bad X server connection" not in shown.stderr:
+            break
+    return shown
+
+
 def _open_in_pvpython(tmp_path, capsys, name):
     tmp_path.mkdir()
     table, field = SCENES[name]
@@ -64,15 +84,7 @@ def _open_in_pvpython(tmp_path, capsys, name):
     script = out / "open_in_paraview.py"
     assert f"paraview --script={script}" in capsys.readouterr().err
     picture = tmp_path / "view.png"
-    shown = subprocess.run(
-        # -a searches for a free display from -n: from a number of this process, so
-        # that two xvfb-run started at once (other tests' workers) do not take the same
-        [XVFB, "-a", "-n", str(100 + os.getpid() % 500), PVPYTHON, str(script)]
-        + ["--screenshot", str(picture)],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    shown = _pvpython([str(script), "--screenshot", str(picture)])
     assert shown.returncode == 0, shown.stderr
     line = next(x for x in shown.stdout.splitlines() if "colour range" in x)
     words = line.split()  # FIELD colour range LOW HIGH at t = TIME
