@@ -14,7 +14,7 @@ the steady pressure of a clamped pin with a counterface that does not wear. The 
 are jumped with an error tolerance (``[cycles] tolerance``).
 
 Run ``python examples/pin_on_disc_3d.py [small|full]``; the run, the table and the
-picture go to results/pin_on_disc_3d/.
+picture go to results/examples/pin_on_disc_3d/SIZE/.
 """
 
 from pathlib import Path
@@ -28,7 +28,8 @@ from fefric.run import run_scene
 from fefric.solve.model import build_model
 
 ROOT = Path(__file__).resolve().parents[1]
-OUT = ROOT / "results" / "pin_on_disc_3d"
+#: the example's own folders, OUT / size (never a shipped scene's results/NAME/)
+OUT = ROOT / "results" / "examples" / "pin_on_disc_3d"
 FORCE, RADIUS = 0.01, 2.0
 #: the axis of the disc: the pin's centre (0.5, 0.5) is RADIUS from it
 CENTRE = [0.5 - RADIUS, 0.5, 0.0]
@@ -71,7 +72,7 @@ def steady_pressure(radius, areas):
 def main(size="small", out_dir=None):
     """Run the pin to its steady state: its pressure against P / (r ∫ dA / r), the
     cycles it took and what they cost."""
-    out_dir = Path(out_dir or OUT)
+    out_dir = Path(out_dir or OUT / size)
     sc = scene_from_dict(scene(size))
     summary = run_scene(sc, out_dir, overwrite=True)
     history = read_history(out_dir)

@@ -150,9 +150,11 @@ def test_the_scene_file_fragments_are_scenes(tmp_path):
     assert scene.mesh.shape is not None and scene.mesh.element == "tet1"
     cycles = tmp_path / "cycles.toml"
     slide = "\n[[load]]\nsteps = 2\ndisplacement = [0.1, 0.0, -0.01]\n"
-    cycles.write_text(press + slide + _block("[cycles]"), encoding="utf-8")
+    # the tolerance bounds the error of the wear, which the friction drives
+    wear = '\n[friction]\nlimit = "coulomb"\nmu = 0.3\n\n[wear]\ngamma = 0.02\n'
+    cycles.write_text(press + slide + wear + _block("[cycles]"), encoding="utf-8")
     scene = scene_from_dict(read_toml(cycles), file=cycles)
-    assert scene.cycles.count == 10 and scene.cycles.first == 2
+    assert scene.cycles.count == 100_000 and scene.cycles.first == 2
 
 
 def test_the_synopsis_is_the_parsers():
