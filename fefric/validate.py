@@ -41,6 +41,7 @@ __all__ = [
     "PENALTY_RANGE",
     "ANGLE_MAX",
     "MAX_STEPS",
+    "MAX_VARIANTS",
     "MAX_CUTS",
     "MAX_ITERATIONS",
     "MAX_AUGMENTATIONS",
@@ -99,6 +100,8 @@ MIN_CYCLE_TOLERANCE = 1e-8
 CYCLE_TOLERANCE_FACTOR = 1e4
 #: ``fefric diagrams``: sliding directions, wear exponents.
 MAX_BETA_POINTS = 100_000
+#: variants of a sweep (each is validated as a scene before anything runs: 0.2 ms each)
+MAX_VARIANTS = 100_000
 MAX_Q_VALUES = 8
 #: ``fefric fit limit``: Fourier harmonics, data rows.
 MAX_FIT_TERMS = 10

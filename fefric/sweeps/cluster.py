@@ -14,7 +14,10 @@ True
 """
 
 import contextlib
+import json
 import os
+import re
+from pathlib import Path
 
 from fefric.errors import InputError
 from fefric.interrupts import ignoring_interrupt, recorded
@@ -132,12 +135,41 @@ def local_cluster(distributed, dask, environ, workers):
         yield cluster
 
 
+def _check_scheduler_file(path):
+    """A scheduler file that exists and holds a scheduler's address (Dask would wait for
+    a missing one without end)."""
+    try:
+        content = json.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError("--scheduler", str(path), "no such scheduler file") from None
+    except (OSError, ValueError) as err:
+        raise InputError("--scheduler", str(path), f"is not a scheduler file ({err})") from None
+    address = content.get("address") if isinstance(content, dict) else None
+    if not (isinstance(address, str) and address.startswith("tcp://")):
+        raise InputError(
+            "--scheduler",
+            str(path),
+            "is not a scheduler file (a JSON table whose address is tcp://HOST:PORT, as "
+            "`dask scheduler --scheduler-file` writes)",
+        )
+
+
 @contextlib.contextmanager
 def scheduler_client(address, notify=print):
     """A client of the cluster at ``address`` (``tcp://host:8786``, or a scheduler file
     ``*.json``); waits, saying so through ``notify``, until a worker has joined."""
     distributed = _distributed()
     kwargs = {"scheduler_file": address} if str(address).endswith(".json") else {}
+    if kwargs:
+        _check_scheduler_file(address)
+    elif not re.fullmatch(r"tcp://[^/:\s]+:\d+", str(address)):
+        raise InputError(
+            "--scheduler",
+            str(address),
+            "must be tcp://HOST:PORT (the address `dask scheduler` prints) or a scheduler "
+            "file NAME.json; for other protocols (tls, ucx) pass your own client to "
+            "fefric.sweep",
+        )
     try:
         client = distributed.Client(None if kwargs else address, timeout="10s", **kwargs)
     except (OSError, TimeoutError, ValueError) as err:

@@ -43,6 +43,9 @@ def command(args):
         return 1
     total = len(outcome.rows)
     summary = outcome.out_dir / SUMMARY_NAME
+    if outcome.interrupted and not summary.exists():  # before the folder was prepared
+        print("fefric: interrupted before the sweep started; nothing written", file=sys.stderr)
+        return EXIT_INTERRUPT
     if outcome.interrupted:
         print(
             f"fefric: interrupted; {outcome.finished} of {total} variants finished in "

@@ -20,6 +20,7 @@ from pathlib import Path
 
 from fefric.errors import InputError
 from fefric.interrupts import sigterm_as_interrupt
+from fefric.io.folder import folder_lock, make_folder
 from fefric.io.scene import scene_to_dict
 from fefric.validate import integer
 
@@ -64,6 +65,15 @@ def _client(client, scheduler, workers, notify):
     else:
         with local_client(workers) as own:
             yield own
+
+
+@contextlib.contextmanager
+def _held(out_dir):
+    """The sweep's folder, made if missing and locked for the session: a second sweep
+    (or a run) into it stops at once, instead of mixing their results."""
+    make_folder(out_dir, "--out")
+    with folder_lock(out_dir, "--out"):
+        yield
 
 
 def _quiet_dask_logs():
@@ -119,7 +129,8 @@ def run_sweep(
     all_variants = variants(spec)  # raises InputError for the first bad variant
     workers = _check_workers(workers, client, scheduler)
     out_dir = Path(out_dir).resolve()
-    folders.check_free(out_dir, resume)
+    table = spec_record(spec)
+    folders.check_free(out_dir, resume, table)
     session = _Session(out_dir, spec.keys)
     todo = session.rows_to_run(all_variants, resume)
     outcome = SweepOutcome(out_dir, [], skipped=len(all_variants) - len(todo))
@@ -128,8 +139,9 @@ def run_sweep(
     # the cluster first: a scheduler that does not answer, or no dask, writes nothing
     cluster = _client(client, scheduler, workers, progress.message) if todo else None
     try:
-        with sigterm_as_interrupt(), cluster or contextlib.nullcontext() as dask:
-            session.token = folders.prepare(out_dir, spec_record(spec))
+        with sigterm_as_interrupt(), cluster or contextlib.nullcontext() as dask, _held(out_dir):
+            folders.check_free(out_dir, resume, table)  # again, now that it is ours
+            session.token = folders.prepare(out_dir, table)
             session.write_summary()
             if outcome.skipped:
                 progress.message(

@@ -48,9 +48,10 @@ def _write_text(path, text):
     atomic_write(path, write)
 
 
-def check_free(out_dir, resume):
+def check_free(out_dir, resume, record=None):
     """Refuse (InputError) a new sweep into a folder that holds an earlier one: nothing
-    is overwritten; ``resume`` continues it."""
+    is overwritten; ``resume`` continues it, if it is the same sweep (``record``, the
+    sweep table of :func:`prepare`, is the folder's ``sweep.toml``)."""
     out_dir = Path(out_dir)
     earlier = [n for n in (SUMMARY_NAME, SPEC_NAME) if (out_dir / n).exists()]
     if earlier and not resume:
@@ -60,6 +61,22 @@ def check_free(out_dir, resume):
             f"holds an earlier sweep ({earlier[0]}); add --resume to continue it "
             "(finished variants are kept), or choose another folder",
         )
+    saved = out_dir / SPEC_NAME
+    if resume and record is not None and saved.exists() and not _same_sweep(saved, record):
+        raise InputError(
+            "--out",
+            str(out_dir),
+            f"holds another sweep ({saved} differs from this one: its base scene, mode or "
+            "parameters); resume it with its own sweep file, or choose another folder",
+        )
+
+
+def _same_sweep(saved, record):
+    """Whether the folder's ``sweep.toml`` is the sweep table ``record``."""
+    try:
+        return read_toml(saved) == json.loads(json.dumps(record))
+    except InputError:
+        return False
 
 
 def prepare(out_dir, record):
@@ -80,9 +97,13 @@ def prepare(out_dir, record):
 def read_record(folder):
     """The ``sweep.json`` of a variant folder, or None."""
     try:
-        return json.loads((Path(folder) / RECORD_NAME).read_text(encoding="utf-8"))
+        record = json.loads((Path(folder) / RECORD_NAME).read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
+    # a record of another shape (damaged) is no record: the variant runs again
+    if not isinstance(record, dict) or not isinstance(record.get("row"), dict):
+        return None
+    return record
 
 
 def write_record(folder, record):

@@ -34,7 +34,7 @@ import numpy as np
 
 from fefric.errors import InputError
 from fefric.io.scene import Scene, scene_from_dict, scene_to_dict
-from fefric.validate import Shown, check_keys, check_table, read_toml
+from fefric.validate import MAX_VARIANTS, Shown, check_keys, check_table, read_toml
 
 from .keys import dotted, is_direction, parse_key, set_direction, set_key
 
@@ -117,6 +117,7 @@ def _sweep(doc, file, base_dir):
     parameters = parameters_from_table(check_table(doc["parameters"], "parameters"))
     if mode == "zip":
         _check_zip(parameters)
+    _check_count(parameters, mode)
     return SweepSpec(base, parameters, mode, scene_dir, file, base_file)
 
 
@@ -202,8 +203,8 @@ def _range(table, key):
     start = _finite(table["start"], f"{key}.start")
     stop = _finite(table["stop"], f"{key}.stop")
     num = table["num"]
-    if isinstance(num, bool) or not isinstance(num, int) or num < 1:
-        raise InputError(f"{key}.num", num, "must be an integer >= 1")
+    if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= MAX_VARIANTS:
+        raise InputError(f"{key}.num", num, f"must be an integer from 1 to {MAX_VARIANTS:,}")
     endpoint = table.get("endpoint", True)
     if not isinstance(endpoint, bool):
         raise InputError(f"{key}.endpoint", endpoint, "must be true or false")
@@ -212,6 +213,20 @@ def _range(table, key):
     if all(isinstance(v, int) for v in (start, stop)) and np.all(values == np.round(values)):
         return tuple(int(v) for v in values)
     return tuple(float(v) for v in values)
+
+
+def _check_count(parameters, mode):
+    """At most :data:`~fefric.validate.MAX_VARIANTS` variants (each is validated as a
+    scene before the sweep starts; a grid multiplies its lists' lengths)."""
+    counts = [len(p.values) for p in parameters]
+    count = counts[0] if mode == "zip" else math.prod(counts)
+    if count > MAX_VARIANTS:
+        shown = " x ".join(map(str, counts)) if mode == "grid" else str(count)
+        raise InputError(
+            "parameters",
+            Shown(f"{shown} = {count:,} variants"),
+            f"must make at most {MAX_VARIANTS:,} variants (split the sweep, or use mode = 'zip')",
+        )
 
 
 def _check_zip(parameters):

@@ -46,11 +46,21 @@ def columns(keys):
 
 
 def _history(folder):
+    """The complete rows of a variant's history.csv: a last row cut short (a full disk,
+    a file size limit) or a row without its step and Newton count is not a step."""
     try:
-        with open(Path(folder) / HISTORY_FILE, newline="", encoding="utf-8") as f:
-            return list(csv.DictReader(f))
-    except FileNotFoundError:
+        text = (Path(folder) / HISTORY_FILE).read_text(encoding="utf-8")
+    except (FileNotFoundError, UnicodeDecodeError):
         return []
+    lines = text.splitlines(keepends=True)
+    if lines and not lines[-1].endswith("\n"):
+        lines.pop()
+    rows = csv.DictReader(lines)
+    return [r for r in rows if _whole(r.get("step")) and _whole(r.get("newton_iterations"))]
+
+
+def _whole(text):
+    return isinstance(text, str) and text.strip().isdigit()
 
 
 def _number(text):
