@@ -18,6 +18,7 @@ import numpy as np
 import skfem as fem
 
 from fefric.errors import InputError
+from fefric.fem import mesh_checks
 
 __all__ = [
     "vtk_cells",
@@ -317,7 +318,7 @@ def file_mesh(path, contact_name="contact", loaded_name="loaded"):
     path = Path(path)
     if not path.is_file():
         raise InputError("mesh.file", str(path), "no such file")
-    mesh = _load(path)
+    read, mesh, node = _load(path)
     element = _FROM_SKFEM.get(type(mesh))
     if element is None:
         allowed = "triangles, quadrilaterals, tetrahedra or hexahedra"
@@ -327,9 +328,11 @@ def file_mesh(path, contact_name="contact", loaded_name="loaded"):
                 "no quadratic boundaries; mesh.shape generates quadratic bodies)"
             )
         raise InputError("mesh.file", str(path), f"must contain {allowed}")
-    boundaries = dict(mesh.boundaries or {})
+    mesh_checks.check_elements(mesh, path)
+    boundaries = mesh_checks.named_boundaries(mesh)
     available = ", ".join(repr(n) for n in sorted(boundaries)) or "none"
     for key, name in (("mesh.contact", contact_name), ("mesh.loaded", loaded_name)):
+        mesh_checks.check_boundary(read, node, mesh, name, key, path)
         if name not in boundaries:
             raise InputError(key, name, f"no such boundary in {path.name}; it has {available}")
     return _make(mesh, element, boundaries[contact_name], boundaries[loaded_name])
@@ -397,12 +400,23 @@ def _boundary_facets(mesh, m, vertex, corners):
 
 
 def _load(path):
-    """skfem's mesh of a file; meshio's messages on stdout and stderr are kept for the
-    error (it prints some, and raises many kinds of exceptions, even SystemExit)."""
+    """meshio's mesh of a file, checked (:mod:`fefric.fem.mesh_checks`), scikit-fem's
+    mesh of it and the map of the file's nodes to its (``(file, mesh, node)``); meshio's
+    messages on stdout and stderr are kept for the error (it prints some, and raises many
+    kinds of exceptions, even SystemExit)."""
+    import meshio
+    from skfem.io.meshio import from_meshio
+
+    read = _quietly(path, meshio.read, str(path))
+    checked, node = mesh_checks.checked_cells(read, path)
+    return read, _quietly(path, from_meshio, checked), node
+
+
+def _quietly(path, function, *args):
     chatter = io.StringIO()
     try:
         with contextlib.redirect_stdout(chatter), contextlib.redirect_stderr(chatter):
-            return fem.Mesh.load(str(path))
+            return function(*args)
     except (Exception, SystemExit) as err:
         reason = chatter.getvalue() if isinstance(err, SystemExit) else str(err)
         reason = " ".join(reason.split()) or type(err).__name__

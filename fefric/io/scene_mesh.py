@@ -10,10 +10,10 @@ is meshed when the model is built (:meth:`MeshSpec.block_mesh`).
 
 import hashlib
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import ClassVar
 
 from fefric.errors import InputError
+from fefric.fem import mesh_checks
 from fefric.fem.mesh import (
     ELEMENT_ALIASES,
     UNSUPPORTED_ELEMENTS,
@@ -130,7 +130,7 @@ def _mesh_file(t, base_dir):
                 "required with mesh.file: the name of a boundary in the file",
             )
         names[key] = string(t[key], f"mesh.{key}")
-    path = (Path(base_dir) / name).resolve()
+    path = mesh_checks.file_path(base_dir, name)
     try:
         block = file_mesh(path, names["contact"], names["loaded"])
     except InputError as err:
