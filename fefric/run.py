@@ -24,6 +24,7 @@ from threadpoolctl import ThreadpoolController
 from .errors import ConvergenceError
 from .interrupts import check, recorded
 from .io.codec import encode
+from .io.folder import SERIES_FILE
 from .io.run_folder import RunFolder
 from .io.scene import saved_scene_matches, scene_to_dict
 from .io.toml_writer import dumps
@@ -187,7 +188,7 @@ def _report_lost(folder, lost, notify):
         more = f" and {len(lost) - 5} more" if len(lost) > 5 else ""
         notify(
             f"{len(lost)} VTU files listed in the series are gone or cut short ({names}"
-            f"{more}): dropped from their results.pvd; their steps keep their history rows"
+            f"{more}): dropped from their {SERIES_FILE}; their steps keep their history rows"
         )
 
 

@@ -13,7 +13,7 @@ import zipfile
 
 from .errors import InputError
 from .io.codec import array_shapes, decode
-from .io.folder import CHECKPOINT_FILE, HISTORY_FILE
+from .io.folder import CHECKPOINT_ARRAYS, CHECKPOINT_FILE, HISTORY_FILE
 from .io.output import history_steps, last_history_step
 from .io.run_folder import damaged
 from .io.scene import load_scene, saved_scene_matches
@@ -86,13 +86,17 @@ def _read(folder):
         raise damaged(out_dir, arrays_name, f"{type(err).__name__}: {reason}") from None
 
 
+#: a checkpoint's arrays file of the folder (a name, not a path elsewhere)
+_ARRAYS_NAME = re.escape(CHECKPOINT_ARRAYS).replace(r"\*", r"\d+")
+
+
 def _index_arrays(content):
     """The npz file named by the checkpoint's index ``content`` (its JSON), checked: a
     table of ``arrays`` (a checkpoint file of this folder) and ``meta`` (a table)."""
     if not isinstance(content, dict) or not isinstance(content.get("meta"), dict):
         raise ValueError(f"not a table of 'arrays' and 'meta' (found {type(content).__name__})")
     name = content.get("arrays")
-    if not (isinstance(name, str) and re.fullmatch(r"checkpoint_\d+\.npz", name)):
+    if not (isinstance(name, str) and re.fullmatch(_ARRAYS_NAME, name)):
         raise ValueError(f"arrays = {name!r} is not a checkpoint file of the folder")
     return name
 

@@ -222,7 +222,7 @@ def _shown(name, limit=80):
 def file_path(base_dir, name):
     """The absolute path of the mesh file ``name`` (relative to ``base_dir``), or one
     InputError naming ``mesh.file``: a NUL character, a symlink loop, a name too long, a
-    path that is not UTF-8 (a run's scene.toml, UTF-8, records it)."""
+    path that is not UTF-8 (a run's scene file, UTF-8, records it)."""
     if "\x00" in name:
         raise InputError("mesh.file", name, "must not contain a NUL character")
     try:
@@ -239,7 +239,7 @@ def file_path(base_dir, name):
         raise InputError(
             "mesh.file",
             _shown(name),
-            f"is at {_shown(ascii(str(path)))}, a path that is not UTF-8: the run's scene.toml "
+            f"is at {_shown(ascii(str(path)))}, a path that is not UTF-8: a run's scene file "
             "(UTF-8) could not record it; rename the folder",
         ) from None
     return path

@@ -140,9 +140,7 @@ def run_sweep(
     cluster = _client(client, scheduler, workers, progress.message) if todo else None
     try:
         with sigterm_as_interrupt(), cluster or contextlib.nullcontext() as dask, _held(out_dir):
-            folders.check_free(out_dir, resume, table)  # again, now that it is ours
-            session.token = folders.prepare(out_dir, table)
-            session.write_summary()
+            _prepare(session, out_dir, resume, table)
             if outcome.skipped:
                 progress.message(
                     f"{outcome.skipped} of {len(all_variants)} variants already finished in "
@@ -164,6 +162,14 @@ def run_sweep(
         outcome.wall_s = time.perf_counter() - start
     outcome.failed = [r for r in outcome.rows if r["status"] == "failed"]
     return outcome
+
+
+def _prepare(session, out_dir, resume, table):
+    """The sweep's folder, held now: checked again (another sweep may have finished in it
+    meanwhile), prepared, with its summary."""
+    folders.check_free(out_dir, resume, table)
+    session.token = folders.prepare(out_dir, table)
+    session.write_summary()
 
 
 def _where(own, workers, dask):
