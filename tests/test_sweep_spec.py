@@ -162,7 +162,7 @@ BAD = [
     ),
     (
         'scene = "block.toml"\n[parameters]\nfriction.mu = {start = 0.1, stop = 0.3, num = 0}\n',
-        "sweep.toml: parameters.friction.mu.num = 0: must be an integer >= 1",
+        "sweep.toml: parameters.friction.mu.num = 0: must be an integer from 1 to 100,000",
     ),
     (
         'scene = "block.toml"\nmode = "zip"\n[parameters]\nfriction.mu = [0.1, 0.2]\n'

@@ -76,19 +76,28 @@ def checked_cells(m, path):
         name: [np.asarray(v)[k] for v, k in zip(values, kept, strict=True)]
         for name, values in m.cell_data.items()
     }
-    # a cell set's indices are positions in its block: those of the kept cells, renumbered
+    clean = meshio.Mesh(
+        points, cells, cell_data=cell_data, field_data=m.field_data, cell_sets=_kept_sets(m, kept)
+    )
+    return clean, node
+
+
+def _kept_sets(m, kept):
+    """meshio's cell sets of ``m`` with the cells ``kept`` of each block: a set's indices
+    are positions in its block, renumbered; meshio's own ``gmsh:`` sets hold the file's
+    entity tags, not positions, and are kept only where no cell is dropped (scikit-fem
+    reads no ``gmsh:`` set)."""
+    if all(k.all() for k in kept):
+        return m.cell_sets
     position = [np.cumsum(k) - 1 for k in kept]
-    cell_sets = {
+    return {
         name: [
             None if ids is None else position[i][np.asarray(ids)[kept[i][np.asarray(ids)]]]
             for i, ids in enumerate(sets)
         ]
         for name, sets in m.cell_sets.items()
+        if not name.startswith("gmsh:")
     }
-    clean = meshio.Mesh(
-        points, cells, cell_data=cell_data, field_data=m.field_data, cell_sets=cell_sets
-    )
-    return clean, node
 
 
 def _check_coordinates(points, dim, path):
