@@ -143,8 +143,8 @@ def _interior_order(A, idx):
 
     SuperLU's minimum degree (MMD on :math:`A^T + A`) runs on a surrogate of the
     compressed graph: one vertex per node (:func:`node_groups`, 3x fewer vertices for
-    3D elasticity: its factorization costs 0.04 s at 20x20x10 hex, against 0.5 s on
-    the DOF groups of ``A`` and 2.4 s ungrouped) and one vertex for all of ``idx``,
+    3D elasticity, so a far cheaper ordering: TRIED.md, linear solves) and one vertex for
+    all of ``idx``,
     which stands for the dense block they become at the end. Only the pattern
     matters; the values make the surrogate diagonally dominant (SPD).
 
@@ -191,8 +191,7 @@ class SuperLUSchurFactor:
         C = U_{cc}^T D_{cc}^{-1} U_{cc}, \qquad D_{cc} = \operatorname{diag} U_{cc}.
 
     No back-substitutions and no dense inverse; the factor holds more fill than a free
-    ordering (``idx`` last: 8.9M nonzeros in L against 7.5M, measured at 13,230 DOFs),
-    yet solved as fast (0.9x the time per right-hand side, same run).
+    ordering (``idx`` last), yet is solved as fast (TRIED.md, linear solves).
 
     Parameters
     ----------

@@ -9,8 +9,7 @@ logs are kept to errors: stopping a worker mid-task logs warnings that say nothi
 to a user (the client's own Dask log, e.g. "Restarting worker", is kept). One error is
 dropped too: a heartbeat that fails. The local cluster's scheduler lives in the
 client's process, so it goes away only when the client closes it, and a worker whose
-heartbeat was on its way then logged the failure with a traceback (2 of 51 interrupted
-test sweeps on a busy machine).
+heartbeat was on its way then logged the failure with a traceback (TRIED.md, sweeps).
 """
 
 import logging
