@@ -137,7 +137,7 @@ def _run_in(folder, scene, solver, progress, options, write, wall_start):
     try:
         with np.errstate(over="raise", divide="raise", invalid="raise"):
             every = scene.output.every
-            for state, report, output in march(model, stepper, plan, start, every):
+            for state, report, output in march(model, stepper, plan, start, every, notify):
                 _record(folder, scene, model, stepper, state, report, output, write)
                 _count(summary, plan, state, report, progress)
     except ConvergenceError as err:

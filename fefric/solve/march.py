@@ -22,6 +22,7 @@ from ..interrupts import check as check_interrupt
 from .cycle_state import CycleState
 from .fields import contact_measures, resultants
 from .stepping import StepResult, Trend
+from .wear_depth import check_wear_depth, wear_limits
 
 __all__ = ["MarchState", "StepReport", "initial_state", "advance", "march"]
 
@@ -112,7 +113,7 @@ def advance(model, stepper, state, step, interior=True):
     return after, StepReport(result, columns, wall)
 
 
-def march(model, stepper, plan, state, every=1):
+def march(model, stepper, plan, state, every=1, notify=None):
     """The steps of ``plan`` after ``state``, solved one by one: yields (the state after
     each step, its report, whether it is an output step). Output steps (every ``every``-th
     and the last) have the displacement everywhere; the others on the contact DOFs only
@@ -120,7 +121,10 @@ def march(model, stepper, plan, state, every=1):
     everywhere, and is an output step when it is. Before and after each step the plan
     updates its own part of the state (``plan.before_step``, ``plan.after_step``: a
     cycle's bookkeeping, a jump). A Ctrl-C
-    or SIGTERM of the run stops it before a step (:mod:`fefric.interrupts`)."""
+    or SIGTERM of the run stops it before a step (:mod:`fefric.interrupts`); wear past the
+    elements at the face, and past the block, is said through ``notify`` (default: the
+    stepper's messages; :mod:`fefric.solve.wear_depth`)."""
+    limits = wear_limits(model.block, model.node_to_plane.plane.normal)
     while (step := plan.next_step(state)) is not None:
         check_interrupt()
         every_th = step.number % every == 0
@@ -130,5 +134,7 @@ def march(model, stepper, plan, state, every=1):
         interior = every_th or loaded_free or plan.is_last(step)
         state = plan.before_step(state, step)
         after, report = advance(model, stepper, state, step, interior=interior)
-        state = plan.after_step(model, stepper, state, after, step, report)
+        after = plan.after_step(model, stepper, state, after, step, report)
+        check_wear_depth(limits, state, after, step, notify or stepper.on_message)
+        state = after
         yield state, report, every_th or plan.next_step(state) is None
