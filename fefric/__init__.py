@@ -5,11 +5,15 @@ The public API is the names in ``__all__`` (README, "Python API"):
 - :func:`load_scene` (a scene file), :func:`scene_from_dict` (a dict with the tables of a
   scene file) and :func:`default_scene` give a validated :class:`Scene`;
 - :func:`run_scene` runs it into a folder (the files of ``fefric run``) and returns a
-  :class:`RunSummary`; :func:`read_history` reads that folder's ``history.csv``;
+  :class:`RunSummary`; :func:`read_history` reads that folder's ``history.csv``,
+  :func:`read_series` its fields (the ``results.pvd`` series: ``[(time, meshio.Mesh)]``);
 - :func:`law_from_table` builds the friction law of one ``[friction]`` table;
   :func:`load_law` reads a law file, which may also hold a ``[wear]`` table, and returns
   both laws as a :class:`LawFile` ``(friction, wear)``; :func:`point_rule` evaluates a
-  law's rule (α(β), t_n, t_t, d̃) at slip directions β;
+  law's rule (α(β), t_n, t_t, d̃) at slip directions β; :func:`search_limits` (the
+  search of ``fefric fit limit``: families, terms, p), :func:`fit_limit` (one family) and
+  :func:`fit_wear` fit laws to measured data, :func:`limit_law` builds a law of a family
+  from its coefficients;
 - :func:`sweep` runs many variants of a scene on Dask (``fefric sweep``; needs the
   ``cluster`` extra) and returns their summary rows;
 - bad input raises :class:`InputError`, a step that cannot converge
@@ -51,10 +55,15 @@ _EXPORTS = {
     "run_scene": "fefric.run",
     "RunSummary": "fefric.run",
     "read_history": "fefric.io.history",
+    "read_series": "fefric.io.output",
     "law_from_table": "fefric.laws.table",
     "load_law": "fefric.laws.table",
     "LawFile": "fefric.laws.table",
     "point_rule": "fefric.laws.rule",
+    "limit_law": "fefric.laws.fitting",
+    "fit_limit": "fefric.laws.fitting",
+    "fit_wear": "fefric.laws.fitting",
+    "search_limits": "fefric.laws.fit_search",
     "sweep": "fefric.sweeps.api",
     "InputError": "fefric.errors",
     "ConvergenceError": "fefric.errors",

@@ -55,3 +55,35 @@ def test_load_law_returns_the_friction_law_of_law_from_table_and_the_wear_law(tm
 def test_read_history_of_a_folder_without_one_is_an_input_error(tmp_path):
     with pytest.raises(fefric.InputError, match="history.csv'?: no such file"):
         fefric.read_history(tmp_path)
+
+
+def test_read_series_gives_the_fields_of_each_written_step(tmp_path):
+    """The public reader of a run's fields (the examples used internal modules): the
+    loaded face of a block pressed by a prescribed displacement has that displacement,
+    at each written time."""
+    scene = fefric.scene_from_dict(
+        {
+            "mesh": {"box": [1.0, 0.25], "cells": [4, 1]},
+            "load": [{"steps": 2, "displacement": [0.0, -0.01]}],
+        }
+    )
+    fefric.run_scene(scene, tmp_path)
+    series = fefric.read_series(tmp_path)
+    assert [t for t, _ in series] == pytest.approx([0.5, 1.0])
+    for t, mesh in series:
+        top = np.isclose(mesh.points[:, 1], 0.25)
+        assert np.allclose(mesh.point_data["displacement"][top, 1], -0.01 * t, rtol=1e-12)
+
+
+def test_the_fits_are_public_and_find_a_known_law():
+    """search_limits finds the law t_n was made of (family, terms and p), fit_wear the
+    rate's a3 and q (eqn 37)."""
+    beta = np.linspace(0.0, 0.5 * np.pi, 19)
+    law = fefric.limit_law("fourier", [0.1, 0.0, 0.035], 0.05)
+    t_n = fefric.point_rule(law, beta).t_n
+    best = fefric.search_limits(beta, t_n)[0].fit
+    assert best.table["a"] == pytest.approx([0.1, 0.0, 0.035], abs=1e-9)
+    assert best.table["p"] == pytest.approx(0.05, abs=1e-9)
+    assert fefric.fit_limit(beta, t_n, terms=3, p=0.05).rms < 1e-12
+    wear = fefric.fit_wear(beta, 6.72 * t_n**2.78, t_n)
+    assert (wear.a3, wear.q) == pytest.approx((6.72, 2.78), rel=1e-9)
