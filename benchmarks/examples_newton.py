@@ -61,6 +61,9 @@ class _Recorder:
 
 
 def _example(name, size, out, **kwargs):
+    # an example's own imports first (fretting_3d imports examples/hertz_3d.py, which
+    # benchmarks/hertz_3d.py would shadow: this script's folder is first on the path)
+    sys.path.insert(0, str(EXAMPLES))
     spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
