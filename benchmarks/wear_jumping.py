@@ -78,12 +78,13 @@ def run(d):
     return wear, seconds, (summary.steps - press) / steps, represented
 
 
-def study(name):
+def study(name, count=None, factors=FACTORS[1:], tolerances=TOLERANCES):
     """The rows of one scene: the reference, fixed factors, tolerances."""
-    make, count = SCENES[name]
+    make, default = SCENES[name]
+    count = count or default
     reference, ref_seconds, ref_cycles, _ = run(make(count, {}))
     rows = []
-    for kind, values in (("accelerate", FACTORS), ("tolerance", TOLERANCES)):
+    for kind, values in (("accelerate", (1, *factors)), ("tolerance", tolerances)):
         for value in values:
             if kind == "accelerate" and value == 1:
                 wear, seconds, computed = reference, ref_seconds, ref_cycles
@@ -107,14 +108,16 @@ def study(name):
     return rows
 
 
-def long_runs():
-    """The cylinder to 10⁵ cycles at 1e-2 and 2.5e-3; the full pin to its steady state."""
+def long_runs(count=100_000):
+    """The cylinder to ``count`` cycles at 1e-2 and 2.5e-3; the full pin to its steady
+    state."""
     rows = []
-    wear, seconds, computed, _ = run(cylinder(100_000, {"tolerance": 1e-2}))
-    fine, fine_seconds, fine_computed, _ = run(cylinder(100_000, {"tolerance": 2.5e-3}))
+    wear, seconds, computed, _ = run(cylinder(count, {"tolerance": 1e-2}))
+    print({"cylinder tol 1e-2": count, "wall_s": seconds, "computed": computed}, flush=True)
+    fine, fine_seconds, fine_computed, _ = run(cylinder(count, {"tolerance": 2.5e-3}))
     rows.append(
         {
-            "run": "cylinder, 1e5 cycles, tol 1e-2",
+            "run": f"cylinder, {count:g} cycles, tol 1e-2",
             "wall_s": seconds,
             "computed": computed,
             "error_vs_2.5e-3": float(np.max(np.abs(wear - fine)) / np.max(fine)),
@@ -122,11 +125,12 @@ def long_runs():
     )
     rows.append(
         {
-            "run": "cylinder, 1e5 cycles, tol 2.5e-3",
+            "run": f"cylinder, {count:g} cycles, tol 2.5e-3",
             "wall_s": fine_seconds,
             "computed": fine_computed,
         }
     )
+    print(rows, flush=True)
     d = pin(100_000, {"tolerance": 1e-2, "until": "steady"}, size="full")
     _, seconds, computed, represented = run(d)
     rows.append(
@@ -177,10 +181,19 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--scene", choices=("cylinder", "pin", "both", "none"), default="both")
     parser.add_argument("--long", action="store_true")
+    parser.add_argument("--count", type=int, help="the cylinder's cycles (default 1000)")
+    parser.add_argument("--factors", type=float, nargs="+", default=FACTORS[1:])
+    parser.add_argument("--tolerances", type=float, nargs="+", default=TOLERANCES)
+    parser.add_argument("--long-count", type=int, default=100_000)
     args = parser.parse_args()
     print(machine())
     names = {"both": ("cylinder", "pin"), "none": ()}.get(args.scene, (args.scene,))
-    rows = [row for name in names for row in study(name)]
+    counts = {"cylinder": args.count}
+    rows = [
+        row
+        for name in names
+        for row in study(name, counts.get(name), tuple(args.factors), tuple(args.tolerances))
+    ]
     columns = [
         "scene",
         "cycles",
@@ -197,7 +210,7 @@ def main():
         write_csv("wear_jumping.csv", rows, columns)
         picture(rows)
     if args.long:
-        long = long_runs()
+        long = long_runs(args.long_count)
         table(long, ["run", "wall_s", "computed", "error_vs_2.5e-3", "represented"], "long runs")
 
 
