@@ -348,6 +348,10 @@ SCENE_CASES = [
     ("arc_center_1e308", _with("load.0", {"steps": 2, "displacement": [0.1, -0.001],
                                           "arc": {"center": [1e308, 0.0]}}),
      "load[0].arc.center[0] = 1e+308", "must be in [-1e+30, 1e+30]"),
+    # each coordinate within its bound, the block carried 1e30 away (exit 0)
+    ("arc_center_far", _with("load.0", {"steps": 2, "displacement": [0.1, -0.001],
+                                        "arc": {"center": [1e30, 1e30]}}),
+     "load[0].arc.center = [1e+30, 1e+30]", "is 1.41e+30 from the origin: at most 5e+29"),
     ("duration_1e300", _with("load.0.duration", 1e300), "load[0].duration = 1e+300",
      "must be in [1e-30, 1e+30]"),
     ("duration_1e-300", _with("load.0.duration", 1e-300), "load[0].duration = 1e-300",

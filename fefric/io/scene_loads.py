@@ -12,6 +12,7 @@ from fefric.errors import InputError
 from fefric.fem.constraints import LoadMode
 from fefric.validate import (
     CYCLE_TOLERANCE_FACTOR,
+    MAGNITUDE,
     MAX_ACCELERATE,
     MAX_CYCLES,
     MAX_STEPS,
@@ -264,6 +265,20 @@ def _counterface(t, key, dim):
     return (tuple(centre), turns)
 
 
+def _check_radius(centre, key):
+    """An arc's centre within MAGNITUDE / 2 of the origin: the displacements along the arc
+    reach twice its radius, and stay within the displacement bound (a centre of
+    coordinates each within the bound, [1e30, 1e30], carried the block 1e30 away)."""
+    distance = math.hypot(*centre)
+    if distance > MAGNITUDE / 2:
+        raise InputError(
+            key,
+            [float(c) for c in centre],
+            f"is {distance:.3g} from the origin: at most {MAGNITUDE / 2:g} (the displacements "
+            f"along the arc reach twice its radius, and at most {MAGNITUDE:g})",
+        )
+
+
 def _arc(t, key, modes):
     if t is None:
         return None
@@ -271,6 +286,7 @@ def _arc(t, key, modes):
     check_keys(t, ("center", "turns"), key)
     d = _Arc()
     centre = vector(t.get("center", list(d.center)), f"{key}.center", length=2, item=coordinate)
+    _check_radius(centre, f"{key}.center")
     turns = number(t.get("turns", d.turns), f"{key}.turns", low=-MAX_TURNS, high=MAX_TURNS)
     if modes[0] != DISPLACEMENT or modes[1] != DISPLACEMENT:
         raise InputError(
