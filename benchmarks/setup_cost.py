@@ -12,9 +12,11 @@ The matrix is the condensed path's K_reg = K̄ + springs on the contact DOFs (bu
 * a back-substitution per right-hand side (10 at once) with each factor;
 
 and the stiffness assembly. Checks that the routes give the same C and solves.
+``--parts`` times the setup of a run in its parts instead (:func:`setup_parts`).
 ``--orderings`` also times :class:`SuperLUSchurFactor` with other interior orderings.
 
     .venv/bin/python benchmarks/setup_cost.py [--cells 20,20,10] [--superlu] [--orderings]
+    .venv/bin/python benchmarks/setup_cost.py --parts [--cells 20,20,10] [--repeat 3]
 """
 
 import argparse
@@ -22,7 +24,7 @@ import time
 
 import numpy as np
 import scipy.sparse as sp
-from _common import block_scene, condensed_matrix, machine, table, write_csv
+from _common import block_scene, condensed_matrix, machine, scene, table, timed, write_csv
 
 import fefric.solve.schur as schur
 from fefric.fem import stiffness_matrix
@@ -76,6 +78,62 @@ def orderings(A, idx, t_f):
     return rows
 
 
+def setup_parts(d, repeat=1):
+    """The run's setup in its parts, each timed as the run does it (best of ``repeat``):
+    the block mesh, the stiffness, the contact areas and the trial weights
+    (``build_model`` in all), the constrained system of the first load modes and the
+    path's factorization with its Schur complement; and one plain factorization of the
+    matrix the path factors (the unit)."""
+    from fefric.fem import ConstrainedSystem, lumped_nodal_areas
+    from fefric.solve.model import build_model
+    from fefric.solve.paths import make_path
+
+    s = scene(d)
+    parts = {}
+
+    def part(name, fn):
+        parts[name], out = min((timed(fn) for _ in range(repeat)), key=lambda r: r[0])
+        return out
+
+    block = part("block mesh", lambda: s.mesh.block_mesh(s.plane.normal))
+    part("stiffness_matrix", lambda: stiffness_matrix(block, s.material.E, s.material.nu))
+    part(
+        "contact areas",
+        lambda: lumped_nodal_areas(block, block.contact_facets, block.contact_nodes),
+    )
+    model = part("build_model (all of the above, trial weights)", lambda: build_model(s))
+    modes = tuple(d["load"][0].get("modes", ("displacement",) * model.dim))
+
+    def constrained():
+        system = ConstrainedSystem(model.stiffness, model.dim, model.block.loaded_nodes, modes)
+        system.reduced_stiffness  # noqa: B018 (computed on first use: timed here)
+        return system
+
+    system = part("constrained system (K̄ = T^T K T)", constrained)
+    K = system.reduced_stiffness
+    dofs = model.contact_dofs
+    index = system.reduced_index(dofs.ravel()).reshape(dofs.shape)
+    path = part(
+        "path (factor + Schur complement)",
+        lambda: make_path("condensed", K, index, symmetric=model.frictionless, backend="auto"),
+    )
+    timings = path.statistics().seconds
+    parts["  of which the factor"] = timings.get("factor", float("nan"))
+    A, idx, _ = condensed_matrix(d)
+    del path
+    unit = min(timed(factorize, A, True, "auto")[0] for _ in range(max(repeat, 2)))
+    setup = (
+        parts["build_model (all of the above, trial weights)"]
+        + parts["constrained system (K̄ = T^T K T)"]
+    )
+    rows = [{"part": k, "seconds": v, "per_factor": v / unit} for k, v in parts.items()]
+    rows.append({"part": "setup without the path", "seconds": setup, "per_factor": setup / unit})
+    total = setup + parts["path (factor + Schur complement)"]
+    rows.append({"part": "setup", "seconds": total, "per_factor": total / unit})
+    rows.append({"part": "one factorization (unit)", "seconds": unit, "per_factor": 1.0})
+    return rows, A.shape[0], idx.size
+
+
 def best(fn, repeat):
     times = []
     for _ in range(repeat):
@@ -92,9 +150,18 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--superlu", action="store_true", help="also the SuperLU routes (slow)")
     ap.add_argument("--orderings", action="store_true", help="also other interior orderings")
+    ap.add_argument("--parts", action="store_true", help="the run's setup in its parts only")
     args = ap.parse_args(argv)
     cells = [int(c) for c in args.cells.split(",")]
     print(machine())
+    if args.parts:
+        rows, n, nc = setup_parts(block_scene(cells, 1, 10), args.repeat)
+        title = f"the setup of a run in its parts, {cells} hex, {n} DOFs, {nc} contact DOFs"
+        table(rows, ["part", "seconds", "per_factor"], title)
+        write_csv(
+            f"setup_parts_{'x'.join(map(str, cells))}.csv", rows, ["part", "seconds", "per_factor"]
+        )
+        return rows
     A, idx, model = condensed_matrix(block_scene(cells, 1, 10))
     rows = []
     t = best(lambda: stiffness_matrix(model.block, model.E, model.nu), args.repeat)

@@ -295,15 +295,15 @@ SCENE_CASES = [
     ("box_1e-300", _with("mesh.box", [1e-300, 1.0]), "mesh.box[0] = 1e-300",
      "must be in [1e-30, 1e+30]"),
     ("cells_1e6", _with("mesh.cells", [1000000, 1000000]), "mesh.cells = [1000000, 1000000]",
-     "1,000,000,000,000 quad1 elements need at least 1.28e+06 GB of memory"),
+     "1,000,000,000,000 quad1 elements need at least 7.68e+05 GB of memory"),
     ("cells_20_digits", _with("mesh.cells", [12345678901234567890, 2]),
      "mesh.cells = [12345678901234567890, 2]", "elements need at least"),
     ("cells_3d_oversize", _all(_with("mesh.box", [1.0, 1.0, 0.5]),
                                _with("mesh.cells", [2000, 2000, 1000]),
                                _with("load", [{"steps": 1, "displacement": [0, 0, -1e-3]}])),
-     "mesh.cells = [2000, 2000, 1000]", "4,000,000,000 hex1 elements need at least 4.1e+04 GB"),
+     "mesh.cells = [2000, 2000, 1000]", "4,000,000,000 hex1 elements need at least 1.23e+04 GB"),
     ("cells_1e308", _with("mesh.cells", [1e308, 1e308]), "mesh.cells = [1.00e+308, 1.00e+308]",
-     "1.00e+616 quad1 elements need at least 1.28e+610 GB of memory"),
+     "1.00e+616 quad1 elements need at least 7.68e+609 GB of memory"),
     ("element_a_list", _with("mesh.element", []), "mesh.element = []",
      "must be one of 'quad1', 'tri1', "),
     ("element_hex20", _all(_with("mesh.box", [1.0, 1.0, 0.5]), _with("mesh.cells", [2, 2, 1]),
@@ -422,16 +422,18 @@ def test_iterative_without_pyamg_is_an_input_error(tmp_path, capsys):
 
 def test_oversize_mesh_refused_before_the_model(tmp_path):
     """The memory estimate, in a real process: the [200, 200, 100] box of the issue (a
-    floor of 37 GB; larger than this machine's memory, else a box that is) is refused
+    floor of 12 GB; if the machine has more, the [2000, 2000, 1000] box) is refused
     with the estimate, before a model is built (the seconds it takes are measured by
     ``benchmarks/input_caps.py``)."""
+    from fefric.fem.elasticity import assembly_bytes
+    from fefric.fem.mesh import box_cell_count
     from fefric.io.scene import scene_from_dict
     from fefric.machine import available_memory
     from fefric.preflight import preflight
 
     cells = [200, 200, 100]
     available = available_memory()
-    if available is not None and available > 3.6e10:
+    if available is not None and available > assembly_bytes("hex1", box_cell_count(cells, "hex1")):
         cells = [2000, 2000, 1000]
     d = _scene_dict_3d(cells)
     with pytest.raises(InputError) as info:

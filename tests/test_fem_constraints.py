@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from fefric.fem import ConstrainedSystem, box_mesh, stiffness_matrix
@@ -85,3 +86,25 @@ def test_bad_modes():
         ConstrainedSystem(K, 2, [2, 3], ["force", "pushed"])
     with pytest.raises(ValueError, match="overlap"):
         ConstrainedSystem(K, 2, [2, 3], ["force", "free"], fixed_dofs=[4])
+
+
+@pytest.mark.parametrize(
+    "modes",
+    [
+        ("displacement",) * 3,
+        ("force", "free", "displacement"),
+        ("force", "force", "force"),
+        ("free", "free", "free"),
+    ],
+)
+def test_reduce_is_the_product_with_the_constraint_matrix(modes):
+    """The rows and columns taken (and summed over a master's tied DOFs) are T^T A T,
+    for the stiffness and for a nonsymmetric matrix."""
+    block = box_mesh([1.0, 1.0, 0.5], [3, 2, 2], "hex1")
+    K = stiffness_matrix(block, 1.0, 0.3)
+    cs = ConstrainedSystem(K, 3, block.loaded_nodes, modes, fixed_dofs=[0, 1, 2])
+    rng = np.random.default_rng(0)
+    A = K + sp.random(*K.shape, density=0.01, random_state=1) * rng.uniform(0.5, 1.5)
+    for M in (K, A):
+        expected = (cs.T.T @ M @ cs.T).toarray()
+        np.testing.assert_allclose(cs.reduce(M).toarray(), expected, rtol=0, atol=1e-14)

@@ -183,3 +183,17 @@ def test_assembly_past_int32_node_pair_keys():
         translation[c::2] = 1.0
         assert np.abs(K @ translation).max() < 1e-10 * np.abs(K).max()
     assert abs(K - K.T).max() < 1e-12 * np.abs(K).max()
+
+
+@pytest.mark.parametrize(("element", "size", "cells"), CASES)
+def test_a_box_mesh_has_a_few_element_shapes(element, size, cells):
+    """The element matrix is computed once per shape: a box mesh of quadrilaterals or
+    hexahedra has one, of triangles two, of tetrahedra six (the cube's split); one with
+    its interior nodes moved more."""
+    from fefric.fem.elasticity import element_shapes
+
+    bm = box_mesh(size, cells, element)
+    first, shape_of = element_shapes(bm)
+    assert len(first) == {"quad1": 1, "hex1": 1, "tri1": 2, "tet1": 6}[element]
+    assert np.array_equal(shape_of[first], np.arange(len(first)))
+    assert len(element_shapes(distorted(bm))[0]) > len(first)

@@ -27,6 +27,7 @@ __all__ = [
     "lame",
     "scalar_basis",
     "stiffness_matrix",
+    "element_shapes",
     "assembly_bytes",
     "StressRecovery",
     "nodal_stress",
@@ -44,14 +45,15 @@ def lame(E, nu):
     return E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), E / (2.0 * (1.0 + nu))
 
 
-def scalar_basis(block_mesh, intorder=None):
-    """The scalar (one component) skfem basis of the block's element.
+def scalar_basis(block_mesh, intorder=None, elements=None):
+    """The scalar (one component) skfem basis of the block's element (on ``elements``
+    only, if given).
 
     Its local function ``a`` on element ``e`` belongs to node ``block_mesh.cells[a, e]``.
     """
     element = ELEMENTS[block_mesh.element]
     order = element.intorder if intorder is None else intorder
-    return fem.Basis(block_mesh.mesh, element.scalar(), intorder=order)
+    return fem.Basis(block_mesh.mesh, element.scalar(), intorder=order, elements=elements)
 
 
 def _gradients(basis):
@@ -68,13 +70,19 @@ def _dofs(t, dim):
 def stiffness_matrix(block_mesh, E, nu, basis=None):
     """Global stiffness matrix of the block (plane strain in 2D).
 
+    The element matrix depends on the element's shape only (its nodes relative to its
+    first one): it is computed once per shape (:func:`element_shapes`; a box mesh of
+    quadrilaterals or hexahedra has one, of triangles or tetrahedra a few), then summed
+    into the matrix by node blocks.
+
     Parameters
     ----------
     block_mesh : BlockMesh
     E, nu : float
         Young's modulus and Poisson's ratio.
     basis : skfem.CellBasis, optional
-        Scalar basis to integrate with (default :func:`scalar_basis`).
+        Scalar basis to integrate with, over all elements (default: :func:`scalar_basis`
+        over one element of each shape).
 
     Returns
     -------
@@ -88,7 +96,11 @@ def stiffness_matrix(block_mesh, E, nu, basis=None):
     >>> K.shape, bool(abs(K @ np.tile([1.0, 0.0], 4)).max() < 1e-14)
     ((8, 8), True)
     """
-    basis = scalar_basis(block_mesh) if basis is None else basis
+    if basis is None:
+        first, shape_of = element_shapes(block_mesh)
+        basis = scalar_basis(block_mesh, elements=first)
+    else:
+        shape_of = np.arange(basis.nelems)
     lam, mu = lame(E, nu)
     G, dx = _gradients(basis)
     nloc, dim, nel, _ = G.shape
@@ -100,40 +112,61 @@ def stiffness_matrix(block_mesh, E, nu, basis=None):
     trace = sum(X[..., k, k] for k in range(dim)) * mu  # the diagonal sum, without a copy
     for i in range(dim):
         ke[..., i, i] += trace
-    return _assemble_blocks(block_mesh.cells, block_mesh.nnodes, ke)
+    return _assemble_blocks(block_mesh.cells, block_mesh.nnodes, ke, shape_of)
+
+
+def element_shapes(block_mesh, tolerance=1e-12):
+    """(the first element of each shape, each element's shape number): elements whose
+    nodes lie at the same offsets from their first node, to ``tolerance`` of the mesh's
+    size, have one shape (and one element matrix).
+
+    >>> from fefric.fem.mesh import box_mesh
+    >>> first, shape_of = element_shapes(box_mesh([2.0, 1.0], [4, 2], "quad1"))
+    >>> first.tolist(), int(shape_of.max())
+    ([0], 0)
+    """
+    cells = block_mesh.cells  # (nloc, nel)
+    points = block_mesh.points
+    offsets = points[cells] - points[cells[:1]]  # (nloc, nel, dim)
+    size = max(float(np.ptp(points, axis=0).max()), np.finfo(float).tiny)
+    keys = np.round(offsets.transpose(1, 0, 2).reshape(cells.shape[1], -1) / (tolerance * size))
+    _, first, shape_of = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    return first, shape_of.ravel()
 
 
 def assembly_bytes(element, n_cells):
     """A lower bound of the memory :func:`stiffness_matrix` takes for ``n_cells`` elements
-    of type ``element`` (a name of :data:`fefric.fem.mesh.ELEMENTS`): the element matrices
-    ``X`` and ``ke``, held at once (float64, (nloc·dim)² per element), and the node-pair
-    keys and slots of the assembly (int64, nloc² per element each). The gradients, the
-    basis and the sparse matrix come on top.
+    of type ``element`` (a name of :data:`fefric.fem.mesh.ELEMENTS`): six 8-byte numbers
+    per node pair of each element, held at once (the pair keys, their sort, the slots of
+    the pairs and the weights of one component; measured: 8.7–14 of them). The element
+    matrices (one per shape, :func:`element_shapes`; as many as elements in a mesh
+    file), the basis and the sparse matrix come on top.
 
-    >>> assembly_bytes("hex1", 1)  # 2 x 24² x 8 + 2 x 8² x 8
-    10240
+    >>> assembly_bytes("hex1", 1)  # 6 x 8² x 8
+    3072
     """
-    kind = ELEMENTS[element]
-    nloc = kind.scalar().doflocs.shape[0]
-    per_cell = 2 * (nloc * kind.dim) ** 2 * 8 + 2 * nloc**2 * 8
-    return int(n_cells) * per_cell
+    nloc = ELEMENTS[element].scalar().doflocs.shape[0]
+    return int(n_cells) * 6 * nloc**2 * 8
 
 
-def _assemble_blocks(t, nnodes, ke):
-    """Sum node blocks ``ke`` (nel, nloc, nloc, dim, dim) into a CSR matrix.
+def _assemble_blocks(t, nnodes, ke, shape_of):
+    """Sum node blocks ``ke[shape_of[e]]`` (ke: (shapes, nloc, nloc, dim, dim)) of the
+    elements ``e`` into a CSR matrix.
 
     The node pairs (a, b) of all elements are reduced to the block pattern once
     (``np.unique``), the blocks summed per pair and the block matrix (BSR) converted to
     CSR: dim² times fewer keys than summing the scalar entries in COO form.
     """
-    nel, nloc, _, dim, _ = ke.shape
+    _, nloc, _, dim, _ = ke.shape
     t = t.astype(np.int64)  # node-pair keys reach nnodes²: past 46,341 nodes in int32
     key = (t.T[:, :, None] * nnodes + t.T[:, None, :]).ravel()  # (e, a, b), row-major
     pairs, slot = np.unique(key, return_inverse=True)
-    flat = ke.reshape(-1, dim * dim)
+    del key
+    flat = ke.reshape(ke.shape[0], nloc * nloc, dim * dim)
     blocks = np.empty((pairs.size, dim * dim))
     for c in range(dim * dim):
-        blocks[:, c] = np.bincount(slot, weights=flat[:, c], minlength=pairs.size)
+        weights = flat[shape_of, :, c].ravel()
+        blocks[:, c] = np.bincount(slot, weights=weights, minlength=pairs.size)
     indptr = np.searchsorted(pairs, np.arange(nnodes + 1) * nnodes)
     n = dim * nnodes
     K = sp.bsr_matrix((blocks.reshape(-1, dim, dim), pairs % nnodes, indptr), shape=(n, n)).tocsr()

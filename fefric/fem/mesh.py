@@ -202,13 +202,17 @@ def facet_nodes(mesh, facets):
 
 
 def _mean_edge_length(mesh, facets):
-    """Mean length of the edges of ``facets`` (2D: the facets themselves)."""
+    """Mean length of the edges of ``facets`` (2D: the facets themselves); in 3D the
+    sides of each facet, its vertices taken in their cyclic order (scikit-fem's), each
+    edge once (the mesh's own edge tables cost 60 % of a box mesh's construction)."""
     if len(facets) == 0:
         return float("nan")
     if mesh.dim() == 2:
         ends = mesh.facets[:, facets]
     else:
-        ends = mesh.edges[:, np.unique(mesh.f2e[:, facets])]
+        vertices = mesh.facets[:, facets]
+        sides = np.stack([vertices, np.roll(vertices, -1, axis=0)]).reshape(2, -1)
+        ends = np.unique(np.sort(sides, axis=0), axis=1)
     d = mesh.p[:, ends[1]] - mesh.p[:, ends[0]]
     return float(np.mean(np.linalg.norm(d, axis=0)))
 
