@@ -64,7 +64,12 @@ class CondensedPath:
         loaded boundary's dim values (displacements or forces), so the loads of a run span
         a small space: a load in the span of the ones solved before takes both as the
         same linear combination (a back-substitution and a dense product saved per step;
-        equal to rounding)."""
+        equal to rounding). A load solved before takes its own responses, bit for bit:
+        the same step from the same state gives the same state, whatever was solved
+        between."""
+        for solved, response in zip(self._loads, self._responses, strict=True):
+            if np.array_equal(solved, load):
+                return response
         if self._loads:
             q, r, responses, products = self._fit  # QR of the solved loads: O(n k) per fit
             coef = sla.solve_triangular(r, q.T @ load, check_finite=False)
