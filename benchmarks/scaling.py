@@ -12,7 +12,9 @@ Series (``--series``, each size in its own process; peak RSS from ``resource``):
 * ``2d-frictionless``: the 2D block pressed in 2 steps.
 
 Per size: the path "auto" took (or ``--path``), the whole run's wall time (assembly,
-factorizations, Newton; no VTU output), its peak memory, the Newton iterations, the
+factorizations, Newton; no VTU output), its setup (``setup_s``: the model, the
+constrained system and the path's first factorization with its Schur complement;
+``setup_without_path_s`` without the path), its peak memory, the Newton iterations, the
 factorizations and Krylov iterations of the kept-factorization GMRES (the iterative
 path: AMG hierarchies built for J and FGMRES iterations), and, measured
 after the run in the same process (so that it does not raise the run's peak), one
@@ -45,6 +47,7 @@ SIZES = {
         (40, 40, 20),
         (48, 48, 24),
         (58, 58, 29),
+        (87, 87, 44),
     ],
     "3d-frictionless": [
         (16, 16, 8),
@@ -112,7 +115,15 @@ def child(series, cells, path):
         stats["factorizations"] += p.statistics().factorizations
         stats["krylov"] += p.statistics().krylov_iterations
     paths = sorted({p.name for p in spy.solvers})
-    del spy, s
+    # the path's own setup (the condensed path's factor and Schur complement, the sparse
+    # path's analysis and first factor) is built at the first step, after setup_seconds
+    path_setup = sum(
+        p.statistics().seconds.get(k, 0.0)
+        for p in spy.solvers
+        for k in ("factor", "schur", "setup")
+    )
+    setup = s.setup_seconds + path_setup
+    del spy
     A, idx, _ = condensed_matrix(d)
     factor_mb = factor_memory(A, symmetric=True) / 2**20
     factor = None  # a factorization that does not fit in memory is not attempted
@@ -134,6 +145,9 @@ def child(series, cells, path):
                 factor_s=factor,
                 factor_mb=factor_mb,
                 run_over_factor=None if factor is None else wall / factor,
+                setup_s=setup,
+                setup_over_factor=None if factor is None else setup / factor,
+                setup_without_path_s=s.setup_seconds,
                 newton_total=int(its.sum()),
                 newton_max=int(its.max()),
                 newton_mean=float(its.mean()),
@@ -169,6 +183,9 @@ def main(argv=None):
         "wall_s",
         "factor_s",
         "run_over_factor",
+        "setup_s",
+        "setup_over_factor",
+        "setup_without_path_s",
         "factor_mb",
         "newton_total",
         "newton_max",

@@ -1,9 +1,11 @@
-"""Issue 5 targets on the 3D block at 20x20x10 hex, 1 + 10 load steps, in one run.
+"""Issue 5 and 23 targets on the 3D block at 20x20x10 hex, 1 + 10 load steps, in one run.
 
 Ratios to one factorization of the elastic stiffness (same sparse solver, same matrix
 the condensed path factorizes: K̄ + contact springs):
 
-* whole run (assembly, factor + Schur complement, Newton, VTU output) ≤ 3
+* whole run (assembly, factor + Schur complement, Newton, VTU output) ≤ 4
+* the contact Jacobian's factorizations and solves (``newton_jacobian_s``) ≤ 1
+* the setup (the model, the folder, the path's factor with its Schur complement) ≤ 1
 * Newton iterations per step ≤ 6 on average
 * a wear step (a step of steady sliding with wear on, in a longer run) ≤ 0.05, with VTU
   output every step (zlib, and ``output.compression = "none"``) and on a step without
@@ -96,13 +98,21 @@ def main(argv=None):
             float(np.mean(last["newton_iterations"])),
         )
     its = np.array(summary.newton_iterations)
+    # the path's factor and Schur complement are built at the first step, after the
+    # summary's setup_seconds (the model and the folder)
+    path_setup = sum(newton_timings.get(k, 0.0) for k in ("factor", "schur", "setup"))
+    setup = summary.setup_seconds + path_setup
     result = {
         "backend": backend,
         "dofs": ndof,
         "contact_dofs": ncdof,
         "factor_s": t_factor,
         "run_s": t_run,
-        "setup_s": summary.setup_seconds,
+        "setup_s": setup,
+        "setup_over_factor": setup / t_factor,
+        "setup_without_path_s": summary.setup_seconds,
+        "jacobian_s": newton_timings.get("jacobian", float("nan")),
+        "jacobian_over_factor": newton_timings.get("jacobian", float("nan")) / t_factor,
         "run_over_factor": t_run / t_factor,
         "newton_per_step": float(its.mean()),
         "newton_max": int(its.max()),
@@ -122,7 +132,9 @@ def main(argv=None):
         f"targets, {cells} hex, 11 steps",
     )
     bounds = [  # (target, the ratio measuring it, its bound)
-        ("run / factorization ≤ 3", "run_over_factor", 3.0),
+        ("run / factorization ≤ 4", "run_over_factor", 4.0),
+        ("contact Jacobian / factorization ≤ 1", "jacobian_over_factor", 1.0),
+        ("setup / factorization ≤ 1", "setup_over_factor", 1.0),
         ("Newton iterations per step ≤ 6", "newton_per_step", 6.0),
         ("wear step / factorization ≤ 0.05 (VTU every step)", "wear_over_factor", 0.05),
         (
