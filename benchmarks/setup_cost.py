@@ -78,12 +78,12 @@ def orderings(A, idx, t_f):
     return rows
 
 
-def setup_parts(d, repeat=1):
+def setup_parts(d, repeat=1, with_path=True):
     """The run's setup in its parts, each timed as the run does it (best of ``repeat``):
     the block mesh, the stiffness, the contact areas and the trial weights
     (``build_model`` in all), the constrained system of the first load modes and the
     path's factorization with its Schur complement; and one plain factorization of the
-    matrix the path factors (the unit)."""
+    matrix the path factors (the unit); ``with_path=False``: the parts before the path."""
     from fefric.fem import ConstrainedSystem, lumped_nodal_areas
     from fefric.solve.model import build_model
     from fefric.solve.paths import make_path
@@ -113,19 +113,22 @@ def setup_parts(d, repeat=1):
     K = system.reduced_stiffness
     dofs = model.contact_dofs
     index = system.reduced_index(dofs.ravel()).reshape(dofs.shape)
-    path = part(
-        "path (factor + Schur complement)",
-        lambda: make_path("condensed", K, index, symmetric=model.frictionless, backend="auto"),
-    )
-    timings = path.statistics().seconds
-    parts["  of which the factor"] = timings.get("factor", float("nan"))
-    A, idx, _ = condensed_matrix(d)
-    del path
-    unit = min(timed(factorize, A, True, "auto")[0] for _ in range(max(repeat, 2)))
     setup = (
         parts["build_model (all of the above, trial weights)"]
         + parts["constrained system (K̄ = T^T K T)"]
     )
+    if not with_path:
+        rows = [{"part": k, "seconds": v} for k, v in parts.items()]
+        rows.append({"part": "setup without the path", "seconds": setup})
+        return rows, K.shape[0], index.size
+    path = part(
+        "path (factor + Schur complement)",
+        lambda: make_path("condensed", K, index, symmetric=model.frictionless, backend="auto"),
+    )
+    parts["  of which the PARDISO session"] = path.statistics().seconds["factor"]
+    A, idx, _ = condensed_matrix(d)
+    del path
+    unit = min(timed(factorize, A, True, "auto")[0] for _ in range(max(repeat, 2)))
     rows = [{"part": k, "seconds": v, "per_factor": v / unit} for k, v in parts.items()]
     rows.append({"part": "setup without the path", "seconds": setup, "per_factor": setup / unit})
     total = setup + parts["path (factor + Schur complement)"]
@@ -151,11 +154,13 @@ def main(argv=None):
     ap.add_argument("--superlu", action="store_true", help="also the SuperLU routes (slow)")
     ap.add_argument("--orderings", action="store_true", help="also other interior orderings")
     ap.add_argument("--parts", action="store_true", help="the run's setup in its parts only")
+    ap.add_argument("--without-path", action="store_true", help="--parts before the path")
     args = ap.parse_args(argv)
     cells = [int(c) for c in args.cells.split(",")]
     print(machine())
     if args.parts:
-        rows, n, nc = setup_parts(block_scene(cells, 1, 10), args.repeat)
+        d = block_scene(cells, 1, 10)
+        rows, n, nc = setup_parts(d, args.repeat, not args.without_path)
         title = f"the setup of a run in its parts, {cells} hex, {n} DOFs, {nc} contact DOFs"
         table(rows, ["part", "seconds", "per_factor"], title)
         write_csv(
