@@ -122,19 +122,8 @@ class ConstrainedSystem:
         self._displaced = np.array([mode is LoadMode.DISPLACEMENT for mode in modes])
 
     def reduce(self, A):
-        """:math:`T^T A T` of any (n, n) sparse matrix, as CSR: the rows and columns of
-        the free DOFs taken (T's identity part), each master's as the sums over its tied
-        DOFs (a selection is 3x faster than the product T^T A T: 0.59 s against 2.0 s at
-        100,860 DOFs)."""
-        A = sp.csr_matrix(A)
-        rows = A[self.free_dofs]
-        free = rows[:, self.free_dofs]
-        if not self.master_index:
-            return free.tocsr()
-        masters = self.T[:, len(self.free_dofs) :]  # (n, masters): 1 on the tied DOFs
-        tied = masters.T @ A  # the masters' rows
-        corner = tied @ masters
-        return sp.bmat([[free, rows @ masters], [tied[:, self.free_dofs], corner]], format="csr")
+        """:math:`T^T A T` of any (n, n) sparse matrix, as CSR (:func:`_reduced`)."""
+        return _reduced(sp.csr_matrix(A), self.free_dofs, self.T[:, len(self.free_dofs) :])
 
     @property
     def reduced_stiffness(self):
@@ -231,3 +220,17 @@ class ConstrainedSystem:
         for c, i in self.master_index.items():
             out[c] = z[i]
         return out
+
+
+def _reduced(A, free_dofs, masters):
+    """:math:`T^T A T` without the product: the rows and columns of the free DOFs taken
+    (T's identity part), each master's as the sums over its tied DOFs (``masters``, the
+    (n, masters) part of T: 1 on the tied DOFs); a selection is cheaper than two sparse
+    products with T."""
+    rows = A[free_dofs]
+    free = rows[:, free_dofs]
+    if masters.shape[1] == 0:
+        return free.tocsr()
+    tied = masters.T @ A  # the masters' rows
+    corner = tied @ masters
+    return sp.bmat([[free, rows @ masters], [tied[:, free_dofs], corner]], format="csr")

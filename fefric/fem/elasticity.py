@@ -138,7 +138,7 @@ def assembly_bytes(element, n_cells):
     """A lower bound of the memory :func:`stiffness_matrix` takes for ``n_cells`` elements
     of type ``element`` (a name of :data:`fefric.fem.mesh.ELEMENTS`): six 8-byte numbers
     per node pair of each element, held at once (the pair keys, their sort, the slots of
-    the pairs and the weights of one component; measured: 8.7–14 of them). The element
+    the pairs and the weights of one component). The element
     matrices (one per shape, :func:`element_shapes`; as many as elements in a mesh
     file), the basis and the sparse matrix come on top.
 

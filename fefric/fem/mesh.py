@@ -204,7 +204,8 @@ def facet_nodes(mesh, facets):
 def _mean_edge_length(mesh, facets):
     """Mean length of the edges of ``facets`` (2D: the facets themselves); in 3D the
     sides of each facet, its vertices taken in their cyclic order (scikit-fem's), each
-    edge once (the mesh's own edge tables cost 60 % of a box mesh's construction)."""
+    edge once (without the mesh's edge tables, which scikit-fem builds on first use, at
+    a cost of the order of the mesh's own construction)."""
     if len(facets) == 0:
         return float("nan")
     if mesh.dim() == 2:
