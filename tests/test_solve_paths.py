@@ -156,6 +156,11 @@ def test_auto_takes_the_cheaper_path_that_fits(monkeypatch):
     index = contact.reshape(-1, 3)
     n = contact.size
     assert paths.auto_path(A, index, False) == "condensed"
+    # without MKL there is no estimate of the sparse factor: above the limit, sparse
+    monkeypatch.setattr(paths, "resolve_backend", lambda backend: "superlu")
+    assert paths.auto_path(A, index, False, limit=1) == "sparse"
+    # with it, the choice follows PARDISO's estimates (stood in for below)
+    monkeypatch.setattr(paths, "resolve_backend", lambda backend: "pardiso")
     matrices = 3 * 12.0 * A.nnz
     kept = min(paths.KEEP, paths.dense_capacity(n))  # factorizations of J
     dense = (2 + 7 / 6 * kept) * 8.0 * n**2  # H, its copy, the kept ones
