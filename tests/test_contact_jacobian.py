@@ -7,6 +7,8 @@ The contact blocks are those of the laws (``fefric.contact.nodes``): open 0, sti
 A (ε_N n nᵀ + ε_T R_Tᵀ R_T), slip A (ε_N n nᵀ + R_Tᵀ (c e⊥ e⊥ᵀ R_T − μ ε_N ê nᵀ)) with
 ê the slip direction in the plane, e⊥ its normal and c ∈ (0, ε_T)."""
 
+import zlib
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -95,7 +97,7 @@ def test_updated_factorization_matches_a_fresh_one(old, new, rows):
     """Nodes that change status: the update by their rows solves J exactly (1e-10 of a
     fresh factorization's solution), with the rows the laws change and no new
     factorization or Krylov iteration."""
-    rng = np.random.default_rng(hash((old, new)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(f"{old}-{new}".encode()))  # not hash(): salted
     _, _, schur = _elastic()
     states, blocks = _start(schur, rng)
     solver = ContactJacobian(DenseBase(schur, DIM), row_change=0.0)
@@ -107,6 +109,7 @@ def test_updated_factorization_matches_a_fresh_one(old, new, rows):
     changed[moved] = _blocks(states[moved], 100.0, rng, _areas(len(states))[moved])
     x = solver.solve(changed, b)
     np.testing.assert_allclose(x, np.linalg.solve(_dense(schur, changed), b), rtol=1e-10, atol=0)
+    assert moved.size == 5
     assert solver.stats == {"factorizations": 1, "solves": 2, "krylov": 0, "rows": rows * 5}
 
 
