@@ -13,7 +13,7 @@ import numpy as np
 
 from .solve.cycle_state import SECOND
 from .solve.fields import dissipated_energy
-from .solve.schedule import computed_cycle_factors
+from .solve.schedule import cycle_factor
 
 __all__ = [
     "Column",
@@ -58,7 +58,7 @@ def _represented(model, scene, state, report):
     length = sum(segment.steps for segment in scene.loads[scene.cycles.first - 1 :])
     factor = 1.0
     if scene.cycles.tolerance is None:
-        factor = computed_cycle_factors(scene.cycles)[cycles.computed + 1]
+        factor = cycle_factor(scene.cycles, cycles.computed + 1)
     return cycles.represented + factor * cycles.phase / length
 
 

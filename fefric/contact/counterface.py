@@ -11,7 +11,7 @@ is a pair (keys (m, k) int, depth (m,)).
 
 import numpy as np
 
-__all__ = ["empty_grid", "deposit", "sample", "combine"]
+__all__ = ["empty_grid", "deposit", "sample", "combine", "gap_offset"]
 
 
 def empty_grid(k):
@@ -73,3 +73,10 @@ def combine(grids, weights):
     summed = np.zeros(len(unique))
     np.add.at(summed, inverse.ravel(), values)
     return unique, summed
+
+
+def gap_offset(wear, grid, positions, spacing):
+    """The contact nodes' gap offset: the block's wear depth ``wear`` (n,) plus the
+    counterface's depth of ``grid`` under them at ``positions`` (n, k); ``grid`` None
+    without counterface wear. Both bodies' wear opens the gap (eqn 33)."""
+    return wear if grid is None else wear + sample(grid, positions, spacing)

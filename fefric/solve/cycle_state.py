@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..contact.counterface import combine, sample
+from ..contact.counterface import combine, gap_offset
 
 __all__ = [
     "PLAIN",
@@ -107,12 +107,11 @@ def with_profile(contact, profile, spacing):
     """``contact`` with the wear and dissipation of ``profile`` (a jump): the gap offsets
     follow, and their change is added to ``offset_increment``, so that the next step
     starts with the gaps the jump left (:meth:`fefric.solve.stepping.StepSolver.step`)."""
-    offset = profile.wear
-    changes = {}
+    grid, changes = None, {}
     if profile.keys is not None:
         grid = (profile.keys, profile.depth)
-        offset = offset + sample(grid, contact.tangential_position, spacing)
         changes = {"counterface_keys": grid[0], "counterface_depth": grid[1]}
+    offset = gap_offset(profile.wear, grid, contact.tangential_position, spacing)
     increment = contact.offset_increment + (offset - contact.gap_offset)
     return replace(
         contact,

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Step", "schedule", "segment_steps", "computed_cycle_factors"]
+__all__ = ["Step", "schedule", "segment_steps", "cycle_factor", "computed_cycle_factors"]
 
 
 @dataclass(frozen=True)
@@ -89,14 +89,19 @@ def segment_steps(loads, order, dim, factors=None, first_number=1, time=0.0, sta
     return steps
 
 
-def computed_cycle_factors(cycles):
-    """{computed cycle: the cycles its wear stands for} of a fixed factor k: ⌈count / k⌉
-    computed cycles of k each, the last of what is left of ``count``."""
+def cycle_factor(cycles, computed):
+    """The cycles the wear of computed cycle ``computed`` (from 1) stands for with a fixed
+    factor k: k, and for the last of the ⌈count / k⌉ what is left of ``count``."""
     k = cycles.accelerate
-    computed = math.ceil(cycles.count / k)
-    factors = {c: k for c in range(1, computed + 1)}
-    factors[computed] = cycles.count - k * (computed - 1)
-    return factors
+    last = math.ceil(cycles.count / k)
+    return cycles.count - k * (last - 1) if computed == last else k
+
+
+def computed_cycle_factors(cycles):
+    """{computed cycle: :func:`cycle_factor`} of a fixed factor k, for the ⌈count / k⌉
+    computed cycles."""
+    last = math.ceil(cycles.count / cycles.accelerate)
+    return {c: cycle_factor(cycles, c) for c in range(1, last + 1)}
 
 
 def schedule(loads, dim, cycles=None):

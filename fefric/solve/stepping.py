@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..contact.counterface import deposit, sample
+from ..contact.counterface import deposit, gap_offset
 from ..contact.wear import wear_increment, wear_stiffness
 from ..errors import ConvergenceError
 from .equilibrium import Equilibrium, split_values
@@ -164,14 +164,13 @@ class StepSolver:
                 attempt.converged, attempt.reason = False, "wear"
                 return
         wear = state.wear + block
-        offset = wear
-        changes = {}
+        grid, changes = None, {}
         if state.counterface_keys is not None:
             grid = (state.counterface_keys, state.counterface_depth)
             position = state.tangential_position
             grid = deposit(grid, position, counter * contact.areas, self.counterface_spacing)
-            offset = wear + sample(grid, position, self.counterface_spacing)
             changes = {"counterface_keys": grid[0], "counterface_depth": grid[1]}
+        offset = gap_offset(wear, grid, state.tangential_position, self.counterface_spacing)
         attempt.volume = float((block + counter) @ contact.areas)
         increment = offset - state.gap_offset
         attempt.state = replace(
