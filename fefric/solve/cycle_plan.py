@@ -199,14 +199,14 @@ def _accumulate(model, stepper, before, step, report, cycles):
     """The cycle's Σ diag(Δw/p) ∂p/∂o with this step's term."""
     result = report.result
     pressure = result.response.pressure
-    worn = report.result.state.wear - before.contact.wear
+    worn = result.state.wear - before.contact.wear
     loaded = pressure > 0.0
     scale = np.zeros_like(pressure)
     scale[loaded] = worn[loaded] / pressure[loaded]
-    total = cycles.jacobian if cycles.jacobian is not None else 0.0
     if not scale.any():
         return cycles.jacobian
     sensitivity = pressure_sensitivity(model, stepper, step, result.start, result)
+    total = cycles.jacobian if cycles.jacobian is not None else 0.0
     return total + scale[:, None] * sensitivity
 
 
@@ -227,10 +227,7 @@ def _end_of_cycle(plan, model, cycles, after):
             wait=waiting,
             kind=kind,
             steady=steady,
-            last_jump=0.0,
-            last_error=0.0,
-            jacobian=None,
-        )
+        )  # its last_jump, last_error and jacobian were cleared when it started
         return replace(after, cycles=cycles)
     if cycles.kind == FIRST:
         return _first_done(plan, model, replace(cycles, steady=steady), after)
