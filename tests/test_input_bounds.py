@@ -112,7 +112,7 @@ def test_largest_step_count_is_scheduled_at_once():
     d = copy.deepcopy(PRESS_SLIDE)
     d["load"] = [{"steps": MAX_STEPS, "displacement": [0.0, -0.001]}]
     scene = scene_from_dict(d)
-    assert len(schedule(scene.loads, 2, scene.cycles)) == MAX_STEPS
+    assert len(schedule(scene.loads, 2)) == MAX_STEPS
     d["load"][0]["steps"] = MAX_STEPS + 1
     with pytest.raises(InputError):
         scene_from_dict(d)

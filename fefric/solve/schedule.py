@@ -53,33 +53,32 @@ def _segment_values(segment, begin, frac):
     return values
 
 
-def segment_steps(loads, order, dim, factors=None, first_number=1, time=0.0, start=None, angle=0.0):
+def segment_steps(loads, order, dim, start=None):
     """The steps of the segments in ``order`` ((segment index, cycle) pairs), numbered from
-    ``first_number``, from ``time``, the loaded boundary's values ``start`` (zero) and the
-    counterface ``angle``; ``factors`` maps a cycle to its wear factor (default 1).
+    1, from time 0, the loaded boundary's values ``start`` (zero) and the counterface's
+    angle 0 (a plan shifts them, and sets a step's ``cycle`` and ``wear_factor``).
 
     Each segment moves from the previous segment's end values to its own values in
     ``steps`` equal steps over ``duration`` (linearly, or along an arc), and turns the
     counterface by its ``counterface`` turns."""
-    steps = []
+    steps, time, angle = [], 0.0, 0.0
     start = np.zeros(dim) if start is None else np.asarray(start, dtype=float)
     for i, cycle in order:
         segment = loads[i]
         end = _end_values(segment)
         begin = np.where(np.isnan(end), np.nan, start)
-        factor = 1.0 if factors is None else factors.get(cycle, 1.0)
         turns = 0.0 if segment.counterface is None else segment.counterface[1]
         for k in range(1, segment.steps + 1):
             frac = k / segment.steps
             steps.append(
                 Step(
-                    first_number + len(steps),
+                    1 + len(steps),
                     time + frac * segment.duration,
                     _segment_values(segment, begin, frac),
                     tuple(segment.modes),
                     i,
                     cycle,
-                    factor,
+                    1.0,
                     angle + 2.0 * np.pi * turns * frac,
                 )
             )
@@ -104,27 +103,13 @@ def computed_cycle_factors(cycles):
     return {c: cycle_factor(cycles, c) for c in range(1, last + 1)}
 
 
-def schedule(loads, dim, cycles=None):
-    """The steps of the load segments (``Scene.loads``) and the optional ``[cycles]`` with
-    a fixed cycle factor.
-
-    With ``cycles`` (a ``Scene.cycles``: ``count``, ``first``, ``accelerate``) the
-    segments from ``first`` (1-based) to the last form a cycle, computed ⌈count /
-    accelerate⌉ times; each computed cycle's wear stands for ``accelerate`` cycles (the
-    last for what is left of ``count``).
+def schedule(loads, dim):
+    """The steps of the load segments (``Scene.loads``), one after the other (a scene with
+    ``[cycles]`` has its steps from :class:`fefric.solve.cycle_plan.CyclePlan`).
 
     >>> from fefric.io.scene_loads import LoadSegment
     >>> press = LoadSegment(steps=2, modes=("displacement",) * 2, values=(0.0, -0.1))
     >>> [(s.number, s.time, s.values.tolist()) for s in schedule([press], 2)]
     [(1, 0.5, [0.0, -0.05]), (2, 1.0, [0.0, -0.1])]
     """
-    first = 1 if cycles is None else cycles.first
-    order = [(i, 0) for i in range(first - 1)]
-    factors = None
-    if cycles is not None:
-        factors = computed_cycle_factors(cycles)
-        for c in sorted(factors):
-            order += [(i, c) for i in range(first - 1, len(loads))]
-    else:
-        order += [(i, 0) for i in range(len(loads))]
-    return segment_steps(loads, order, dim, factors)
+    return segment_steps(loads, [(i, 0) for i in range(len(loads))], dim)
