@@ -173,8 +173,10 @@ def _begin(folder, scene, model, plan, notify):
     if folder.resume and starts_again(folder, scene):
         notify(f"{folder.path} has no checkpoint yet: the run starts again from its first step")
     if folder.resume and folder.checkpoint_file.exists():
-        state = restore(folder, scene, model, plan.max_steps(), state)
+        state, extended = restore(folder, scene, model, plan.max_steps(), state)
         _report_lost(folder, folder.reopen(model.block, history, compression, state.step), notify)
+        if extended:  # its scene is the longer one from now on
+            folder.save_scene(dumps(scene_to_dict(scene)))
     else:
         folder.start(dumps(scene_to_dict(scene)), model.block, history, compression)
         _report_initial_gap(model, notify)

@@ -1,6 +1,7 @@
 """The resume of a run: its folder's saved scene and checkpoint checked against the scene
 being resumed, the march state and the solvers' warm state restored from it, and the
-files of the steps after it dropped.
+files of the steps after it dropped. A scene that is the saved one with further load
+segments after its last (:func:`extends`) continues it: a finished run extended.
 
 A damaged file is one :class:`~fefric.errors.InputError` naming it (key ``--resume``),
 never a traceback (:func:`fefric.io.run_folder.damaged`).
@@ -10,6 +11,7 @@ import json
 import math
 import re
 import zipfile
+from dataclasses import replace
 
 from .errors import InputError
 from .io.codec import array_shapes, decode
@@ -17,22 +19,60 @@ from .io.folder import CHECKPOINT_ARRAYS, CHECKPOINT_FILE, HISTORY_FILE
 from .io.output import history_steps, last_history_step
 from .io.run_folder import damaged
 from .io.scene import load_scene, saved_scene_matches
+from .run_history import columns
 from .solve.march import MarchState
 
-__all__ = ["check_saved_scene", "restore", "starts_again"]
+__all__ = ["check_saved_scene", "extends", "restore", "starts_again"]
 
 
 def check_saved_scene(folder, scene):
-    """InputError unless the folder's saved scene (if any) is ``scene``."""
+    """Whether ``scene`` extends the folder's saved scene (:func:`extends`); InputError
+    unless it is that scene (or there is none) or extends it."""
     saved = folder.scene_file
-    if saved.exists() and not saved_scene_matches(saved, scene):
-        _check_pinned_mesh(saved)
+    if not saved.exists() or saved_scene_matches(saved, scene):
+        return False
+    _check_pinned_mesh(saved)
+    try:
+        earlier = load_scene(saved)
+    except InputError:
+        earlier = None
+    if earlier is not None and extends(scene, earlier, folder.path):
+        return True
+    raise InputError(
+        "--resume",
+        str(folder.path),
+        f"was run with another scene ({saved}); resume with that scene (or without a "
+        "scene file), with that scene and further [[load]] segments after its last, or "
+        "choose a new --out",
+    )
+
+
+def extends(scene, earlier, path="--resume"):
+    """Whether ``scene`` is ``earlier`` with further load segments after its last (its
+    other tables the same): its steps begin with all of ``earlier``'s, so a run of
+    ``earlier`` continues into them. InputError for a scene with ``[cycles]`` (a segment
+    added joins the cycle, which changes every computed cycle) and for segments whose
+    history has other columns (a counterface that turns)."""
+    n = len(earlier.loads)
+    if len(scene.loads) <= n or replace(scene, loads=scene.loads[:n]) != earlier:
+        return False
+    if scene.cycles is not None:
         raise InputError(
             "--resume",
-            str(folder.path),
-            f"was run with another scene ({saved}); resume with that scene (or without "
-            "a scene file) or choose a new --out",
+            str(path),
+            "has a run of a scene with [cycles]; [[load]] segments after its last would "
+            "join its cycle and change every computed cycle: run the longer scene in a new "
+            "--out",
         )
+    if columns(scene) != columns(earlier):
+        added = sorted(set(columns(scene)) - set(columns(earlier)))
+        raise InputError(
+            "--resume",
+            str(path),
+            f"the [[load]] segments added need history columns the run has not "
+            f"({', '.join(added)}): run the longer scene in a new --out",
+        )
+    return True
 
 
 def _check_pinned_mesh(saved):
@@ -57,16 +97,17 @@ def starts_again(folder, scene):
 
 
 def restore(folder, scene, model, total_steps, start):
-    """The march state of the folder's checkpoint, with the solvers' warm state given to
-    ``model``; ``start`` is the state before the first step (the shapes the checkpoint's
-    arrays must have), ``total_steps`` the plan's (estimated) number of steps. The caller
-    then reopens the folder after the state's step (:meth:`fefric.io.run_folder.RunFolder.
-    reopen`)."""
-    check_saved_scene(folder, scene)
+    """(The march state of the folder's checkpoint, whether ``scene`` extends the saved
+    one), the solvers' warm state given to ``model``; ``start`` is the state before the
+    first step (the shapes the checkpoint's arrays must have), ``total_steps`` the plan's
+    (estimated) number of steps. The caller then reopens the folder after the state's
+    step (:meth:`fefric.io.run_folder.RunFolder.reopen`) and, for an extended scene, saves
+    it as the run's."""
+    extended = check_saved_scene(folder, scene)
     arrays, tree = _read(folder)
     state = _checked_state(folder, arrays, tree, total_steps, start)
     model.restore_solvers(arrays)  # the same preconditioners: the same iterates
-    return state
+    return state, extended
 
 
 def _read(folder):

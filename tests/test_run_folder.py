@@ -247,3 +247,62 @@ def test_blas_threads_hold_during_the_run_only(tmp_path, threads):
         after = {i["num_threads"] for i in threadpool_info() if i["internal_api"] == "openblas"}
     assert seen and set(seen) == {threads}
     assert after == {3}
+
+
+def _history(out):
+    """history.csv's numbers by column, without the wall time."""
+    import csv
+
+    with open(out / "history.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0] if k != "wall_s"}
+
+
+def test_a_finished_run_extended_by_load_segments_matches_the_longer_run(tmp_path, capsys):
+    """``--resume`` with the saved scene and a further [[load]] segment continues the
+    finished run into it: its history equals that of the longer scene run from the start
+    (to 1e-12 of each column; the final residuals, at rounding level, to 1e-12), and the
+    longer scene is the run's from then on."""
+    short = copy.deepcopy(_scene())
+    short["load"].append({"steps": 4, "displacement": [0.02, -0.001]})
+    longer = copy.deepcopy(short)
+    longer["load"].append({"steps": 4, "displacement": [-0.01, -0.001]})
+    short_file, long_file = _write(tmp_path, short), _write(tmp_path, longer, "longer.toml")
+    out, full = tmp_path / "out", tmp_path / "full"
+    assert main(["run", str(short_file), "--out", str(out), "--quiet"]) == 0
+    assert main(["run", str(long_file), "--out", str(full), "--quiet"]) == 0
+    assert main(["run", str(long_file), "--resume", str(out), "--quiet"]) == 0
+    extended, reference = _history(out), _history(full)
+    assert len(reference["step"]) == 11
+    assert reference["n_slip"].max() > 0 and reference["dissipated_energy"][-1] > 0  # sliding
+    for key, values in reference.items():
+        atol = 1e-12 if key == "residual" else 1e-12 * np.abs(values).max()
+        np.testing.assert_allclose(extended[key], values, rtol=0, atol=atol, err_msg=key)
+    assert load_scene(out / "scene.toml") == load_scene(long_file)
+    capsys.readouterr()
+    assert main(["run", "--resume", str(out), "--quiet"]) == 0
+    assert "is complete (11 of 11 steps)" in capsys.readouterr().err
+    # the saved scene with its segments changed, or shortened: another scene
+    for loads in (short["load"][:1], [*short["load"][:1], longer["load"][2], longer["load"][1]]):
+        other_file = _write(tmp_path, dict(longer, load=loads), "other.toml")
+        assert main(["run", str(other_file), "--resume", str(out)]) == 2
+        assert "was run with another scene" in capsys.readouterr().err
+
+
+def test_a_run_with_cycles_is_not_extended_by_load_segments(tmp_path, capsys):
+    """A segment after the last of a scene with [cycles] would join its cycle: refused in
+    one line naming [cycles], the folder untouched. (The scene has no [wear]: cycles of
+    friction alone, each computed.)"""
+    cycled = copy.deepcopy(_scene())
+    cycled["load"].append({"steps": 2, "displacement": [0.01, -0.001]})
+    cycled["cycles"] = {"count": 2, "first": 2}
+    longer = copy.deepcopy(cycled)
+    longer["load"].append({"steps": 2, "displacement": [0.0, -0.001]})
+    out = tmp_path / "out"
+    assert main(["run", str(_write(tmp_path, cycled)), "--out", str(out), "--quiet"]) == 0
+    assert len(_history(out)["step"]) == 3 + 2 * 2  # the press, then 2 cycles of 2 steps
+    before = (out / "history.csv").read_text()
+    assert main(["run", str(_write(tmp_path, longer, "longer.toml")), "--resume", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "[cycles]" in err and err.count("\n") == 1
+    assert (out / "history.csv").read_text() == before

@@ -105,11 +105,15 @@ class RunFolder:
         the writers opened (of the series of the ``block`` mesh and of its contact face;
         of the history's ``columns``; the VTU ``compression``)."""
         clear_results(self.path)
-        atomic_write(self.scene_file, lambda tmp: Path(tmp).write_text(scene_text, "utf-8"))
+        self.save_scene(scene_text)
         if block.source is not None:  # a generated body: the mesh of the run
             mesh = block.source
             atomic_write(self.path / MESH_FILE, lambda tmp: Path(tmp).write_bytes(mesh))
         self._open(block, columns, compression)
+
+    def save_scene(self, scene_text):
+        """``scene_text`` saved as the run's scene (``scene.toml``)."""
+        atomic_write(self.scene_file, lambda tmp: Path(tmp).write_text(scene_text, "utf-8"))
 
     def read_checkpoint(self):
         """(arrays, tree) of the last checkpoint, or None."""

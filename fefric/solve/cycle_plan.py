@@ -177,8 +177,9 @@ class CyclePlan:
         if cycles.phase == 0:  # the cycle starts: its profile and gap offsets
             cycles = replace(
                 cycles,
-                cycle_start=profile_of(before.contact),
-                cycle_offset=before.contact.gap_offset.copy(),
+                # the profile a jump's cycle starts from (a plain cycle needs none)
+                cycle_start=None if cycles.kind == PLAIN else profile_of(before.contact),
+                cycle_offset=_copy(before.contact.gap_offset),  # None without wear
                 jacobian=None,
                 last_jump=0.0,
                 last_error=0.0,
@@ -212,11 +213,11 @@ def _accumulate(model, stepper, before, step, report, cycles):
 
 def _end_of_cycle(plan, model, cycles, after):
     """What the computed cycle just ended represents, and the next cycle's kind."""
-    areas = model.node_to_plane.areas
-    increment = after.contact.gap_offset - cycles.cycle_offset
-    steady = plan.cycles.until == "steady" and is_steady(
-        increment, areas, plan.cycles.steady_tolerance
-    )
+    steady = False
+    if plan.cycles.until == "steady":  # a scene with [wear]
+        increment = after.contact.gap_offset - cycles.cycle_offset
+        areas = model.node_to_plane.areas
+        steady = is_steady(increment, areas, plan.cycles.steady_tolerance)
     if cycles.kind == PLAIN:
         factor = 1.0 if plan.factors is None else plan.factors[cycles.computed]
         waiting = max(cycles.wait - 1, 0)
@@ -330,6 +331,10 @@ def _second_stage(cycles, rate_two):
 def _worn(jacobian, size):
     """The nodes (of ``size``) a cycle's Jacobian holds: those that wore in it."""
     return np.zeros(size, bool) if jacobian is None else np.diag(jacobian) != 0.0
+
+
+def _copy(values):
+    return None if values is None else values.copy()
 
 
 def _largest(values):
