@@ -10,10 +10,12 @@ its end), 1 (an error), −15 (killed by the signal's default action).
     python benchmarks/signals_at_start.py [--trials N] [--signal SIGTERM] [--parallel 2]
         [--command sweep]   (a sweep of 2 variants of the scene, on 1 local worker)
         [--delays 0,0.1,0.2,0.3,0.4,0.5]
+        [--group]   (to the process group, as Ctrl-C on a terminal: its children too)
 """
 
 import argparse
 import collections
+import os
 import signal
 import subprocess
 import sys
@@ -58,18 +60,23 @@ def _loaded(pid, library="_multiarray_umath"):
         return False
 
 
-def _one(delay, signum, command):
-    """The exit status of one run signalled ``delay`` s after numpy loaded, and whether
-    its stderr was the one line of an interrupt."""
+def _one(delay, signum, command, group=False):
+    """The exit status of one run signalled ``delay`` s after numpy loaded (``group``:
+    its process group), and whether its stderr was the one line of an interrupt."""
     with tempfile.TemporaryDirectory() as folder:
         arguments = _write_input(folder, command)
         argv = [sys.executable, "-m", "fefric", command, *arguments]
         argv += ["--out", str(Path(folder) / "out"), "--quiet"]
-        proc = subprocess.Popen(argv, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        proc = subprocess.Popen(
+            argv, stderr=subprocess.PIPE, stdout=subprocess.PIPE, text=True, start_new_session=True
+        )
         while not _loaded(proc.pid):
             time.sleep(0.001)
         time.sleep(delay)
-        proc.send_signal(signum)
+        if group:
+            os.killpg(proc.pid, signum)
+        else:
+            proc.send_signal(signum)
         _, err = proc.communicate(timeout=300)
     if "Traceback" in err:
         return proc.returncode, "traceback"
@@ -87,12 +94,13 @@ def main():
     parser.add_argument(
         "--delays", default=",".join(f"{d:g}" for d in DELAYS), help="seconds, comma-separated"
     )
+    parser.add_argument("--group", action="store_true", help="signal the process group")
     args = parser.parse_args()
     signum = getattr(signal, args.signal)
     delays = [float(d) for d in args.delays.split(",")]
     jobs = [d for d in delays for _ in range(args.trials)]
     with ThreadPoolExecutor(args.parallel) as pool:
-        outcomes = list(pool.map(lambda d: _one(d, signum, args.command), jobs))
+        outcomes = list(pool.map(lambda d: _one(d, signum, args.command, args.group), jobs))
     rows = []
     for delay in delays:
         counts = collections.Counter(o for d, o in zip(jobs, outcomes, strict=True) if d == delay)
@@ -108,9 +116,11 @@ def main():
             }
         )
     columns = ["delay s", "signal", "runs", "130, one line", "other (exit status: runs)"]
-    title = f"fefric {args.command} signalled while it starts ({args.parallel} at a time)"
+    to = "its process group" if args.group else "its process"
+    title = f"fefric {args.command} signalled ({to}) while it starts ({args.parallel} at a time)"
     table(rows, columns, title)
-    write_csv(f"signals_at_start_{args.command}_{args.signal}.csv", rows, columns)
+    name = f"{args.command}_{args.signal}{'_group' if args.group else ''}"
+    write_csv(f"signals_at_start_{name}.csv", rows, columns)
 
 
 if __name__ == "__main__":

@@ -26,7 +26,7 @@ __all__ = [
     "check",
     "raise_interrupt",
     "sigterm_as_interrupt",
-    "ignoring_interrupt",
+    "interrupted",
 ]
 
 #: the signals recorded and not yet acted on (by :func:`check`)
@@ -69,6 +69,11 @@ def recorded():
     check()
 
 
+def interrupted():
+    """Whether a Ctrl-C or SIGTERM was recorded and not yet acted on."""
+    return bool(_pending)
+
+
 def check():
     """KeyboardInterrupt if a Ctrl-C or SIGTERM was recorded since the last check."""
     if _pending:
@@ -85,8 +90,3 @@ def sigterm_as_interrupt():
     """SIGTERM raises KeyboardInterrupt within the block, so that a killed command ends
     like Ctrl-C."""
     return handlers((signal.SIGTERM,), raise_interrupt)
-
-
-def ignoring_interrupt():
-    """SIGINT ignored within the block (child processes started in it inherit that)."""
-    return handlers((signal.SIGINT,), signal.SIG_IGN)

@@ -453,3 +453,54 @@ def test_scheduler_that_does_not_answer_exit_2_nothing_written(tmp_path):
     )
     assert line.endswith("); start one with `dask scheduler`")
     assert not out.exists()
+
+
+def test_ctrl_c_while_the_local_cluster_starts_stops_it_once_up(monkeypatch):
+    """A SIGINT that arrives within LocalCluster's constructor (its workers starting) is
+    recorded, not ignored: KeyboardInterrupt once the cluster is up, and the cluster is
+    closed whole. (The workers ignore SIGINT because the server they are forked from
+    does, not because this process ignored it while they started: then a Ctrl-C in that
+    second was lost and the sweep ran to its end.)"""
+    from fefric.sweeps import local_client
+
+    started = []
+
+    class Signalled(distributed.LocalCluster):
+        def __init__(self, *args, **kwargs):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)  # Python runs the handler here
+            super().__init__(*args, **kwargs)
+            started.append(self)
+
+    monkeypatch.setattr(distributed, "LocalCluster", Signalled)
+    with pytest.raises(KeyboardInterrupt):
+        with local_client(1):
+            pytest.fail("the body ran after a Ctrl-C")
+    assert len(started) == 1 and started[0].status.name == "closed"
+
+
+def _children(pid):
+    """The pids of the processes whose parent is ``pid``."""
+    try:
+        return [int(c) for c in Path(f"/proc/{pid}/task/{pid}/children").read_text().split()]
+    except OSError:
+        return []
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc")
+def test_ctrl_c_on_a_terminal_while_the_workers_start_stops_the_sweep(tmp_path):
+    """Ctrl-C on a terminal (SIGINT to the whole process group) at the moment the sweep's
+    first child process (the workers' fork server) exists: the sweep stops with the one
+    line of an interrupt, exit 130, nothing written."""
+    sweep = _files(tmp_path)
+    out = tmp_path / "out"
+    proc = _sweep([str(sweep), "--out", str(out), "--workers", "2"], start_new_session=True)
+    deadline = time.monotonic() + 120
+    while not _children(proc.pid) and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.005)
+    assert proc.poll() is None, "the sweep ended before its cluster started"
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert err == "fefric: interrupted before the sweep started; nothing written\n"
+    assert not (out / "summary.csv").exists()

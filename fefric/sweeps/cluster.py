@@ -20,7 +20,7 @@ import re
 from pathlib import Path
 
 from fefric.errors import InputError
-from fefric.interrupts import ignoring_interrupt, recorded
+from fefric.interrupts import interrupted, recorded
 
 __all__ = [
     "local_client",
@@ -85,9 +85,10 @@ def local_client(workers=None):
     single-threaded worker processes; both are closed at the end of the block.
 
     Its workers ignore Ctrl-C (the client stops them) and log only errors. A Ctrl-C or
-    SIGTERM while the cluster starts takes effect once it is up (an interrupt within
-    LocalCluster's constructor leaves workers half started, which Dask's exit handler
-    then fails to close, with a traceback), so that it is closed whole.
+    SIGTERM while the cluster starts is recorded and takes effect once it is up (an
+    interrupt within LocalCluster's constructor leaves workers half started, which
+    Dask's exit handler then fails to close, with a traceback), so that it is closed
+    whole.
     """
     distributed = _distributed()
     import dask
@@ -119,20 +120,54 @@ def local_client(workers=None):
 
 @contextlib.contextmanager
 def local_cluster(distributed, dask, environ, workers):
-    # the worker processes inherit SIGINT ignored: Ctrl-C is the client's to handle
-    settings = {"distributed.nanny.pre-spawn-environ": environ, **WORKER_SETTINGS}
-    with dask.config.set(settings), ignoring_interrupt():
-        cluster = distributed.LocalCluster(
-            n_workers=workers or local_cores(),
-            threads_per_worker=1,
-            processes=True,
-            # no dashboard; the scheduler's HTTP server on a free port of localhost (its
-            # default, 8787, may be taken by another cluster: a warning on stderr)
-            dashboard_address=None,
-            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-        )
+    """The LocalCluster of ``workers`` processes, forked from a server that ignores
+    SIGINT (:mod:`fefric.sweeps.forkserver_preload`; Ctrl-C is the client's to handle)
+    and that was started with ``environ``, which they inherit."""
+    settings = {
+        "distributed.nanny.pre-spawn-environ": environ,
+        "distributed.worker.multiprocessing-method": "forkserver",
+        **WORKER_SETTINGS,
+    }
+    with dask.config.set(settings):
+        _start_fork_server(environ)
+        try:
+            cluster = distributed.LocalCluster(
+                n_workers=workers or local_cores(),
+                threads_per_worker=1,
+                processes=True,
+                # no dashboard; the scheduler's HTTP server on a free port of localhost
+                # (its default, 8787, may be taken by another cluster: a warning)
+                dashboard_address=None,
+                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+            )
+        except Exception:
+            if interrupted():  # a Ctrl-C to the process group stopped the fork server
+                raise KeyboardInterrupt from None
+            raise
     with cluster:
         yield cluster
+
+
+def _start_fork_server(environ):
+    """The fork server of the workers, started (if it is not running yet) with
+    ``environ`` (BLAS pinned before the server imports numpy) and its preload modules:
+    first :mod:`fefric.sweeps.forkserver_preload` (SIGINT ignored), then ``distributed``
+    (so that a worker starts from a process that has it, in a fraction of a second)."""
+    import multiprocessing.forkserver
+
+    # the one fork server of this process, which Dask's forkserver context uses too
+    preload = ["fefric.sweeps.forkserver_preload", "distributed"]
+    multiprocessing.get_context("forkserver").set_forkserver_preload(preload)
+    saved = {k: os.environ.get(k) for k in environ}
+    os.environ.update(environ)
+    try:
+        multiprocessing.forkserver.ensure_running()
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
 
 
 def _check_scheduler_file(path):

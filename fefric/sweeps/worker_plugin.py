@@ -1,11 +1,8 @@
-"""A Dask worker plugin for the local cluster's workers: Ctrl-C and warnings are the
-client's business.
+"""A Dask worker plugin for the local cluster's workers: warnings are the client's
+business (as Ctrl-C is: the workers are forked from a server that ignores it,
+:mod:`fefric.sweeps.forkserver_preload`).
 
-Ctrl-C on a terminal interrupts every process of its group, the local cluster's
-workers too, which would die mid-task with tracebacks; the client stops them itself.
-Workers started by the local cluster inherit SIGINT ignored (:mod:`fefric.sweeps.execute`);
-this plugin ignores it also in workers that the cluster restarts after a crash. Their
-logs are kept to errors: stopping a worker mid-task logs warnings that say nothing
+Their logs are kept to errors: stopping a worker mid-task logs warnings that say nothing
 to a user (the client's own Dask log, e.g. "Restarting worker", is kept). One error is
 dropped too: a heartbeat that fails. The local cluster's scheduler lives in the
 client's process, so it goes away only when the client closes it, and a worker whose
@@ -13,7 +10,6 @@ heartbeat was on its way then logged the failure with a traceback (TRIED.md, swe
 """
 
 import logging
-import signal
 
 try:
     from distributed.diagnostics.plugin import WorkerPlugin
@@ -32,8 +28,8 @@ def _not_heartbeat_failure(record):
 
 
 class QuietWorker(WorkerPlugin):
-    """SIGINT ignored, and only errors logged, in the worker process; not the failed
-    heartbeat of a closing scheduler."""
+    """Only errors logged in the worker process; not the failed heartbeat of a closing
+    scheduler."""
 
     idempotent = True
     name = "fefric-quiet-worker"
@@ -45,7 +41,3 @@ class QuietWorker(WorkerPlugin):
         heartbeat = logging.getLogger("distributed.worker")
         if _not_heartbeat_failure not in heartbeat.filters:
             heartbeat.addFilter(_not_heartbeat_failure)
-        try:
-            signal.signal(signal.SIGINT, signal.SIG_IGN)
-        except ValueError:  # not the process's main thread
-            pass
