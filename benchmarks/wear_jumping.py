@@ -14,8 +14,11 @@ depth. Every row gives its seconds and its computed cycles; the ratios are again
 reference run of the same scene, in the same session.
 
 ``--long``: the cylinder to 10⁵ cycles at tolerance 1e-2 and at 2.5e-3 (the error of the
-first against the second), and the pin on the 12 × 12 × 6 block (``full``) from its first
-contact to its steady state (``until = "steady"``), with their seconds.
+first against the second), with the example's γ = 0.5 (worn deeper than the block after
+about 1.4·10⁴ cycles: fefric warns, and the run describes no body from there on) and
+with γ = 0.005 (the depth of 10³ cycles at 0.5), and the pin on the 12 × 12 × 6 block
+(``full``) from its first contact to its steady state (``until = "steady"``), with their
+seconds.
 
 Run: ``python benchmarks/wear_jumping.py [--scene cylinder|pin|both|none] [--long]`` → tables,
 results/bench/wear_jumping.csv and wear_jumping.png.
@@ -44,12 +47,15 @@ FACTORS = (1, 2, 4, 8, 16, 32, 64)
 TOLERANCES = (1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4)
 
 
-def cylinder(count, cycles):
-    """The reciprocating cylinder to ``count`` cycles, ``cycles`` the rest of [cycles]."""
+def cylinder(count, cycles, gamma=None):
+    """The reciprocating cylinder to ``count`` cycles, ``cycles`` the rest of [cycles]
+    (``gamma``: its wear coefficient, default the example's 0.5)."""
     d = wear_cylinder_2d.scene("small")
     for segment in d["load"][1:]:
         segment["steps"] = 4
     d["cycles"] = {"first": 2, "count": count, **cycles}
+    if gamma is not None:
+        d["wear"]["gamma"] = gamma
     return d
 
 
@@ -109,28 +115,22 @@ def study(name, count=None, factors=FACTORS[1:], tolerances=TOLERANCES):
 
 
 def long_runs(count=100_000):
-    """The cylinder to ``count`` cycles at 1e-2 and 2.5e-3; the full pin to its steady
-    state."""
+    """The cylinder to ``count`` cycles at 1e-2 and 2.5e-3, with the example's γ (which
+    wears it deeper than the block long before 10⁵ cycles) and with γ scaled by
+    1000 / ``count`` (the depth of 10³ cycles of the example); the full pin to its
+    steady state."""
     rows = []
-    wear, seconds, computed, _ = run(cylinder(count, {"tolerance": 1e-2}))
-    print({"cylinder tol 1e-2": count, "wall_s": seconds, "computed": computed}, flush=True)
-    fine, fine_seconds, fine_computed, _ = run(cylinder(count, {"tolerance": 2.5e-3}))
-    rows.append(
-        {
-            "run": f"cylinder, {count:g} cycles, tol 1e-2",
-            "wall_s": seconds,
-            "computed": computed,
-            "error_vs_2.5e-3": float(np.max(np.abs(wear - fine)) / np.max(fine)),
-        }
-    )
-    rows.append(
-        {
-            "run": f"cylinder, {count:g} cycles, tol 2.5e-3",
-            "wall_s": fine_seconds,
-            "computed": fine_computed,
-        }
-    )
-    print(rows, flush=True)
+    for gamma, label in ((None, "γ = 0.5"), (0.5 * 1000 / count, f"γ = {0.5e3 / count:g}")):
+        wear, seconds, computed, _ = run(cylinder(count, {"tolerance": 1e-2}, gamma))
+        print({"cylinder tol 1e-2": count, "wall_s": seconds, "computed": computed}, flush=True)
+        fine, fine_seconds, fine_computed, _ = run(cylinder(count, {"tolerance": 2.5e-3}, gamma))
+        name = f"cylinder, {count:g} cycles, {label}, max depth {np.max(fine):.3g}"
+        error = float(np.max(np.abs(wear - fine)) / np.max(fine))
+        rows.append({"run": f"{name}, tol 1e-2", "wall_s": seconds, "computed": computed,
+                     "error_vs_2.5e-3": error})  # fmt: skip
+        rows.append({"run": f"{name}, tol 2.5e-3", "wall_s": fine_seconds,
+                     "computed": fine_computed})  # fmt: skip
+        print(rows[-2:], flush=True)
     d = pin(100_000, {"tolerance": 1e-2, "until": "steady"}, size="full")
     _, seconds, computed, represented = run(d)
     rows.append(
