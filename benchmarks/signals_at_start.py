@@ -96,6 +96,9 @@ def main():
     )
     parser.add_argument("--group", action="store_true", help="signal the process group")
     args = parser.parse_args()
+    # a command started with & by a non-interactive shell ignores SIGINT, and so would
+    # every run it starts (fefric keeps a signal ignored): take it as a terminal's
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     signum = getattr(signal, args.signal)
     delays = [float(d) for d in args.delays.split(",")]
     jobs = [d for d in delays for _ in range(args.trials)]

@@ -67,6 +67,12 @@ def _sweep(args, **kw):
     return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
 
 
+def _from_a_terminal():
+    """In the child before it runs: SIGINT as a terminal's job has it (a test run started
+    in the background by a non-interactive shell ignores it, and so would the sweep)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _rows(path):
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
@@ -192,7 +198,11 @@ def test_resume_after_interrupt_runs_only_the_missing_variants(tmp_path, capsys)
     sweep = _files(tmp_path, longer)
     out = tmp_path / "out"
     # Ctrl-C on a terminal: SIGINT to the whole process group (workers included)
-    proc = _sweep([str(sweep), "--out", str(out), "--workers", "2"], start_new_session=True)
+    proc = _sweep(
+        [str(sweep), "--out", str(out), "--workers", "2"],
+        start_new_session=True,
+        preexec_fn=_from_a_terminal,
+    )
     deadline = time.monotonic() + 300
     # two variants in summary.csv (the client writes a row when a result comes back, a
     # moment after the worker's sweep.json): a busy machine must not decide the count
@@ -494,7 +504,11 @@ def test_ctrl_c_on_a_terminal_while_the_workers_start_stops_the_sweep(tmp_path):
     line of an interrupt, exit 130, nothing written."""
     sweep = _files(tmp_path)
     out = tmp_path / "out"
-    proc = _sweep([str(sweep), "--out", str(out), "--workers", "2"], start_new_session=True)
+    proc = _sweep(
+        [str(sweep), "--out", str(out), "--workers", "2"],
+        start_new_session=True,
+        preexec_fn=_from_a_terminal,
+    )
     deadline = time.monotonic() + 120
     while not _children(proc.pid) and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.005)
