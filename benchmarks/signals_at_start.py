@@ -3,7 +3,8 @@ the exit statuses of many real processes, each signalled a given time after nump
 library is loaded (the imports of the solver, the scene, the model, the first steps).
 
 A signal is right when the process ends with exit status 130 and the one line
-"fefric: interrupted; ...". Anything else is counted, by exit status and what stderr
+"fefric: interrupted ..." (a sweep stopped before its first variant: "interrupted
+before the sweep started; nothing written"). Anything else is counted, by exit status and what stderr
 held (one line, more lines, a traceback): 0 (the signal was lost and the run went on to
 its end), 1 (an error), −15 (killed by the signal's default action).
 
@@ -80,7 +81,7 @@ def _one(delay, signum, command, group=False):
         _, err = proc.communicate(timeout=300)
     if "Traceback" in err:
         return proc.returncode, "traceback"
-    if err.count("\n") == 1 and err.startswith("fefric: interrupted; "):
+    if err.count("\n") == 1 and err.startswith("fefric: interrupted"):
         return proc.returncode, "one line"
     return proc.returncode, "more lines"
 

@@ -26,7 +26,6 @@ __all__ = [
     "check",
     "raise_interrupt",
     "sigterm_as_interrupt",
-    "interrupted",
 ]
 
 #: the signals recorded and not yet acted on (by :func:`check`)
@@ -67,11 +66,6 @@ def recorded():
             _pending.clear()
             raise
     check()
-
-
-def interrupted():
-    """Whether a Ctrl-C or SIGTERM was recorded and not yet acted on."""
-    return bool(_pending)
 
 
 def check():

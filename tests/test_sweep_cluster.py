@@ -499,9 +499,10 @@ def _children(pid):
 
 @pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc")
 def test_ctrl_c_on_a_terminal_while_the_workers_start_stops_the_sweep(tmp_path):
-    """Ctrl-C on a terminal (SIGINT to the whole process group) at the moment the sweep's
-    first child process (the workers' fork server) exists: the sweep stops with the one
-    line of an interrupt, exit 130, nothing written."""
+    """Ctrl-C on a terminal (SIGINT to the whole process group) once the first worker
+    process exists (a grandchild: forked by the workers' fork server), while the cluster
+    waits for its workers: the sweep stops with the one line of an interrupt, exit 130,
+    nothing written; the workers and the server, which ignore SIGINT, are closed."""
     sweep = _files(tmp_path)
     out = tmp_path / "out"
     proc = _sweep(
@@ -510,11 +511,22 @@ def test_ctrl_c_on_a_terminal_while_the_workers_start_stops_the_sweep(tmp_path):
         preexec_fn=_from_a_terminal,
     )
     deadline = time.monotonic() + 120
-    while not _children(proc.pid) and proc.poll() is None and time.monotonic() < deadline:
+    workers = []
+    while not workers and proc.poll() is None and time.monotonic() < deadline:
+        workers = [w for child in _children(proc.pid) for w in _children(child)]
         time.sleep(0.005)
-    assert proc.poll() is None, "the sweep ended before its cluster started"
+    assert proc.poll() is None, "the sweep ended before its workers started"
     os.killpg(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     assert err == "fefric: interrupted before the sweep started; nothing written\n"
     assert not (out / "summary.csv").exists()
+    deadline = time.monotonic() + 30
+    while time.monotonic() < deadline:  # no process of its group left behind
+        try:
+            os.killpg(proc.pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.05)
+    else:
+        pytest.fail("processes of the sweep's group outlived it")

@@ -17,10 +17,11 @@ import contextlib
 import json
 import os
 import re
+import signal
 from pathlib import Path
 
 from fefric.errors import InputError
-from fefric.interrupts import interrupted, recorded
+from fefric.interrupts import handlers, recorded
 
 __all__ = [
     "local_client",
@@ -121,8 +122,8 @@ def local_client(workers=None):
 @contextlib.contextmanager
 def local_cluster(distributed, dask, environ, workers):
     """The LocalCluster of ``workers`` processes, forked from a server that ignores
-    SIGINT (:mod:`fefric.sweeps.forkserver_preload`; Ctrl-C is the client's to handle)
-    and that was started with ``environ``, which they inherit."""
+    SIGINT (Ctrl-C is the client's to handle) and that was started with ``environ``,
+    which they inherit (:func:`_start_fork_server`)."""
     settings = {
         "distributed.nanny.pre-spawn-environ": environ,
         "distributed.worker.multiprocessing-method": "forkserver",
@@ -130,38 +131,35 @@ def local_cluster(distributed, dask, environ, workers):
     }
     with dask.config.set(settings):
         _start_fork_server(environ)
-        try:
-            cluster = distributed.LocalCluster(
-                n_workers=workers or local_cores(),
-                threads_per_worker=1,
-                processes=True,
-                # no dashboard; the scheduler's HTTP server on a free port of localhost
-                # (its default, 8787, may be taken by another cluster: a warning)
-                dashboard_address=None,
-                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
-            )
-        except Exception:
-            if interrupted():  # a Ctrl-C to the process group stopped the fork server
-                raise KeyboardInterrupt from None
-            raise
+        cluster = distributed.LocalCluster(
+            n_workers=workers or local_cores(),
+            threads_per_worker=1,
+            processes=True,
+            # no dashboard; the scheduler's HTTP server on a free port of localhost
+            # (its default, 8787, may be taken by another cluster: a warning)
+            dashboard_address=None,
+            scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+        )
     with cluster:
         yield cluster
 
 
 def _start_fork_server(environ):
     """The fork server of the workers, started (if it is not running yet) with
-    ``environ`` (BLAS pinned before the server imports numpy) and its preload modules:
-    first :mod:`fefric.sweeps.forkserver_preload` (SIGINT ignored), then ``distributed``
-    (so that a worker starts from a process that has it, in a fraction of a second)."""
+    ``environ`` (BLAS pinned before the server imports numpy) and with SIGINT ignored,
+    which it keeps from its first instruction and gives every worker it forks (a
+    terminal's Ctrl-C goes to them too: the client stops them itself); it preloads
+    ``distributed``, so that a worker starts in a fraction of a second. This process
+    ignores SIGINT only while it forks and executes the server (BENCHMARKS.md, signals)."""
     import multiprocessing.forkserver
 
     # the one fork server of this process, which Dask's forkserver context uses too
-    preload = ["fefric.sweeps.forkserver_preload", "distributed"]
-    multiprocessing.get_context("forkserver").set_forkserver_preload(preload)
+    multiprocessing.get_context("forkserver").set_forkserver_preload(["distributed"])
     saved = {k: os.environ.get(k) for k in environ}
     os.environ.update(environ)
     try:
-        multiprocessing.forkserver.ensure_running()
+        with handlers((signal.SIGINT,), signal.SIG_IGN):
+            multiprocessing.forkserver.ensure_running()
     finally:
         for key, value in saved.items():
             if value is None:

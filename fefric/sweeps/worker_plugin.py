@@ -1,6 +1,6 @@
 """A Dask worker plugin for the local cluster's workers: warnings are the client's
 business (as Ctrl-C is: the workers are forked from a server that ignores it,
-:mod:`fefric.sweeps.forkserver_preload`).
+:func:`fefric.sweeps.cluster.local_cluster`).
 
 Their logs are kept to errors: stopping a worker mid-task logs warnings that say nothing
 to a user (the client's own Dask log, e.g. "Restarting worker", is kept). One error is
