@@ -4,9 +4,9 @@ library is loaded (the imports of the solver, the scene, the model, the first st
 
 A signal is right when the process ends with exit status 130 and the one line
 "fefric: interrupted ..." (a sweep stopped before its first variant: "interrupted
-before the sweep started; nothing written"). Anything else is counted, by exit status and what stderr
-held (one line, more lines, a traceback): 0 (the signal was lost and the run went on to
-its end), 1 (an error), −15 (killed by the signal's default action).
+before the sweep started; nothing written"). Anything else is counted, by exit status
+and what stderr held (one line, more lines, a traceback): 0 (the signal was lost and the
+run went on to its end), 1 (an error), −15 (killed by the signal's default action).
 
     python benchmarks/signals_at_start.py [--trials N] [--signal SIGTERM] [--parallel 2]
         [--command sweep]   (a sweep of 2 variants of the scene, on 1 local worker)
