@@ -150,17 +150,26 @@ def _start_fork_server(environ):
     which it keeps from its first instruction and gives every worker it forks (a
     terminal's Ctrl-C goes to them too: the client stops them itself); it preloads
     ``distributed``, so that a worker starts in a fraction of a second. This process
-    ignores SIGINT only while it forks and executes the server (BENCHMARKS.md, signals)."""
+    ignores SIGINT only while it forks and executes the server, 0.3 ms (a Ctrl-C then is
+    lost: BENCHMARKS.md, signals)."""
     import multiprocessing.forkserver
+    from multiprocessing import util
 
     # the one fork server of this process, which Dask's forkserver context uses too
     multiprocessing.get_context("forkserver").set_forkserver_preload(["distributed"])
+    spawn = util.spawnv_passfds  # fork + exec of the server (the rest of its start: 9 ms)
+
+    def spawn_ignoring_interrupt(*args):
+        with handlers((signal.SIGINT,), signal.SIG_IGN):
+            return spawn(*args)
+
     saved = {k: os.environ.get(k) for k in environ}
     os.environ.update(environ)
+    util.spawnv_passfds = spawn_ignoring_interrupt
     try:
-        with handlers((signal.SIGINT,), signal.SIG_IGN):
-            multiprocessing.forkserver.ensure_running()
+        multiprocessing.forkserver.ensure_running()
     finally:
+        util.spawnv_passfds = spawn
         for key, value in saved.items():
             if value is None:
                 os.environ.pop(key, None)
