@@ -73,6 +73,13 @@ def _from_a_terminal():
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
+def _sweep_on_a_terminal(sweep, out):
+    """The sweep on 2 workers in a process group of its own, as a terminal's job: Ctrl-C
+    there is ``os.killpg(proc.pid, signal.SIGINT)``."""
+    args = [str(sweep), "--out", str(out), "--workers", "2"]
+    return _sweep(args, start_new_session=True, preexec_fn=_from_a_terminal)
+
+
 def _rows(path):
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
@@ -198,11 +205,7 @@ def test_resume_after_interrupt_runs_only_the_missing_variants(tmp_path, capsys)
     sweep = _files(tmp_path, longer)
     out = tmp_path / "out"
     # Ctrl-C on a terminal: SIGINT to the whole process group (workers included)
-    proc = _sweep(
-        [str(sweep), "--out", str(out), "--workers", "2"],
-        start_new_session=True,
-        preexec_fn=_from_a_terminal,
-    )
+    proc = _sweep_on_a_terminal(sweep, out)
     deadline = time.monotonic() + 300
     # two variants in summary.csv (the client writes a row when a result comes back, a
     # moment after the worker's sweep.json): a busy machine must not decide the count
@@ -505,11 +508,7 @@ def test_ctrl_c_on_a_terminal_while_the_workers_start_stops_the_sweep(tmp_path):
     nothing written; the workers and the server, which ignore SIGINT, are closed."""
     sweep = _files(tmp_path)
     out = tmp_path / "out"
-    proc = _sweep(
-        [str(sweep), "--out", str(out), "--workers", "2"],
-        start_new_session=True,
-        preexec_fn=_from_a_terminal,
-    )
+    proc = _sweep_on_a_terminal(sweep, out)
     deadline = time.monotonic() + 120
     workers = []
     while not workers and proc.poll() is None and time.monotonic() < deadline:
