@@ -163,18 +163,12 @@ def _start_fork_server(environ):
         with handlers((signal.SIGINT,), signal.SIG_IGN):
             return spawn(*args)
 
-    saved = {k: os.environ.get(k) for k in environ}
-    os.environ.update(environ)
+    os.environ.update(environ)  # as the nannies do before each worker (local_client restores)
     util.spawnv_passfds = spawn_ignoring_interrupt
     try:
         multiprocessing.forkserver.ensure_running()
     finally:
         util.spawnv_passfds = spawn
-        for key, value in saved.items():
-            if value is None:
-                os.environ.pop(key, None)
-            else:
-                os.environ[key] = value
 
 
 def _check_scheduler_file(path):
