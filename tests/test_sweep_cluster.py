@@ -67,17 +67,12 @@ def _sweep(args, **kw):
     return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
 
 
-def _from_a_terminal():
-    """In the child before it runs: SIGINT as a terminal's job has it (a test run started
-    in the background by a non-interactive shell ignores it, and so would the sweep)."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 def _sweep_on_a_terminal(sweep, out):
     """The sweep on 2 workers in a process group of its own, as a terminal's job: Ctrl-C
-    there is ``os.killpg(proc.pid, signal.SIGINT)``."""
+    there is ``os.killpg(proc.pid, signal.SIGINT)`` (tests/conftest.py: SIGINT as a
+    terminal has it)."""
     args = [str(sweep), "--out", str(out), "--workers", "2"]
-    return _sweep(args, start_new_session=True, preexec_fn=_from_a_terminal)
+    return _sweep(args, start_new_session=True)
 
 
 def _rows(path):
