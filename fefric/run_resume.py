@@ -31,10 +31,11 @@ def check_saved_scene(folder, scene):
     saved = folder.scene_file
     if not saved.exists() or saved_scene_matches(saved, scene):
         return False
-    _check_pinned_mesh(saved)
     try:
         earlier = load_scene(saved)
-    except InputError:
+    except InputError as err:
+        if err.key == "mesh.sha256":  # its mesh changed: clearer than "another scene"
+            raise
         earlier = None
     if earlier is not None and extends(scene, earlier, folder.path):
         return True
@@ -47,10 +48,11 @@ def check_saved_scene(folder, scene):
     )
 
 
-def extends(scene, earlier, path="--resume"):
+def extends(scene, earlier, path):
     """Whether ``scene`` is ``earlier`` with further load segments after its last (its
     other tables the same): its steps begin with all of ``earlier``'s, so a run of
-    ``earlier`` continues into them. InputError for a scene with ``[cycles]`` (a segment
+    ``earlier`` continues into them. InputError (naming the run's folder ``path``) for a
+    scene with ``[cycles]`` (a segment
     added joins the cycle, which changes every computed cycle) and for segments whose
     history has other columns (a counterface that turns)."""
     n = len(earlier.loads)
@@ -73,16 +75,6 @@ def extends(scene, earlier, path="--resume"):
             f"({', '.join(added)}): run the longer scene in a new --out",
         )
     return True
-
-
-def _check_pinned_mesh(saved):
-    """The saved scene's own error when its mesh file changed since the run (its
-    ``mesh.sha256``): a clearer reason than "another scene"."""
-    try:
-        load_scene(saved)
-    except InputError as err:
-        if err.key == "mesh.sha256":
-            raise
 
 
 def starts_again(folder, scene):

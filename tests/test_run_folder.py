@@ -14,6 +14,7 @@ from fefric.cli import main
 from fefric.errors import ConvergenceError
 from fefric.fem import ELEMENTS, element_names
 from fefric.fem.mesh import ELEMENT_ALIASES, UNSUPPORTED_ELEMENTS
+from fefric.io.history import read_history
 from fefric.io.output import last_history_step, last_step
 from fefric.io.scene import load_scene, scene_from_dict, scene_to_dict
 from fefric.io.toml_writer import dumps
@@ -250,12 +251,8 @@ def test_blas_threads_hold_during_the_run_only(tmp_path, threads):
 
 
 def _history(out):
-    """history.csv's numbers by column, without the wall time."""
-    import csv
-
-    with open(out / "history.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
-    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0] if k != "wall_s"}
+    """history.csv's columns, without the wall time."""
+    return {k: v for k, v in read_history(out).items() if k != "wall_s"}
 
 
 def test_a_finished_run_extended_by_load_segments_matches_the_longer_run(tmp_path, capsys):
