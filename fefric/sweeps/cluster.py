@@ -150,14 +150,14 @@ def _start_fork_server(environ):
     which it keeps from its first instruction and gives every worker it forks (a
     terminal's Ctrl-C goes to them too: the client stops them itself); it preloads
     ``distributed``, so that a worker starts in a fraction of a second. This process
-    ignores SIGINT only while it forks and executes the server, 0.3 ms (a Ctrl-C then is
-    lost: BENCHMARKS.md, signals)."""
+    ignores SIGINT only while it forks and executes the server, not the rest of the
+    server's start (a Ctrl-C in that moment is lost: BENCHMARKS.md, signals)."""
     import multiprocessing.forkserver
     from multiprocessing import util
 
     # the one fork server of this process, which Dask's forkserver context uses too
     multiprocessing.get_context("forkserver").set_forkserver_preload(["distributed"])
-    spawn = util.spawnv_passfds  # fork + exec of the server (the rest of its start: 9 ms)
+    spawn = util.spawnv_passfds  # the fork and exec of the server, and nothing else
 
     def spawn_ignoring_interrupt(*args):
         with handlers((signal.SIGINT,), signal.SIG_IGN):
