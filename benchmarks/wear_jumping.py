@@ -146,6 +146,7 @@ def long_runs(count=100_000):
 
 def picture(rows):
     from matplotlib.figure import Figure
+    from matplotlib.ticker import NullFormatter
 
     scenes = sorted({r["scene"] for r in rows})
     fig = Figure(figsize=(5.5 * len(scenes), 4.2), layout="constrained")
@@ -165,11 +166,13 @@ def picture(rows):
                     (r["wall_s"], r["error"]),
                     fontsize=7,
                     textcoords="offset points",
-                    xytext=(3, 3),
+                    # k above its point, a tolerance below: the two series cross
+                    xytext=(3, 3) if kind == "accelerate" else (3, -9),
                 )
         reference = next(r for r in rows if r["scene"] == name and r["value"] == 1)
         ax.axvline(reference["wall_s"], color="0.6", ls=":", label="k = 1 (the reference)")
         ax.set(xlabel="run time (s)", ylabel="wear profile error (max, / max depth)")
+        ax.xaxis.set_minor_formatter(NullFormatter())  # the decades only: no crowded labels
         ax.set_title(f"{name}: {reference['cycles']} cycles", fontsize=10)
         ax.legend(fontsize=8)
     path = RESULTS / "wear_jumping.png"
