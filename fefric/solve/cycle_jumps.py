@@ -29,7 +29,18 @@ pressure feedback is spread over its track, is integrated explicitly (A = 0 on i
 rule). A jump is accepted when ‖e‖∞ ≤ tol · max|y_{n+1}|, and the next h follows from the
 estimate's order (:func:`next_jump`). A jump shorter than :data:`SHORTEST_JUMP` cycles is
 not worth its two computed cycles: the first of them is then kept as a computed cycle,
-and jumping is tried again after 1, 2, 4, ... computed cycles.
+and jumping is tried again after 1, 2, 4, ... computed cycles. Jumps are whole cycles.
+
+Where the contact spreads (a worn cylinder flattening), nodes enter it one ring at a time,
+and the wear rate has a kink at each entry: the Jacobian of a cycle has no row for a node
+that did not wear, so a jump across an entry leaves that node unworn while its
+neighbours recede, and its second cycle loads it (the raw estimate rejects the jump).
+Such entries are events, located as an ODE solver locates them: the least gap of each open
+node over a cycle at y_n and at y_n + h k1 give its closing per cycle, and the next jump
+ends :data:`ENTRY_PAST` past the first entry they predict, so that its second cycle wears
+the entering node and the jump after it has the node's row; a jump rejected only at the
+nodes that entered is retried ending at the predicted entry. These choose the jumps'
+lengths only: every jump is still accepted by its error estimate.
 """
 
 import numpy as np
@@ -50,6 +61,9 @@ GAMMA = 1.0 + 1.0 / np.sqrt(2.0)
 SHORTEST_JUMP = 2.0
 #: the safety factor of the jump's size and the bounds of its change from jump to jump
 SAFETY, SHRINK, GROW = 0.8, 0.2, 2.0
+#: a jump predicted to cross a node's entry into the contact ends this fraction of the
+#: time to it past it; retried after only its entering nodes erred, SHRINK_ENTRY shorter
+ENTRY_PAST, SHRINK_ENTRY = 0.25, 0.9
 
 
 def _solve(jacobian, h, rhs):
@@ -93,18 +107,19 @@ def filtered_error(raw, jacobian, h):
     return _solve(jacobian, h, raw)
 
 
-def next_jump(h, error, tolerance, order=2):
+def next_jump(h, error, tolerance, order=2, largest=None):
     """The jump after one of ``h`` cycles whose error (relative) was ``error``: h times
-    SAFETY (tol / error)^(1/order), within [SHRINK, GROW] times h. The estimate is of the
-    first-order solution, whose local error grows as h²: ``order`` 2.
+    SAFETY (tol / error)^(1/order), within SHRINK h and ``largest`` (default GROW h). The
+    estimate is of the first-order solution, whose local error grows as h²: ``order`` 2.
 
     >>> next_jump(10.0, 0.04, 0.01)  # four times too large an error: half the jump, less
     4.0
     """
+    largest = GROW * h if largest is None else largest
     if error <= 0.0:
-        return GROW * h
+        return largest
     factor = SAFETY * (tolerance / error) ** (1.0 / order)
-    return h * float(np.clip(factor, SHRINK, GROW))
+    return float(np.clip(h * factor, SHRINK * h, largest))
 
 
 def explicit_limit(jacobian):

@@ -183,10 +183,13 @@ class CyclePlan:
                 jacobian=None,
                 last_jump=0.0,
                 last_error=0.0,
+                least_gap=None,
             )
         if cycles.kind != PLAIN:
             cycles = replace(
-                cycles, jacobian=_accumulate(model, stepper, before, step, report, cycles)
+                cycles,
+                jacobian=_accumulate(model, stepper, before, step, report, cycles),
+                least_gap=_least_gap(model, step, report, cycles.least_gap),
             )
         cycles = replace(cycles, phase=cycles.phase + 1)
         if cycles.phase < self.length:
@@ -209,6 +212,13 @@ def _accumulate(model, stepper, before, step, report, cycles):
     sensitivity = pressure_sensitivity(model, stepper, step, result.start, result)
     total = cycles.jacobian if cycles.jacobian is not None else 0.0
     return total + scale[:, None] * sensitivity
+
+
+def _least_gap(model, step, report, least):
+    """The least gap of each contact node over the cycle's steps so far."""
+    result = report.result
+    gap = model.node_to_plane.gap(result.displacement[model.contact_dofs], step.time, result.start)
+    return gap if least is None else np.minimum(least, gap)
 
 
 def _end_of_cycle(plan, model, cycles, after):
@@ -245,7 +255,24 @@ def _first_done(plan, model, cycles, after):
     if cycles.steady or plan.cycles.count - base < jumps.SHORTEST_JUMP + 1.0:
         return replace(after, cycles=reset(cycles, kind=PLAIN))  # the rest cycle by cycle
     start = cycles.cycle_start
+    cycles = replace(cycles, jump_gap=cycles.least_gap, jump_closing=None)
     return _begin_jump(plan, cycles, after, base, start, rate, cycles.jacobian, cycles.jump)
+
+
+def _entry_limit(cycles, jacobian=None):
+    """The cycles until the first node that did not wear (no row of ``jacobian``) is
+    predicted to touch the plane, :data:`~fefric.solve.cycle_jumps.ENTRY_PAST` past it:
+    its least gap over a cycle at y_n over that gap's closing per cycle (∞: no node
+    closes in, or the closing is not known)."""
+    gap, closing = cycles.jump_gap, cycles.jump_closing
+    if gap is None or closing is None:
+        return np.inf
+    closing_in = (gap > 0.0) & (closing > 0.0)
+    if jacobian is not None:
+        closing_in &= ~_worn(jacobian, len(gap))
+    if not closing_in.any():
+        return np.inf
+    return float(np.min(gap[closing_in] / closing[closing_in])) * (1.0 + jumps.ENTRY_PAST)
 
 
 def _begin_jump(plan, cycles, after, base, start, rate, jacobian, h, shown=None):
@@ -253,7 +280,10 @@ def _begin_jump(plan, cycles, after, base, start, rate, jacobian, h, shown=None)
     cycle is ``rate`` with Jacobian ``jacobian``: its second cycle starts from y_n + h k1
     (:meth:`CyclePlan.before_step`). Until then the state holds the profile ``shown``, one
     the run represents (default: the state's own)."""
-    h = min(h, plan.cycles.count - base)
+    proposal = h
+    h = min(h, max(_entry_limit(cycles, jacobian), jumps.SHORTEST_JUMP))
+    # whole cycles: the jumps and the computed cycles meet the count exactly
+    h = min(float(max(math.floor(h), jumps.SHORTEST_JUMP)), plan.cycles.count - base)
     k1 = replace(rate, wear=jumps.stage_one(rate.wear, jacobian, h))
     middle = start.plus(k1, h)
     contact = after.contact if shown is None else with_profile(after.contact, shown, plan.spacing)
@@ -261,6 +291,7 @@ def _begin_jump(plan, cycles, after, base, start, rate, jacobian, h, shown=None)
         cycles,
         kind=SECOND,
         jump=h,
+        jump_proposal=proposal,
         jump_base=base,
         jump_start=start,
         jump_rate=rate,
@@ -278,8 +309,9 @@ def _second_done(plan, model, cycles, after, steady=False):
     h, start, rate_one = cycles.jump, cycles.jump_start, cycles.jump_rate
     rate_two = profile_of(after.contact).minus(cycles.cycle_start)
     areas = model.node_to_plane.areas
-    new, error = _second_stage(cycles, rate_two)
-    relative = error / plan.reference_depth(new, cycles.jump_base + h, rate_one, rate_two, areas)
+    new, error, errors, entering = _second_stage(cycles, rate_two)
+    reference = plan.reference_depth(new, cycles.jump_base + h, rate_one, rate_two, areas)
+    relative = error / reference
     tolerance = plan.cycles.tolerance
     cycles = replace(cycles, last_jump=h, last_error=relative)
     if relative <= tolerance:
@@ -289,12 +321,22 @@ def _second_done(plan, model, cycles, after, steady=False):
         if steady or plan.cycles.count - base < jumps.SHORTEST_JUMP:  # done, or cycle by cycle
             contact = with_profile(after.contact, new, plan.spacing)
             return replace(after, contact=contact, cycles=reset(cycles, kind=PLAIN))
+        # the gaps at y_n + h k1 and their closing over the jump predict the next entry
+        closing = (cycles.jump_gap - cycles.least_gap) / h
+        cycles = replace(cycles, jump_gap=cycles.least_gap, jump_closing=closing)
         carried = rate_two.wear + cycles.jacobian @ (new.wear - cycles.jump_middle.wear)
         rate = replace(rate_two, wear=carried)
-        following = jumps.next_jump(h, relative, tolerance)
+        # a jump an entry shortened grows from the one its error asked for
+        largest = jumps.GROW * max(h, cycles.jump_proposal)
+        following = jumps.next_jump(h, relative, tolerance, largest=largest)
         jacobian = cycles.jacobian
         return _begin_jump(plan, cycles, after, base, new, rate, jacobian, following, new)
     shorter = jumps.next_jump(h, relative, tolerance)
+    entry = _entry_limit(cycles)
+    if entering.any() and np.isfinite(entry):
+        smooth = np.max(np.abs(errors[~entering]), initial=0.0) / reference
+        if smooth <= tolerance:  # only the nodes that entered the contact erred: end at them
+            shorter = max(shorter, min(jumps.SHRINK_ENTRY * h, entry))
     if shorter >= jumps.SHORTEST_JUMP:
         jacobian = cycles.jump_jacobian
         base, kept = cycles.jump_base, start.plus(rate_one)  # the first cycle, as computed
@@ -321,11 +363,12 @@ def _second_stage(cycles, rate_two):
     h, start, rate_one = cycles.jump, cycles.jump_start, cycles.jump_rate
     wear, raw = jumps.stage_two(start.wear, rate_one.wear, rate_two.wear, cycles.jump_jacobian, h)
     error = jumps.filtered_error(raw, cycles.jacobian, h)
-    changed = _worn(cycles.jump_jacobian, len(wear)) != _worn(cycles.jacobian, len(wear))
+    worn_one, worn_two = _worn(cycles.jump_jacobian, len(wear)), _worn(cycles.jacobian, len(wear))
+    changed = worn_one != worn_two
     error[changed] = raw[changed]  # the linear relaxation does not hold across a status change
     new = replace(start.plus(rate_one.plus(rate_two), 0.5 * h), wear=wear)
     grid_error = 0.5 * h * _largest(rate_two.plus(rate_one, -1.0).depth)
-    return new, max(np.max(np.abs(error), initial=0.0), grid_error)
+    return new, max(np.max(np.abs(error), initial=0.0), grid_error), error, worn_two & ~worn_one
 
 
 def _worn(jacobian, size):

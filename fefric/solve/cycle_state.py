@@ -70,7 +70,10 @@ class CycleState:
     ``jacobian``: Σ diag(Δw/p) ∂p/∂o over its steps so far (jump cycles only). The jump in
     progress: from ``jump_start`` y_n (``jump_base`` cycles), its wear per cycle
     ``jump_rate`` F(y_n) and Jacobian ``jump_jacobian`` A, the second cycle from
-    ``jump_middle`` y_n + h k1.
+    ``jump_middle`` y_n + h k1. Where the contact spreads: ``least_gap``, each node's least
+    gap over the current cycle's steps so far; ``jump_gap`` that of a cycle at y_n and
+    ``jump_closing`` its decrease per cycle, which predict when an open node will touch;
+    ``jump_proposal``, the jump the error asked for before such an entry shortened it.
     """
 
     represented: float = 0.0
@@ -91,6 +94,10 @@ class CycleState:
     jump_rate: Profile | None = None
     jump_jacobian: np.ndarray | None = None
     jump_middle: Profile | None = None  # y_n + h k1, the second cycle's start
+    least_gap: np.ndarray | None = None  # (nc,) the least gap of the current cycle's steps
+    jump_gap: np.ndarray | None = None  # (nc,) the least gap of a cycle at y_n
+    jump_closing: np.ndarray | None = None  # (nc,) its decrease per cycle (None: not known)
+    jump_proposal: float = 0.0  # the jump the error asked for, before an entry shortened it
 
 
 def profile_of(contact):
@@ -133,5 +140,12 @@ def profile_volume(profile, areas, spacing):
 
 def reset(cycles, **changes):
     """``cycles`` with ``changes``, its jump-in-progress fields cleared."""
-    cleared = {"jump_start": None, "jump_rate": None, "jump_jacobian": None, "jump_middle": None}
+    cleared = {
+        "jump_start": None,
+        "jump_rate": None,
+        "jump_jacobian": None,
+        "jump_middle": None,
+        "jump_gap": None,
+        "jump_closing": None,
+    }
     return replace(cycles, jacobian=None, **cleared, **changes)
