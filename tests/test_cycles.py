@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from example_loader import load_example
 
 from fefric.errors import InputError
 from fefric.io.history import read_history
@@ -73,6 +74,8 @@ def test_a_tolerance_jumps_and_represents_the_count(out_dir):
     assert computed < 0.75 * count
     accepted = history["jump"] > 0
     assert accepted.any()
+    jumps = history["jump"][accepted]
+    np.testing.assert_array_equal(jumps, np.round(jumps))  # whole cycles
     reference = out_dir / "reference"
     run_scene(block({"count": count}), reference, write=False)
     volume = read_history(reference)["wear_volume"][-1]
@@ -166,3 +169,34 @@ def test_steady_or_tolerance_without_wear_is_an_error():
             scene_from_dict(d)
         assert err.value.key == key
         assert "wear" in str(err.value)
+
+
+def _flattening_cylinder(cycles, count=150):
+    """The reciprocating cylinder of examples/wear_cylinder_2d.py (small mesh), whose
+    contact widens as it wears flat: nodes enter it one by one."""
+    d = load_example("wear_cylinder_2d").scene("small")
+    for segment in d["load"][1:]:
+        segment["steps"] = 4
+    d["cycles"] = {"first": 2, "count": count, **cycles}
+    return scene_from_dict(d)
+
+
+@pytest.mark.slow
+def test_jumps_end_at_the_contacts_entries_instead_of_failing_across_them(out_dir):
+    """On a contact that spreads, each node entering it would reject the jump crossing
+    its entry (its row is missing from the cycle's Jacobian): the entries predicted from
+    the gaps' closing end the jumps there, so that few jumps are rejected (without the
+    prediction: 20 rejected for 38 accepted), and the profile stays within the
+    tolerance of the k = 1 run's."""
+    tolerance = 1e-2
+    run_scene(_flattening_cylinder({"tolerance": tolerance}), out_dir, write=False)
+    history = read_history(out_dir)
+    errors = history["jump_error"]
+    rejected = np.sum(errors > tolerance)
+    accepted = np.sum((errors > 0.0) & (errors <= tolerance))
+    assert rejected <= accepted / 4
+    reference = out_dir / "reference"
+    run_scene(_flattening_cylinder({}), reference, write=False)
+    wear = read_checkpoint(out_dir)[0]["contact.wear"]
+    exact = read_checkpoint(reference)[0]["contact.wear"]
+    assert np.max(np.abs(wear - exact)) <= tolerance * np.max(exact)
