@@ -124,17 +124,14 @@ def test_the_entry_limit_is_the_first_predicted_touch_of_a_node_without_a_row():
     """The cycles to the first open node's touch, its gap over its closing per cycle,
     ENTRY_PAST past it; nodes in contact, opening, or with a row of the Jacobian (they
     wore) do not count; without a closing rate, no limit."""
-    from fefric.solve.cycle_plan import _entry_limit
-    from fefric.solve.cycle_state import CycleState
-
     gap = np.array([0.3, 0.1, -0.01, 0.2])
     closing = np.array([0.01, 0.02, 0.05, -0.1])
-    cycles = CycleState(jump_gap=gap, jump_closing=closing)
     past = 1.0 + jumps.ENTRY_PAST
-    assert _entry_limit(cycles) == pytest.approx(5.0 * past)  # node 1: 0.1 / 0.02
-    worn = np.diag([0.0, -1.0, -1.0, 0.0])  # node 1 wore: the Jacobian has its row
-    assert _entry_limit(cycles, worn) == pytest.approx(30.0 * past)  # node 0
-    assert _entry_limit(CycleState(jump_gap=gap)) == np.inf
+    assert jumps.entry_limit(gap, closing) == pytest.approx(5.0 * past)  # node 1: 0.1 / 0.02
+    worn = np.array([False, True, True, False])  # node 1 wore: the Jacobian has its row
+    assert jumps.entry_limit(gap, closing, worn) == pytest.approx(30.0 * past)  # node 0
+    assert jumps.entry_limit(gap, None) == np.inf
+    assert jumps.entry_limit(gap, -closing) == pytest.approx(2.0 * past)  # node 3 closes in
 
 
 def test_explicit_limit_is_where_euler_jumps_start_to_grow():

@@ -53,6 +53,7 @@ __all__ = [
     "filtered_error",
     "next_jump",
     "explicit_limit",
+    "entry_limit",
 ]
 
 #: ROS2's γ: L-stable
@@ -132,3 +133,22 @@ def explicit_limit(jacobian):
     eigenvalues = np.linalg.eigvals(np.asarray(jacobian, dtype=float))
     largest = np.max(np.abs(eigenvalues), initial=0.0)
     return np.inf if largest == 0.0 else float(2.0 / largest)
+
+
+def entry_limit(gap, closing, worn=None):
+    """The cycles until the first open node that did not wear (not in ``worn``) is
+    predicted to touch the plane, :data:`ENTRY_PAST` past it: its least gap over a cycle
+    at y_n over that gap's closing per cycle (∞: no node closes in, or ``closing`` is
+    None: not known).
+
+    >>> entry_limit(np.array([0.3, 0.1, -0.01]), np.array([0.01, 0.02, 0.05])) / (1 + ENTRY_PAST)
+    5.0
+    """
+    if gap is None or closing is None:
+        return np.inf
+    closing_in = (gap > 0.0) & (closing > 0.0)
+    if worn is not None:
+        closing_in &= ~worn
+    if not closing_in.any():
+        return np.inf
+    return float(np.min(gap[closing_in] / closing[closing_in])) * (1.0 + ENTRY_PAST)

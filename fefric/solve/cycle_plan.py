@@ -149,12 +149,8 @@ class CyclePlan:
         trial profile y_n + h k1 (until then the state holds a profile the run stands for,
         which its history row and checkpoint show)."""
         cycles = state.cycles
-        if (
-            cycles is None
-            or cycles.kind != SECOND
-            or cycles.phase
-            or step.number <= len(self.press)
-        ):
+        second_begins = cycles is not None and cycles.kind == SECOND and not cycles.phase
+        if not second_begins or step.number <= len(self.press):
             return state
         contact = with_profile(state.contact, cycles.jump_middle, self.spacing)
         return replace(state, contact=contact)
@@ -260,19 +256,11 @@ def _first_done(plan, model, cycles, after):
 
 
 def _entry_limit(cycles, jacobian=None):
-    """The cycles until the first node that did not wear (no row of ``jacobian``) is
-    predicted to touch the plane, :data:`~fefric.solve.cycle_jumps.ENTRY_PAST` past it:
-    its least gap over a cycle at y_n over that gap's closing per cycle (∞: no node
-    closes in, or the closing is not known)."""
-    gap, closing = cycles.jump_gap, cycles.jump_closing
-    if gap is None or closing is None:
-        return np.inf
-    closing_in = (gap > 0.0) & (closing > 0.0)
-    if jacobian is not None:
-        closing_in &= ~_worn(jacobian, len(gap))
-    if not closing_in.any():
-        return np.inf
-    return float(np.min(gap[closing_in] / closing[closing_in])) * (1.0 + jumps.ENTRY_PAST)
+    """:func:`~fefric.solve.cycle_jumps.entry_limit` of the jump's gaps, the nodes that
+    wore in the cycle of ``jacobian`` left out."""
+    gap = cycles.jump_gap
+    worn = None if jacobian is None or gap is None else _worn(jacobian, len(gap))
+    return jumps.entry_limit(gap, cycles.jump_closing, worn)
 
 
 def _begin_jump(plan, cycles, after, base, start, rate, jacobian, h, shown=None):
