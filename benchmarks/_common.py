@@ -6,12 +6,20 @@ import math
 import os
 import platform
 import subprocess
+import tempfile
 import time
 from pathlib import Path
 
 from fefric.io.scene import DEFAULT_SCENE, scene_from_dict
 
 RESULTS = Path(__file__).resolve().parent.parent / "results" / "bench"
+SHM = Path("/dev/shm")
+
+
+def scratch_folder():
+    """A temporary run folder on tmpfs (/dev/shm) where there is one: a run fsyncs its
+    history row and checkpoint every step, which on a disk measures the disk."""
+    return tempfile.TemporaryDirectory(dir=SHM if SHM.is_dir() else None)
 
 
 def block_scene(cells, press_steps=1, slide_steps=10, friction=True, **overrides):

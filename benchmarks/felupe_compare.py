@@ -29,18 +29,17 @@ of ``--repeat``; each run starts from scratch. Newton tolerances differ in defin
 (fefric: relative residual 1e-10; felupe: sum|r_free| / sum|r_prescribed| < ``--felupe-tol``).
 
 Run: ``OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/felupe_compare.py
-[--cells 10,10,5 20,20,10] [--repeat 2]``
+[--cells 10,10,5 20,20,10] [--repeat 2] [--solvers pardiso superlu]``
 Writes results/bench/felupe_compare.csv.
 """
 
 import argparse
 import copy
 import sys
-import tempfile
 import time
 
 import numpy as np
-from _common import machine, table, write_csv
+from _common import machine, scratch_folder, table, write_csv
 
 from fefric.io.scene import DEFAULT_SCENE, scene_from_dict
 from fefric.run import run_scene
@@ -68,7 +67,7 @@ def fefric_run(cells, press_steps, slide_steps, pn, pt, backend="pardiso"):
         {"steps": slide_steps, "displacement": list(SLIDE)},
     ]
     scene = scene_from_dict(d)
-    with tempfile.TemporaryDirectory() as out:
+    with scratch_folder() as out:  # tmpfs: the peers write no files
         t = time.perf_counter()
         summary = run_scene(scene, out, write=False)
         wall = time.perf_counter() - t
@@ -163,11 +162,14 @@ def compare(cells, repeat, args):
     # scipy's spsolve, factors with SuperLU)
     codes = {
         "fefric (PARDISO)": lambda: best_of(repeat, fefric_run, cells, p, s, pn, pt, "pardiso"),
-        "fefric (SuperLU)": lambda: best_of(repeat, fefric_run, cells, p, s, pn, pt, "superlu"),
-        "felupe (scipy spsolve, SuperLU)": lambda: best_of(
-            repeat, felupe_run, cells, p, s, pn, pt, args.felupe_tol
-        ),
     }
+    if "superlu" in args.solvers:
+        codes["fefric (SuperLU)"] = lambda: best_of(
+            repeat, fefric_run, cells, p, s, pn, pt, "superlu"
+        )
+        codes["felupe (scipy spsolve, SuperLU)"] = lambda: best_of(
+            repeat, felupe_run, cells, p, s, pn, pt, args.felupe_tol
+        )
     try:
         import pypardiso
 
@@ -223,6 +225,13 @@ def main(argv=None):
     ap.add_argument("--penalty-normal", type=float, default=100.0, help="units of E/h")
     ap.add_argument("--penalty-tangential", type=float, default=100.0, help="units of E/h")
     ap.add_argument("--felupe-tol", type=float, default=1e-10)
+    ap.add_argument(
+        "--solvers",
+        nargs="+",
+        choices=("pardiso", "superlu"),
+        default=["pardiso", "superlu"],
+        help="the sparse solvers to compare on (felupe on SuperLU takes 12 min at 20,20,10)",
+    )
     ap.add_argument(
         "--repeat",
         type=int,

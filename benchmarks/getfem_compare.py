@@ -54,7 +54,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from _common import machine, table, write_csv
+from _common import machine, scratch_folder, table, write_csv
 
 from fefric.fem.mesh import box_mesh
 from fefric.io.run_folder import RunFolder
@@ -100,7 +100,7 @@ def fefric_run(cells, press_steps, slide, slide_steps, pn, pt, backend):
         {"steps": slide_steps, "displacement": list(slide)},
     ]
     scene = scene_from_dict(d)
-    with tempfile.TemporaryDirectory() as out:
+    with scratch_folder() as out:  # tmpfs: the peers write no files
         t = time.perf_counter()
         summary = run_scene(scene, out, write=False)
         wall = time.perf_counter() - t

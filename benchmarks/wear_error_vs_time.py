@@ -11,11 +11,11 @@ results/bench/wear_error_vs_time.csv and .png.
 """
 
 import csv
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+from _common import scratch_folder
 
 from fefric.io.output import read_checkpoint
 from fefric.io.scene import scene_from_dict
@@ -44,8 +44,7 @@ def scene(steps, accelerate=1.0, penalty=1.0):
 
 
 def timed(sc):
-    shm = Path("/dev/shm")
-    with tempfile.TemporaryDirectory(dir=shm if shm.is_dir() else None) as d:
+    with scratch_folder() as d:
         start = time.perf_counter()
         run_scene(sc, d, write=False)
         wall = time.perf_counter() - start

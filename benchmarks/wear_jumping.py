@@ -27,12 +27,11 @@ results/bench/wear_jumping.csv and wear_jumping.png.
 import argparse
 import math
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
-from _common import RESULTS, machine, table, write_csv
+from _common import RESULTS, machine, scratch_folder, table, write_csv
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
 import pin_on_disc_3d  # noqa: E402
@@ -74,8 +73,7 @@ def run(d):
     sc = scene_from_dict(d)
     steps = sum(segment.steps for segment in sc.loads[sc.cycles.first - 1 :])
     press = sum(segment.steps for segment in sc.loads[: sc.cycles.first - 1])
-    shm = Path("/dev/shm")
-    with tempfile.TemporaryDirectory(dir=shm if shm.is_dir() else None) as folder:
+    with scratch_folder() as folder:
         start = time.perf_counter()
         summary = run_scene(sc, folder, write=False)
         seconds = time.perf_counter() - start
