@@ -200,3 +200,18 @@ def test_jumps_end_at_the_contacts_entries_instead_of_failing_across_them(out_di
     wear = read_checkpoint(out_dir)[0]["contact.wear"]
     exact = read_checkpoint(reference)[0]["contact.wear"]
     assert np.max(np.abs(wear - exact)) <= tolerance * np.max(exact)
+
+
+def test_a_jump_is_retried_at_an_entry_once(out_dir):
+    """A jump rejected at its entering nodes alone is retried ending at the predicted
+    entry; when that retry fails too, the prediction was wrong and the next try is the
+    error's shorter jump, not another entry retry 0.9 times as long (which rejected 5
+    jumps in a row here at tolerance 0.1)."""
+    tolerance = 0.1
+    run_scene(_flattening_cylinder({"tolerance": tolerance}), out_dir, write=False)
+    errors = read_history(out_dir)["jump_error"]
+    longest = run = 0
+    for error in errors[errors > 0.0]:
+        run = run + 1 if error > tolerance else 0
+        longest = max(longest, run)
+    assert longest <= 2

@@ -305,7 +305,7 @@ def _second_done(plan, model, cycles, after, steady=False):
     if relative <= tolerance:
         after = replace(after, wear_volume=profile_volume(new, areas, plan.spacing))
         base = cycles.jump_base + h
-        cycles = replace(cycles, represented=base, wait_next=1, steady=steady)
+        cycles = replace(cycles, represented=base, wait_next=1, steady=steady, entry_retry=False)
         if steady or plan.cycles.count - base < jumps.SHORTEST_JUMP:  # done, or cycle by cycle
             contact = with_profile(after.contact, new, plan.spacing)
             return replace(after, contact=contact, cycles=reset(cycles, kind=PLAIN))
@@ -320,15 +320,15 @@ def _second_done(plan, model, cycles, after, steady=False):
         jacobian = cycles.jacobian
         return _begin_jump(plan, cycles, after, base, new, rate, jacobian, following, new)
     shorter = jumps.next_jump(h, relative, tolerance)
-    entry = _entry_limit(cycles)
-    if entering.any() and np.isfinite(entry):
+    entry, at_entry = _entry_limit(cycles), False
+    if entering.any() and np.isfinite(entry) and not cycles.entry_retry:
         smooth = np.max(np.abs(errors[~entering]), initial=0.0) / reference
         if smooth <= tolerance:  # only the nodes that entered the contact erred: end at them
-            shorter = max(shorter, min(jumps.SHRINK_ENTRY * h, entry))
+            shorter, at_entry = max(shorter, min(jumps.SHRINK_ENTRY * h, entry)), True
     if shorter >= jumps.SHORTEST_JUMP:
         jacobian = cycles.jump_jacobian
         base, kept = cycles.jump_base, start.plus(rate_one)  # the first cycle, as computed
-        cycles = replace(cycles, represented=base + 1.0)
+        cycles = replace(cycles, represented=base + 1.0, entry_retry=at_entry)
         return _begin_jump(plan, cycles, after, base, start, rate_one, jacobian, shorter, kept)
     kept = start.plus(rate_one)  # the first cycle, as it was computed
     contact = with_profile(after.contact, kept, plan.spacing)

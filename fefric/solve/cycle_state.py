@@ -98,6 +98,7 @@ class CycleState:
     jump_gap: np.ndarray | None = None  # (nc,) the least gap of a cycle at y_n
     jump_closing: np.ndarray | None = None  # (nc,) its decrease per cycle (None: not known)
     jump_proposal: float = 0.0  # the jump the error asked for, before an entry shortened it
+    entry_retry: bool = False  # the jump in progress is a rejected one's retry at an entry
 
 
 def profile_of(contact):
@@ -147,5 +148,6 @@ def reset(cycles, **changes):
         "jump_middle": None,
         "jump_gap": None,
         "jump_closing": None,
+        "entry_retry": False,
     }
     return replace(cycles, jacobian=None, **cleared, **changes)
