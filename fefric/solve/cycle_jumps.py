@@ -39,7 +39,8 @@ Such entries are events, located as an ODE solver locates them: the least gap of
 node over a cycle at y_n and at y_n + h k1 give its closing per cycle, and the next jump
 ends :data:`ENTRY_PAST` past the first entry they predict, so that its second cycle wears
 the entering node and the jump after it has the node's row; a jump rejected only at the
-nodes that entered is retried ending at the predicted entry. These choose the jumps'
+nodes that entered is retried ending at the predicted entry, once (a retry that fails
+too means the prediction was wrong; the error chooses the next). These choose the jumps'
 lengths only: every jump is still accepted by its error estimate.
 """
 
