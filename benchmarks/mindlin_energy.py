@@ -27,7 +27,8 @@ results/bench/mindlin_energy.csv (``kind``: fe, bem, bem-coupled, bem-uncoupled)
   and with Hertz's a fitted to the press's nodal pressures (``a_fit``), the stick
   zone's extents at Q*, the slip and traction directions of the slipping nodes, and
   the radial friction traction the press locks in (over μp, on two rings).
-  ``one --case NU MU A_H X [H [R]]`` runs a single FE row.
+  ``one --case NU MU A_H X [H [R]]`` runs a single FE row; ``press --case NU MU A_H
+  [R]`` the FE press alone and prints the radial friction it locks in.
 
 Run (from the repository root)::
 
@@ -154,6 +155,24 @@ def press_radial_traction(mesh, mu, a):
         ring = (p > 0) & (r >= lo * a) & (r < hi * a)
         out[name] = float(np.mean(q_r[ring] / (mu * p[ring])))
     return out
+
+
+def press_case(nu, mu, a_over_h, radius=R):
+    """The FE press alone (the example's ramp, friction on) at (ν, μ, a/h, R): the
+    radial friction it locks in (:func:`press_radial_traction`, rings of a = 0.1)."""
+    import meshio
+
+    from fefric.io.output import step_file
+    from fefric.io.scene import scene_from_dict
+    from fefric.run import run_scene
+
+    d = fe_scene(nu, mu, a_over_h, 0.5, 0.5, 8, radius)
+    d["load"] = d["load"][: len(hertz_3d.RAMP)]
+    with tempfile.TemporaryDirectory() as out_dir:
+        run_scene(scene_from_dict(d), out_dir, overwrite=True)
+        mesh = meshio.read(Path(out_dir) / step_file(len(hertz_3d.RAMP)))
+    row = {"kind": "fe-press", "nu": nu, "mu": mu, "a_over_h": a_over_h, "a_over_R": A / radius}
+    return row | press_radial_traction(mesh, mu, A)
 
 
 def fe_case(nu, mu, a_over_h, x, height=0.5, radius=R, steps=8, out_dir=None):
@@ -671,12 +690,18 @@ def _stamp(row):
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("kind", choices=("fe", "bem", "coupled", "one"))
+    parser.add_argument("kind", choices=("fe", "bem", "coupled", "one", "press"))
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--case", type=float, nargs="+", metavar="V",
-                        help="with 'one': a single FE case, NU MU A_H X [H [R]]")  # fmt: skip
+                        help="with 'one': a single FE case, NU MU A_H X [H [R]]; with "
+                        "'press': the press alone, NU MU A_H [R]")  # fmt: skip
+    parser.add_argument("--n", type=int, default=28, help="with 'coupled': cells across the box")
     args = parser.parse_args()
-    if args.kind == "one":
+    if args.kind == "press":
+        row = _stamp(press_case(*args.case))
+        table([row], ["kind", "nu", "mu", "a_over_h", "a_over_R", "press_qr_mid",
+                      "press_qr_edge", "commit", "load"])  # fmt: skip
+    elif args.kind == "one":
         row = _stamp(fe_case(*args.case))
         append_csv(row)
         table([row], COLUMNS)
@@ -687,7 +712,7 @@ if __name__ == "__main__":
             table([row], COLUMNS)
     elif args.kind == "coupled":
         for case in COUPLED_CASES[:3] if args.quick else COUPLED_CASES:
-            row = _stamp(coupled_case(*case))
+            row = _stamp(coupled_case(*case, n=args.n))
             append_csv(row)
             table([row], COLUMNS)
     else:

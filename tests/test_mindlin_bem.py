@@ -16,13 +16,20 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module")
 def me():
-    """benchmarks/mindlin_energy.py as a module (benchmarks/ on the path for _common)."""
-    if str(ROOT / "benchmarks") not in sys.path:
-        sys.path.append(str(ROOT / "benchmarks"))
-    path = ROOT / "benchmarks" / "mindlin_energy.py"
-    spec = importlib.util.spec_from_file_location("mindlin_energy_under_test", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    """benchmarks/mindlin_energy.py as a module: loaded with benchmarks/ first on the path
+    and its own ``_common`` (examples/ has one of the same name), both put back after."""
+    saved_path, saved_common = list(sys.path), sys.modules.pop("_common", None)
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    try:
+        path = ROOT / "benchmarks" / "mindlin_energy.py"
+        spec = importlib.util.spec_from_file_location("mindlin_energy_under_test", path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+    finally:
+        sys.path[:] = saved_path
+        sys.modules.pop("_common", None)
+        if saved_common is not None:
+            sys.modules["_common"] = saved_common
     return module
 
 
