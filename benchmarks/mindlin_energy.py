@@ -38,10 +38,10 @@ Run (from the repository root)::
     OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/mindlin_energy.py one --case \
         0.45 0.3 10 0.5 0.5 4
 
-``bem``: BEM_CASES (n = 24, 40, 64 and 96; ``--quick``: n = 24, about 2 minutes;
-the whole table about 40 minutes on one core); ``coupled``: COUPLED_CASES (``--quick``:
-the first three); ``fe``: FE_CASES (``--quick``: the a/h = 5 rows, seconds; the whole
-table about 15 minutes idle).
+Wall times measured at a load of 2–6 on 2 cores: ``bem`` runs BEM_CASES (n = 24, 40, 64
+and 96) in 45 minutes (``--quick``, n = 24: 2 minutes); ``coupled`` runs COUPLED_CASES
+in 7 minutes (``--quick``: the first three; ``--quick --n 40``: 8 minutes); ``fe`` runs
+FE_CASES in about 40 minutes (``--quick``: the a/h = 5 rows, seconds).
 """
 
 import argparse
@@ -82,14 +82,19 @@ COUPLED_CASES = [
     (0.3, 1.0, 0.5, True, False), (0.1, 0.3, 0.5, False, True), (0.1, 0.3, 0.5, True, True),
     (0.1, 1.0, 0.5, True, True), (0.1, 1.0, 0.5, True, False),
 ]  # fmt: skip
-#: (ν, μ, a/h, x, H / R, R) of the FE rows: ν = 0.45, μ = 0.3 (the example's), the
-#: sphere's radius R at a = 0.1 (a/R = 0.1 … 0.0125), the cap's height H, the mesh
+#: (ν, μ, a/h, x, H / R, R) of the FE rows: ν = 0.45, μ = 0.3 (the example's) or 1, the
+#: sphere's radius R at a = 0.1 (a/R = 0.1 … 0.0125), the cap's height H, the mesh. The
+#: a/h = 20 row of BENCHMARKS.md (1,100 s) is run alone: ``one --case 0.45 0.3 20 0.5 0.5 8``
 FE_CASES = (
     [(0.45, 0.3, 5, 0.5, hr, r) for hr, r in ((0.5, 1), (1.0, 1), (0.5, 2))]
     + [(0.45, 0.3, ah, 0.5, 0.5, 1) for ah in (8, 10, 12, 14)]
     + [(0.45, 0.3, 10, 0.5, hr, r) for hr, r in ((1.0, 1), (0.25, 1), (0.5, 2), (0.5, 4), (0.5, 8))]
     + [(0.45, 0.3, 10, 0.8, 0.5, r) for r in (1, 4)]
     + [(0.45, 0.3, 14, 0.5, 0.5, r) for r in (4, 8)]
+    + [(0.45, 0.3, ah, 0.5, 0.5, 8) for ah in (12, 17)]
+    + [(0.45, 0.3, 14, 0.8, 0.5, 8)]
+    + [(0.45, 1.0, 10, 0.5, 0.5, r) for r in (1, 4, 8)]
+    + [(0.45, 1.0, 14, 0.5, 0.5, 8)]
 )
 
 
