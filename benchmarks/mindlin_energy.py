@@ -41,7 +41,7 @@ Run (from the repository root)::
 Wall times measured at a load of 2–6 on 2 cores: ``bem`` runs BEM_CASES (n = 24, 40, 64
 and 96) in 45 minutes (``--quick``, n = 24: 2 minutes); ``coupled`` runs COUPLED_CASES
 in 7 minutes (``--quick``: the first three; ``--quick --n 40``: 8 minutes); ``fe`` runs
-FE_CASES in about 40 minutes (``--quick``: the a/h = 5 rows, seconds).
+FE_CASES in about 35 minutes (``--quick``: the a/h = 5 rows, seconds).
 """
 
 import argparse
