@@ -40,7 +40,8 @@ Run (from the repository root)::
 
 Wall times measured at a load of 2–6 on 2 cores: ``bem`` runs BEM_CASES (n = 24, 40, 64
 and 96) in 45 minutes (``--quick``, n = 24: 2 minutes); ``coupled`` runs COUPLED_CASES
-in 7 minutes (``--quick``: the first three; ``--quick --n 40``: 8 minutes); ``fe`` runs
+in 7 minutes (``--quick``: the first three; ``--quick --n 40``: 8 minutes; ``--case NU MU
+X [COUPLED [FRICTIONAL_PRESS]]``: one row); ``fe`` runs
 FE_CASES in about 35 minutes (``--quick``: the a/h = 5 rows, seconds).
 """
 
@@ -699,7 +700,8 @@ if __name__ == "__main__":
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--case", type=float, nargs="+", metavar="V",
                         help="with 'one': a single FE case, NU MU A_H X [H [R]]; with "
-                        "'press': the press alone, NU MU A_H [R]")  # fmt: skip
+                        "'press': the press alone, NU MU A_H [R]; with 'coupled': one "
+                        "row, NU MU X [COUPLED [FRICTIONAL_PRESS]] (flags 1 or 0)")  # fmt: skip
     parser.add_argument("--n", type=int, default=28, help="with 'coupled': cells across the box")
     args = parser.parse_args()
     if args.kind == "press":
@@ -716,7 +718,11 @@ if __name__ == "__main__":
             append_csv(row)
             table([row], COLUMNS)
     elif args.kind == "coupled":
-        for case in COUPLED_CASES[:3] if args.quick else COUPLED_CASES:
+        cases = COUPLED_CASES[:3] if args.quick else COUPLED_CASES
+        if args.case:  # NU MU X [COUPLED [FRICTIONAL_PRESS]], the flags 1 or 0
+            nu, mu, x, *flags = args.case
+            cases = [(nu, mu, x, *(bool(f) for f in flags))]
+        for case in cases:
             row = _stamp(coupled_case(*case, n=args.n))
             append_csv(row)
             table([row], COLUMNS)
