@@ -195,8 +195,9 @@ def test_killed_worker_variant_is_rerun(tmp_path, cluster, capsys):
 
 
 def test_resume_after_interrupt_runs_only_the_missing_variants(tmp_path, capsys):
-    # the variants after the first three slide longer: the interrupt lands mid-sweep
-    longer = SWEEP + "load.1.steps = [18, 18, 18, 60, 60, 60]\n"
+    # the variants after the first three slide 33 times longer: the interrupt lands
+    # mid-sweep on an idle machine too (at 60 steps all six could finish before it)
+    longer = SWEEP + "load.1.steps = [18, 18, 18, 600, 600, 600]\n"
     sweep = _files(tmp_path, longer)
     out = tmp_path / "out"
     # Ctrl-C on a terminal: SIGINT to the whole process group (workers included)
