@@ -10,7 +10,12 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
+from fefric.io.history import read_history
+from fefric.io.run_folder import RunFolder
 from fefric.io.scene import DEFAULT_SCENE, scene_from_dict
+from fefric.run import run_scene
 
 RESULTS = Path(__file__).resolve().parent.parent / "results" / "bench"
 SHM = Path("/dev/shm")
@@ -20,6 +25,39 @@ def scratch_folder():
     """A temporary run folder on tmpfs (/dev/shm) where there is one: a run fsyncs its
     history row and checkpoint every step, which on a disk measures the disk."""
     return tempfile.TemporaryDirectory(dir=SHM if SHM.is_dir() else None)
+
+
+#: the Coulomb block of the peer comparisons (felupe_compare.py, getfem_compare.py):
+#: its box, E, ν, μ and the top face's press
+PEER_BOX, PEER_E, PEER_NU, PEER_MU = (1.0, 1.0, 0.5), 1.0, 0.3, 0.3
+PEER_PRESS = (0.0, 0.0, -0.01)
+
+
+def peer_block_run(cells, press_steps, slide, slide_steps, pn, pt, backend):
+    """fefric on the peers' block of hex1 ``cells``: pressed by PEER_PRESS in
+    ``press_steps``, slid to ``slide`` in ``slide_steps``, penalties ``pn``, ``pt`` (E/h),
+    Coulomb μ, on ``backend``. {"wall": s of run_scene, "forces": (steps, 3) of the plane
+    on the block, "its": Newton iterations per step, "u": the final displacement}."""
+    d = copy.deepcopy(DEFAULT_SCENE)
+    d["solver"] = {"backend": backend}
+    d["mesh"] = {"box": list(PEER_BOX), "cells": list(cells), "element": "hex1"}
+    d["material"] = {"E": PEER_E, "nu": PEER_NU}
+    d["contact"] = {"method": "penalty", "penalty_normal": pn, "penalty_tangential": pt}
+    d["friction"] = {"limit": "coulomb", "mu": PEER_MU}
+    d["load"] = [
+        {"steps": press_steps, "displacement": list(PEER_PRESS)},
+        {"steps": slide_steps, "displacement": list(slide)},
+    ]
+    scene = scene_from_dict(d)
+    with scratch_folder() as out:  # tmpfs: the peers write no files
+        start = time.perf_counter()
+        summary = run_scene(scene, out, write=False)
+        wall = time.perf_counter() - start
+        h = read_history(out)
+        arrays, _ = RunFolder(out, True).read_checkpoint()
+    forces = np.column_stack([h["Fx"], h["Fy"], h["Fz"]])
+    u = np.asarray(arrays["displacement"]).reshape(-1, 3)
+    return {"wall": wall, "forces": forces, "its": list(summary.newton_iterations), "u": u}
 
 
 def block_scene(cells, press_steps=1, slide_steps=10, friction=True, **overrides):

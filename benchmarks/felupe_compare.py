@@ -34,46 +34,34 @@ Writes results/bench/felupe_compare.csv.
 """
 
 import argparse
-import copy
 import sys
 import time
 
 import numpy as np
-from _common import machine, scratch_folder, table, write_csv
-
-from fefric.io.scene import DEFAULT_SCENE, scene_from_dict
-from fefric.run import run_scene
+from _common import (
+    PEER_BOX,
+    PEER_E,
+    PEER_MU,
+    PEER_NU,
+    PEER_PRESS,
+    machine,
+    peer_block_run,
+    table,
+    write_csv,
+)
 
 try:
     import felupe as fem
 except ImportError:  # optional benchmark dependency (pyproject extra "bench")
     fem = None
 
-BOX = (1.0, 1.0, 0.5)
-E, NU, MU = 1.0, 0.3, 0.3
-PRESS = (0.0, 0.0, -0.01)
+BOX, E, NU, MU, PRESS = PEER_BOX, PEER_E, PEER_NU, PEER_MU, PEER_PRESS
 SLIDE = (0.02, 0.0, -0.01)
 
 
 def fefric_run(cells, press_steps, slide_steps, pn, pt, backend="pardiso"):
-    d = copy.deepcopy(DEFAULT_SCENE)
-    d["solver"] = {"backend": backend}
-    d["mesh"] = {"box": list(BOX), "cells": list(cells), "element": "hex1"}
-    d["material"] = {"E": E, "nu": NU}
-    d["contact"] = {"method": "penalty", "penalty_normal": pn, "penalty_tangential": pt}
-    d["friction"] = {"limit": "coulomb", "mu": MU}
-    d["load"] = [
-        {"steps": press_steps, "displacement": list(PRESS)},
-        {"steps": slide_steps, "displacement": list(SLIDE)},
-    ]
-    scene = scene_from_dict(d)
-    with scratch_folder() as out:  # tmpfs: the peers write no files
-        t = time.perf_counter()
-        summary = run_scene(scene, out, write=False)
-        wall = time.perf_counter() - t
-        h = np.genfromtxt(f"{out}/history.csv", delimiter=",", names=True)
-    forces = np.column_stack([h["Fx"], h["Fy"], h["Fz"]])  # of the plane on the block
-    return wall, forces, list(summary.newton_iterations)
+    run = peer_block_run(cells, press_steps, SLIDE, slide_steps, pn, pt, backend)
+    return run["wall"], run["forces"], run["its"]
 
 
 def lumped_areas(points, cells):

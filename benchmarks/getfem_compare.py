@@ -45,7 +45,6 @@ Writes results/bench/getfem_compare.csv. Exit 2 if /usr/bin/python3 cannot impor
 """
 
 import argparse
-import copy
 import json
 import subprocess
 import sys
@@ -54,16 +53,21 @@ import time
 from pathlib import Path
 
 import numpy as np
-from _common import machine, scratch_folder, table, write_csv
+from _common import (
+    PEER_BOX,
+    PEER_E,
+    PEER_MU,
+    PEER_NU,
+    PEER_PRESS,
+    machine,
+    peer_block_run,
+    table,
+    write_csv,
+)
 
 from fefric.fem.mesh import box_mesh
-from fefric.io.run_folder import RunFolder
-from fefric.io.scene import DEFAULT_SCENE, scene_from_dict
-from fefric.run import run_scene
 
-BOX = (1.0, 1.0, 0.5)
-E, NU, MU = 1.0, 0.3, 0.3
-PRESS = (0.0, 0.0, -0.01)
+BOX, E, NU, MU, PRESS = PEER_BOX, PEER_E, PEER_NU, PEER_MU, PEER_PRESS
 WORKER = Path(__file__).resolve().parent / "_getfem_run.py"
 
 
@@ -86,29 +90,6 @@ def getfem_package_version():
     except OSError:
         return None
     return proc.stdout.strip() or None
-
-
-def fefric_run(cells, press_steps, slide, slide_steps, pn, pt, backend):
-    d = copy.deepcopy(DEFAULT_SCENE)
-    d["solver"] = {"backend": backend}
-    d["mesh"] = {"box": list(BOX), "cells": list(cells), "element": "hex1"}
-    d["material"] = {"E": E, "nu": NU}
-    d["contact"] = {"method": "penalty", "penalty_normal": pn, "penalty_tangential": pt}
-    d["friction"] = {"limit": "coulomb", "mu": MU}
-    d["load"] = [
-        {"steps": press_steps, "displacement": list(PRESS)},
-        {"steps": slide_steps, "displacement": list(slide)},
-    ]
-    scene = scene_from_dict(d)
-    with scratch_folder() as out:  # tmpfs: the peers write no files
-        t = time.perf_counter()
-        summary = run_scene(scene, out, write=False)
-        wall = time.perf_counter() - t
-        h = np.genfromtxt(f"{out}/history.csv", delimiter=",", names=True)
-        arrays, _ = RunFolder(out, True).read_checkpoint()
-    forces = np.column_stack([h["Fx"], h["Fy"], h["Fz"]])  # of the plane on the block
-    u = np.asarray(arrays["displacement"]).reshape(-1, 3)
-    return {"wall": wall, "forces": forces, "its": list(summary.newton_iterations), "u": u}
 
 
 def getfem_run(python, cells, press_steps, slide, slide_steps, variant, args):
@@ -174,7 +155,7 @@ def compare(cells, repeat, args, python):
             (f"fefric ({args.backend}), penalty {extra:g} E/h", args.backend, extra)
         )
     for name, backend, pen in fefric_codes:
-        best, walls = best_of(repeat, fefric_run, cells, p, slide, s, pen, pen, backend)
+        best, walls = best_of(repeat, peer_block_run, cells, p, slide, s, pen, pen, backend)
         runs[name] = dict(best, walls=walls, kind="fefric")
         print(
             f"{name}: walls {[round(w, 3) for w in walls]} s, iterations {best['its']}", flush=True
