@@ -27,7 +27,8 @@ results/bench/mindlin_energy.csv (``kind``: fe, bem, bem-coupled, bem-uncoupled)
   and with Hertz's a fitted to the press's nodal pressures (``a_fit``), the stick
   zone's extents at Q*, the slip and traction directions of the slipping nodes, and
   the radial friction traction the press locks in (over μp, on two rings).
-  ``one --case NU MU A_H X [H [R]]`` runs a single FE row; ``press --case NU MU A_H
+  ``one --case NU MU A_H X [H [R [PRESS_FRICTION]]]`` runs a single FE row (the last
+  flag 0: a frictionless press, ``friction = false``); ``press --case NU MU A_H
   [R]`` the FE press alone and prints the radial friction it locks in.
 
 Run (from the repository root)::
@@ -111,16 +112,15 @@ def md_energy(x, nu, mu, P, a):
     return scale * (1.0 - (1.0 - x) ** (5 / 3) - (5.0 * x / 6.0) * (1.0 + (1.0 - x) ** (2 / 3)))
 
 
-def fe_scene(nu, mu, a_over_h, x, height=0.5, steps=8, radius=R):
+def fe_scene(nu, mu, a_over_h, x, height=0.5, steps=8, radius=R, press_friction=True):
     """``mindlin_3d.cycle_scene`` at ν, μ, the cap height H (in radii) and the sphere's
-    radius: P for a = A at ν and that radius."""
-    d = mindlin_3d.cycle_scene(x, a_over_h, steps)
-    scale = hertz_load(nu, radius) / hertz_3d.P
+    radius: P for a = A at ν and that radius; ``press_friction`` False: a frictionless
+    press."""
+    d = mindlin_3d.cycle_scene(x, a_over_h, steps, press_friction=press_friction, radius=radius)
+    scale = hertz_load(nu, radius) / mindlin_3d.normal_load(radius)
     d["material"]["nu"] = nu
     d["friction"]["mu"] = mu
-    d["mesh"]["radius"] = radius
     d["mesh"]["height"] = height * radius
-    d["mesh"]["size_far"] = d["mesh"]["size_far"] * radius / R
     for segment in d["load"]:
         f = segment["force"]
         f[2] = f[2] * scale
@@ -181,8 +181,10 @@ def press_case(nu, mu, a_over_h, radius=R):
     return row | press_radial_traction(mesh, mu, A)
 
 
-def fe_case(nu, mu, a_over_h, x, height=0.5, radius=R, steps=8, out_dir=None):
-    """One FE press, shear to Q* and cycle at (ν, μ, a/h, x, H, R): a row of COLUMNS."""
+def fe_case(nu, mu, a_over_h, x, height=0.5, radius=R, press_friction=True, steps=8,
+            out_dir=None):  # fmt: skip
+    """One FE press, shear to Q* and cycle at (ν, μ, a/h, x, H, R, the press's friction
+    1 or 0): a row of COLUMNS."""
     import meshio
 
     from fefric.io.history import read_history
@@ -196,7 +198,8 @@ def fe_case(nu, mu, a_over_h, x, height=0.5, radius=R, steps=8, out_dir=None):
         out_dir = tmp.name
     out_dir = Path(out_dir)
     t0 = time.perf_counter()
-    summary = run_scene(scene_from_dict(fe_scene(nu, mu, a_over_h, x, height, steps, radius)),
+    scene = fe_scene(nu, mu, a_over_h, x, height, steps, radius, bool(press_friction))
+    summary = run_scene(scene_from_dict(scene),
                         out_dir, overwrite=True)  # fmt: skip
     seconds = time.perf_counter() - t0
     h = read_history(out_dir)
@@ -221,7 +224,8 @@ def fe_case(nu, mu, a_over_h, x, height=0.5, radius=R, steps=8, out_dir=None):
     tdev, _ = direction_deviation(pts[slipping], trac, 0.0)
     row = press_radial_traction(m0, mu, a_fit)
     row |= {
-        "kind": "fe", "nu": nu, "mu": mu, "a_over_h": a_over_h, "height": height, "x": x,
+        "kind": "fe" if press_friction else "fe-frictionless-press",
+        "nu": nu, "mu": mu, "a_over_h": a_over_h, "height": height, "x": x,
         "a_over_R": A / radius,
         "W": float(W), "W_MD": W_MD, "W_error": W / W_MD - 1.0,
         "W_error_fe_a": W / (W_MD * A / a_fe) - 1.0,
@@ -699,9 +703,10 @@ if __name__ == "__main__":
     parser.add_argument("kind", choices=("fe", "bem", "coupled", "one", "press"))
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--case", type=float, nargs="+", metavar="V",
-                        help="with 'one': a single FE case, NU MU A_H X [H [R]]; with "
-                        "'press': the press alone, NU MU A_H [R]; with 'coupled': one "
-                        "row, NU MU X [COUPLED [FRICTIONAL_PRESS]] (flags 1 or 0)")  # fmt: skip
+                        help="with 'one': a single FE case, NU MU A_H X [H [R "
+                        "[PRESS_FRICTION]]]; with 'press': the press alone, NU MU A_H [R]; "
+                        "with 'coupled': one row, NU MU X [COUPLED [FRICTIONAL_PRESS]] "
+                        "(flags 1 or 0)")  # fmt: skip
     parser.add_argument("--n", type=int, default=28, help="with 'coupled': cells across the box")
     args = parser.parse_args()
     if args.kind == "press":

@@ -19,9 +19,16 @@ cycle. The stick penalty's share is shown by the same cycle at a ten times stiff
 ``anisotropic_case`` shears the sphere at 45° to the axes of an elliptic law: the slip
 turns away from the load, and the loop dissipates less than the isotropic one.
 
+The closed forms are those of a half-space (a ≪ R) pressed without friction (Hertz's
+pressure, no tangential traction before the shear). This sphere (a/R = 0.1), pressed
+with friction, dissipates 10 % more than W at a/h = 10 (BENCHMARKS.md: the curvature,
+and the friction the press locks in through the normal–tangential coupling). The
+``check`` rows therefore run the closed form's own case: the same a, mesh size and
+loads on a sphere of R = 8 (a/R = 0.0125), pressed with ``friction = false``.
+
 ``small``: a/h = 5, x = 0.5 and 0.8; ``full``: a/h = 10, x = 0.2, 0.5, 0.8 and gross
-slip, and the stiff penalty. Run ``python examples/mindlin_3d.py [small|full]``;
-results in results/examples/mindlin_3d/SIZE/.
+slip, the stiff penalty, and the check rows at a/h = 14, x = 0.5 and 0.8. Run ``python
+examples/mindlin_3d.py [small|full]``; results in results/examples/mindlin_3d/SIZE/.
 """
 
 from pathlib import Path
@@ -45,38 +52,53 @@ SIZES = {
     "small": (5.0, 8, (0.5, 0.8)),
     "full": (10.0, 8, (0.2, 0.5, 0.8, "gross")),
 }
+#: the closed form's own case (``full``): a/h, the sphere's radius (a/R = 0.0125) and x
+CHECK = (14.0, 8.0, (0.5, 0.8))
 GROSS_AMPLITUDE = 3.0  # δ* over the displacement at the onset of sliding (Mindlin)
 
 
-def energy_per_cycle(x):
-    """Mindlin–Deresiewicz's W of an elastic sphere on a rigid flat, 0 < x ≤ 1."""
-    scale = 9.0 * MU**2 * P**2 * (2.0 - NU) / (10.0 * G * A)
+def normal_load(radius=R):
+    """Hertz's P that gives the contact radius a = A on a sphere of ``radius``."""
+    return P * R / radius
+
+
+def energy_per_cycle(x, radius=R):
+    """Mindlin–Deresiewicz's W of an elastic sphere on a rigid flat, 0 < x ≤ 1, under
+    :func:`normal_load`."""
+    scale = 9.0 * MU**2 * normal_load(radius) ** 2 * (2.0 - NU) / (10.0 * G * A)
     return scale * (1.0 - (1.0 - x) ** (5 / 3) - (5.0 * x / 6.0) * (1.0 + (1.0 - x) ** (2 / 3)))
 
 
-def onset_displacement():
+def onset_displacement(radius=R):
     """Mindlin's tangential displacement at the onset of sliding, 3 μP (2 − ν)/(16 G a)."""
-    return 3.0 * MU * P * (2.0 - NU) / (16.0 * G * A)
+    return 3.0 * MU * normal_load(radius) * (2.0 - NU) / (16.0 * G * A)
 
 
-def cycle_scene(x, a_over_h, steps, penalty_tangential=100.0):
+def cycle_scene(x, a_over_h, steps, penalty_tangential=100.0, press_friction=True, radius=R):
     """The press, the shear to Q* = x μP and one cycle (``x = "gross"``: the top's x
-    displacement cycled by ±δ*) as a scene dict."""
+    displacement cycled by ±δ*) as a scene dict; ``press_friction`` False: the press is
+    frictionless (``friction = false`` in its segments). A ``radius`` other than R keeps
+    a = A (P of :func:`normal_load`), the mesh near the contact and the cap's shape."""
     d = scene_dict("tet1", a_over_h)
     d["friction"] = {"limit": "coulomb", "mu": MU}
     d["contact"]["penalty_tangential"] = penalty_tangential
+    d["mesh"]["radius"], d["mesh"]["height"] = radius, d["mesh"]["height"] * radius / R
+    d["mesh"]["size_far"] *= radius / R
+    load = normal_load(radius)
     gross = x == "gross"
     for segment in d["load"]:  # the press: Q = 0 (or x held)
         segment["displacement"] = [0.0 if gross else "free", 0.0, "free"]
-        segment["force"] = ["free" if gross else 0.0, "free", segment["force"][2]]
-    amplitude = GROSS_AMPLITUDE * onset_displacement() if gross else x * MU * P
+        segment["force"] = ["free" if gross else 0.0, "free", segment["force"][2] * R / radius]
+        if not press_friction:
+            segment["friction"] = False
+    amplitude = GROSS_AMPLITUDE * onset_displacement(radius) if gross else x * MU * load
     for value, n in ((amplitude, steps), (-amplitude, 2 * steps), (amplitude, 2 * steps)):
         if gross:
             d["load"].append({"steps": n, "displacement": [value, 0.0, "free"],
-                              "force": ["free", "free", -P]})  # fmt: skip
+                              "force": ["free", "free", -load]})  # fmt: skip
         else:
             d["load"].append({"steps": n, "displacement": ["free", 0.0, "free"],
-                              "force": [value, "free", -P]})  # fmt: skip
+                              "force": [value, "free", -load]})  # fmt: skip
     return d
 
 
@@ -140,9 +162,9 @@ def stick_radius(out_dir, step):
     return 0.5 * (stick_edge + beyond)
 
 
-def run_case(x, a_over_h, steps, out_dir, penalty_tangential=100.0):
-    """One press, shear and cycle: c, W and the loop of the cycle."""
-    d = cycle_scene(x, a_over_h, steps, penalty_tangential)
+def run_case(x, a_over_h, steps, out_dir, penalty_tangential=100.0, press_friction=True, radius=R):
+    """One press, shear and cycle (:func:`cycle_scene`): c, W and the loop of the cycle."""
+    d = cycle_scene(x, a_over_h, steps, penalty_tangential, press_friction, radius)
     summary = run_scene(scene_from_dict(d), out_dir, overwrite=True)
     h = read_history(out_dir)
     start = len(RAMP) + steps  # the step at Q* (or δ*), where the cycle starts
@@ -152,6 +174,8 @@ def run_case(x, a_over_h, steps, out_dir, penalty_tangential=100.0):
     loop = float(np.sum(0.5 * (Q[1:] + Q[:-1]) * np.diff(delta)))
     row = {
         "x": x,
+        "a_over_R": A / radius,
+        "press_friction": press_friction,
         "penalty_tangential": penalty_tangential,
         "W": float(W),
         "loop_area": abs(loop),
@@ -162,9 +186,9 @@ def run_case(x, a_over_h, steps, out_dir, penalty_tangential=100.0):
     }
     if x == "gross":
         slip = _centre_slip(out_dir, start, start + 2 * steps)
-        row["W_theory"] = energy_per_cycle(1.0) + 2.0 * MU * P * slip
+        row["W_theory"] = energy_per_cycle(1.0, radius) + 2.0 * MU * normal_load(radius) * slip
     else:
-        row["W_theory"] = energy_per_cycle(x)
+        row["W_theory"] = energy_per_cycle(x, radius)
         row["c"] = stick_radius(out_dir, start)
         row["spacing"] = A / a_over_h  # the element size there (mesh.size)
         row["c_theory"] = A * (1.0 - x) ** (1 / 3)
@@ -187,7 +211,18 @@ def main(size="small", out_dir=None, stiff=None):
     if stiff is not None or size == "full":
         pt = 1000.0 if stiff is None else stiff
         rows.append(run_case(0.5, a_over_h, steps, out_dir / f"x_0.5_pt_{pt:g}", pt))
+    if size == "full":
+        rows += check_rows(out_dir)
     return {"rows": rows, "out_dir": out_dir, "a_over_h": a_over_h}
+
+
+def check_rows(out_dir, check=CHECK, steps=8):
+    """The closed form's own case (:data:`CHECK`): a frictionless press of the flatter
+    sphere, then the shear and the cycle at each x."""
+    a_over_h, radius, amplitudes = check
+    folder = Path(out_dir) / "check"
+    return [run_case(x, a_over_h, steps, folder / f"x_{x}", 100.0, False, radius)
+            for x in amplitudes]  # fmt: skip
 
 
 def plot(result):
@@ -199,7 +234,7 @@ def plot(result):
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for row in result["rows"]:
-        if row["penalty_tangential"] != 100.0:
+        if row["penalty_tangential"] != 100.0 or not row["press_friction"]:
             continue
         name = "gross slip" if row["x"] == "gross" else f"x = Q*/μP = {row['x']}"
         label = f"{name}: W {100 * row['W_error']:+.1f} % of the closed form"
@@ -224,7 +259,10 @@ if __name__ == "__main__":
     result = main(size_from_argv("mindlin_3d"))
     print(f"R = {R:g}, a = {A:g}, μ = {MU:g}, P = {P:.5g}; δ_onset = {onset_displacement():.4g}")
     for row in result["rows"]:
-        text = f"x = {row['x']}, stick penalty {row['penalty_tangential']:g} E/h: "
+        text = f"x = {row['x']}, stick penalty {row['penalty_tangential']:g} E/h"
+        if not row["press_friction"]:
+            text += f", a/R = {row['a_over_R']:g}, frictionless press (the check)"
+        text += ": "
         if "c" in row:
             text += (
                 f"c = {row['c']:.4f} (theory {row['c_theory']:.4f}, element size "

@@ -69,6 +69,24 @@ def test_mindlin_3d_stick_radius_and_loop_energy(tmp_path):
 
 
 @pytest.mark.slow
+def test_mindlin_deresiewicz_energy_within_5_percent_in_its_own_case(tmp_path):
+    """The closed form's own case (a half-space, a frictionless press): the sphere of
+    R = 8 (a/R = 0.0125) pressed with ``friction = false``, at a/h = 14. The energy per
+    cycle is within 5 % of Mindlin–Deresiewicz's at x = 0.5 and 0.8 (issue 21's target),
+    the stick radius within one element size of Cattaneo–Mindlin's, and the frictional
+    work of the cycle is the Q–δ loop's area (about 3 minutes)."""
+    mindlin = load_example("mindlin_3d")
+    rows = mindlin.check_rows(tmp_path)
+    assert [row["x"] for row in rows] == [0.5, 0.8]
+    for row in rows:
+        assert not row["press_friction"] and row["a_over_R"] == pytest.approx(0.0125)
+        assert abs(row["W_error"]) < 0.05
+        assert abs(row["c"] - row["c_theory"]) < row["spacing"]
+        assert row["loop_area"] == pytest.approx(row["W"], rel=0.01)
+        assert row["newton_max"] <= 8
+
+
+@pytest.mark.slow
 def test_mindlin_3d_anisotropic_slip_is_not_along_the_load(tmp_path):
     """The elliptic law sheared at 45° to its axes: the slipping nodes' mean slip turns
     towards the weak axis (the normal of the limit ellipse at 45°: 76°; measured 65°),

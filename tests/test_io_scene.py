@@ -52,6 +52,17 @@ def _set(path, value):
     return modify
 
 
+def _set_all(*changes):
+    """A modifier that sets each (path, value) of ``changes`` in turn."""
+    modifiers = [_set(path, value) for path, value in changes]
+
+    def modify(d):
+        for m in modifiers:
+            m(d)
+
+    return modify
+
+
 def _delete(path):
     def modify(d):
         *parents, last = path.split(".")
@@ -226,6 +237,25 @@ BAD = [
         ["solver.max_cuts = -1", "integer in [0, 30]"],
     ),
     ("table_as_value", _set("material", 3.0), ["material = 3.0", "must be a table"]),
+    (
+        "frictionless_segment_without_friction",
+        _set("load.0.friction", False),
+        ["load[0].friction = false", "no [friction] table"],
+    ),
+    (
+        "frictionless_segment_not_a_flag",
+        _set("load.0.friction", 0),
+        ["load[0].friction = 0", "true or false"],
+    ),
+    (
+        "frictionless_segment_with_wear",
+        _set_all(
+            ("friction", {"limit": "coulomb", "mu": 0.3}),
+            ("wear", {"gamma": 1e-3}),
+            ("load.0.friction", False),
+        ),
+        ["load[0].friction = false", "[wear]", "frictional dissipation"],
+    ),
 ]
 
 

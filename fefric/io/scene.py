@@ -219,6 +219,7 @@ def _scene(d, file, base_dir):
     solver = solver_settings(check_table(d.get("solver", {}), "solver"))
     check_cycles(cycles, solver.tolerance, wear_law, plane.velocity)
     _check_counterface_centres(loads, d.get("load"))
+    _check_frictionless_segments(loads, law, wear_law)
     return Scene(
         mesh=mesh,
         material=material_settings(check_table(d.get("material", {}), "material")),
@@ -247,6 +248,29 @@ def _check_counterface_centres(loads, tables):
                 list(loads[i].counterface[0]),
                 f"must be load[{turning[0]}]'s, {list(loads[turning[0]].counterface[0])}: "
                 "the counterface turns about one axis",
+            )
+
+
+def _check_frictionless_segments(loads, law, wear_law):
+    """``[[load]] friction = false`` turns off a [friction] table that the scene has, and
+    not in a scene that wears (its wear is driven by the frictional dissipation, and a
+    frictionless segment would leave the wear's gap update without a step)."""
+    for i, segment in enumerate(loads):
+        if segment.friction:
+            continue
+        if law is None:
+            raise InputError(
+                f"load[{i}].friction",
+                Shown("false"),
+                "turns off the friction of a segment: the scene has no [friction] table "
+                "(its contact is frictionless already)",
+            )
+        if wear_law is not None:
+            raise InputError(
+                f"load[{i}].friction",
+                Shown("false"),
+                "is not allowed in a scene with [wear]: the wear is driven by the frictional "
+                "dissipation of every step",
             )
 
 

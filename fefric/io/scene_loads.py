@@ -57,6 +57,8 @@ class LoadSegment:
     ``arc = ((cx, cy), turns)``: components 0, 1 turn about the centre.
     ``counterface = ((cx, cy, cz), turns)``: the plane turns by ``turns`` turns about the
     axis through the centre along its normal (3D; a pin-on-disc's disc).
+    ``friction = False``: the contact is frictionless during the segment (a frictionless
+    press, as Hertz and Mindlin assume: no tangential traction locked in before a shear).
     """
 
     steps: int
@@ -65,6 +67,7 @@ class LoadSegment:
     duration: float = 1.0
     arc: tuple | None = None
     counterface: tuple | None = None
+    friction: bool = True
 
 
 #: ``[cycles] until``: run ``count`` cycles, or stop at the steady state of the wear
@@ -298,7 +301,7 @@ def _arc(t, key, modes):
 
 
 def _segment(t, key, dim):
-    check_keys(t, ("steps", "duration", DISPLACEMENT, FORCE, "arc", "counterface"), key)
+    check_keys(t, ("steps", "duration", DISPLACEMENT, FORCE, "arc", "counterface", "friction"), key)
     if "steps" not in t:
         raise InputError(f"{key}.steps", MISSING, "required: an integer >= 1")
     steps = integer(t["steps"], f"{key}.steps", low=1)
@@ -327,6 +330,11 @@ def _segment(t, key, dim):
             values.append(None)
     arc = _arc(t.get("arc"), f"{key}.arc", modes)
     counterface = _counterface(t.get("counterface"), f"{key}.counterface", dim)
+    friction = t.get("friction", True)
+    if not isinstance(friction, bool):
+        raise InputError(
+            f"{key}.friction", friction, "must be true or false (false: frictionless segment)"
+        )
     return LoadSegment(
         steps=steps,
         modes=tuple(modes),
@@ -334,6 +342,7 @@ def _segment(t, key, dim):
         duration=duration,
         arc=arc,
         counterface=counterface,
+        friction=friction,
     )
 
 
@@ -353,5 +362,7 @@ def loads_to_dict(loads):
         if segment.counterface is not None:
             centre, turns = segment.counterface
             t["counterface"] = {"center": list(centre), "turns": turns}
+        if not segment.friction:
+            t["friction"] = False
         tables.append(t)
     return tables

@@ -16,7 +16,8 @@ class Step:
     a free component); ``wear_factor`` is the number of physical cycles the step's wear
     stands for (a fixed cycle factor), ``cycle`` its computed cycle (0 outside the
     repeated block, then 1, 2, ...), ``angle`` the counterface's angle about the plane
-    normal at the step's end (radians, cumulative).
+    normal at the step's end (radians, cumulative); ``friction`` False: the step's contact
+    is frictionless (its segment's ``friction = false``).
     """
 
     number: int
@@ -27,6 +28,7 @@ class Step:
     cycle: int = 0
     wear_factor: float = 1.0
     angle: float = 0.0
+    friction: bool = True
 
 
 def _end_values(segment):
@@ -80,6 +82,7 @@ def segment_steps(loads, order, dim, start=None):
                     cycle,
                     1.0,
                     angle + 2.0 * np.pi * turns * frac,
+                    segment.friction,
                 )
             )
         time += segment.duration

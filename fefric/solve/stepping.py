@@ -38,19 +38,22 @@ class StepOptions:
 
 @dataclass(frozen=True)
 class LoadPoint:
-    """Where a (sub-)step ends: its time, the loaded boundary's values and the
-    counterface's angle."""
+    """Where a (sub-)step ends: its time, the loaded boundary's values, the
+    counterface's angle and whether the contact has friction there (a step of a
+    ``friction = false`` segment has not)."""
 
     time: float
     values: np.ndarray
     angle: float = 0.0
+    friction: bool = True
 
     def halfway(self, start):
-        """The point halfway from ``start`` (a step cut in half)."""
+        """The point halfway from ``start`` (a step cut in half), in this point's step."""
         return LoadPoint(
             0.5 * (start.time + self.time),
             0.5 * (start.values + self.values),
             0.5 * (start.angle + self.angle),
+            self.friction,
         )
 
 
@@ -207,7 +210,7 @@ class StepSolver:
         """
         u, state = march.displacement, march.contact
         trend = march.trend if self.options.extrapolate else None
-        end = LoadPoint(step.time, np.asarray(step.values, dtype=float), step.angle)
+        end = LoadPoint(step.time, np.asarray(step.values, dtype=float), step.angle, step.friction)
         # a released component ("free" now) starts from its current value: NaN either way
         values = np.where(np.isnan(end.values), np.nan, np.asarray(march.values, dtype=float))
         begin = LoadPoint(march.time, values, state.angle)
