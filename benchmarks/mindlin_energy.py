@@ -2,7 +2,8 @@
 
 Measurements of the loop energy W of ``examples/mindlin_3d.py`` against
 Mindlin–Deresiewicz's closed form W_MD(x) (x = Q*/μP), each a row of
-results/bench/mindlin_energy.csv (``kind``: fe, bem, bem-coupled, bem-uncoupled):
+results/bench/mindlin_energy.csv (``kind``: fe, fe-frictionless-press, bem, bem-coupled,
+bem-uncoupled):
 
 * ``bem``: Mindlin's approximation. An elastic half-space under the Hertz pressure
   (fixed: no normal–tangential coupling), n × n square cells over the contact's square

@@ -3,9 +3,9 @@
 A press of a Poisson block (ν = 0.3) on the plane spreads its contact face, and the
 friction locks in a radial traction. With ``friction = false`` the same press must give
 the frictionless scene's answer (the same displacements, no tangential traction, no
-dissipation), and the friction is back in the next segment: the block then slides with
-the Coulomb force μ Fn. Hertz's and Mindlin's closed forms assume such a press
-(examples/mindlin_3d.py, benchmarks/mindlin_energy.py).
+dissipation, the pressed nodes sliding freely), and the friction is back in the next
+segment: the block then slides with the Coulomb force μ Fn. Hertz's and Mindlin's
+closed forms assume such a press (examples/mindlin_3d.py, benchmarks/mindlin_energy.py).
 """
 
 import numpy as np
@@ -47,6 +47,14 @@ def test_a_frictionless_press_is_the_frictionless_scenes_press(tmp_path):
     assert pressure > 0.0
     assert np.abs(u_off["contact_traction"][:, :2]).max() <= 1e-12 * pressure
     assert np.all(off["dissipated_energy"] == 0.0)
+    # the pressed nodes slide freely: status slip, and their slip is their whole
+    # tangential displacement (the plane is fixed; every node of the face is pressed
+    # from the first step)
+    pressed = u_off["contact_pressure"] > 0.0
+    assert pressed.sum() == 25 and np.all(u_off["contact_status"][pressed] == 2)
+    sliding = u_off["displacement"][pressed, :2]
+    assert np.abs(sliding).max() > 1e-3 * scale
+    assert np.abs(u_off["slip"][pressed, :2] - sliding).max() <= 1e-12 * scale
     # the friction on in the press locks in a traction that changes the answer
     assert np.abs(u_on["contact_traction"][:, :2]).max() > 1e-2 * pressure
     assert np.abs(u_on["displacement"] - u_plain["displacement"]).max() > 1e-4 * scale

@@ -74,6 +74,9 @@ class NodeToPlane:
     # ρ_N, None: the same as ρ_T
     trial_weight: np.ndarray | None = None
     normal_weight: np.ndarray | None = None
+    # law None in a frictional scene (a ``friction = false`` segment): the pressed nodes
+    # slide freely (fefric.contact.return_map.contact_response's ``free_sliding``)
+    free_sliding: bool = False
 
     @property
     def dim(self):
@@ -120,6 +123,7 @@ class NodeToPlane:
             state.multiplier,
             slipping_before=state.status == SLIP,
             tangent=tangent,
+            free_sliding=self.free_sliding,
         )
         forces = self.areas[:, None] * (resp.pressure[:, None] * n - resp.traction @ rt)
         return forces, resp

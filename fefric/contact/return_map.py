@@ -247,6 +247,7 @@ def contact_response(
     slipping_before=None,
     tangent=True,
     nearest_cells_first=True,
+    free_sliding=False,
 ):
     """The contact response of all nodes (see module docstring).
 
@@ -266,6 +267,10 @@ def contact_response(
     tangent : compute the consistent tangent (``dT_dslip``, ``dT_dgap``); without it
         they are None (a residual evaluation needs none)
     nearest_cells_first : the search of the return (:func:`solve_slip`)
+    free_sliding : with ``law`` None, the pressed nodes slide without friction (a
+        ``friction = false`` segment of a frictional scene): their status is SLIP and
+        their slip the whole tangential increment, the μ → 0 limit of the return map
+        (without it, a frictionless scene's closed nodes are STICK and slip nothing)
     """
     gap = np.asarray(gap, dtype=float)
     nc = gap.size
@@ -277,6 +282,10 @@ def contact_response(
         if tangent:
             dT_dslip, dT_dp = np.zeros((nc, k, k)), np.zeros((nc, k))
         status = np.where(active, STICK, OPEN)
+        if free_sliding:
+            pressed = active & (p > 0.0)
+            status[pressed] = SLIP
+            dslip[pressed] = np.asarray(slip_increment, dtype=float)[pressed]
     else:
         friction = (law, penalty_tangential, slipping_before, tangent, nearest_cells_first)
         traction, dT_dslip, dT_dp, status, dslip = _tangential_response(

@@ -118,7 +118,7 @@ class Equilibrium:
     def _newton(self, path, prescribed, point, state, load, z0, interior):
         node_to_plane = self.model.node_to_plane
         if not point.friction:  # a frictionless segment of a frictional scene
-            node_to_plane = replace(node_to_plane, law=None)
+            node_to_plane = replace(node_to_plane, law=None, free_sliding=True)
         contact = ContactAtStep(node_to_plane, prescribed, point.time, state, point.angle)
         tol, cap = self.settings.tolerance, self.settings.max_iterations
         observer, line_search = self.options.observer, self.options.line_search
