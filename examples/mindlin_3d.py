@@ -20,9 +20,9 @@ cycle. The stick penalty's share is shown by the same cycle at a ten times stiff
 turns away from the load, and the loop dissipates less than the isotropic one.
 
 The closed forms are those of a half-space (a ≪ R) pressed without friction (Hertz's
-pressure, no tangential traction before the shear). This sphere (a/R = 0.1), pressed
-with friction, dissipates 10 % more than W at a/h = 10 (BENCHMARKS.md: the curvature,
-and the friction the press locks in through the normal–tangential coupling). The
+pressure, no tangential traction before the shear). On this sphere (a/R = 0.1) the
+linear tetrahedra dissipate 10 % more than W at a/h = 10, with either press (BENCHMARKS.md:
+the 27-node hexahedra 0.4 % more; what the curvature adds is not settled). The
 ``check`` rows therefore run the closed form's own case: the same a, mesh size and
 loads on a sphere of R = 8 (a/R = 0.0125), pressed with ``friction = false``.
 
