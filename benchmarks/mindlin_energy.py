@@ -67,8 +67,8 @@ import mindlin_3d  # noqa: E402
 R, E, A = hertz_3d.R, hertz_3d.E, hertz_3d.A
 CSV = RESULTS / "mindlin_energy.csv"
 COLUMNS = [
-    "kind", "element", "size_far", "nu", "mu", "a_over_h", "height", "a_over_R", "x", "W",
-    "W_MD", "W_error",
+    "kind", "element", "size_far", "fine_radius", "nu", "mu", "a_over_h", "height", "a_over_R",
+    "x", "W", "W_MD", "W_error",
     "W_error_fe_a", "a_fe", "P_fe", "stick_x", "stick_y", "c_theory", "slip_dev_mean_deg",
     "slip_dev_sin2_deg", "trac_dev_mean_deg", "W_error_mindlin", "approximation",
     "a_fit", "W_error_fit_a", "loop_area_ratio", "p_scatter", "press_qr_mid", "press_qr_edge",
@@ -115,15 +115,17 @@ def md_energy(x, nu, mu, P, a):
 
 
 def fe_scene(nu, mu, a_over_h, x, height=0.5, steps=8, radius=R, press_friction=True,
-             element="tet1", size_far=None):  # fmt: skip
+             element="tet1", size_far=None, fine_radius=None):  # fmt: skip
     """``mindlin_3d.cycle_scene`` at ν, μ, the cap height H (in radii) and the sphere's
     radius: P for a = A at ν and that radius; ``press_friction`` False: a frictionless
-    press; ``element`` (tet1 or hex2) and ``size_far`` (None: R/4 scaled with the radius)
-    of the mesh."""
+    press; ``element`` (tet1 or hex2), ``size_far`` (None: R/4 scaled with the radius)
+    and ``fine_radius`` (None: 1.5 a) of the mesh."""
     d = mindlin_3d.cycle_scene(x, a_over_h, steps, press_friction=press_friction, radius=radius)
     d["mesh"]["element"] = element
     if size_far is not None:
         d["mesh"]["size_far"] = size_far
+    if fine_radius is not None:
+        d["mesh"]["fine_radius"] = fine_radius
     scale = hertz_load(nu, radius) / mindlin_3d.normal_load(radius)
     d["material"]["nu"] = nu
     d["friction"]["mu"] = mu
@@ -189,9 +191,10 @@ def press_case(nu, mu, a_over_h, radius=R):
 
 
 def fe_case(nu, mu, a_over_h, x, height=0.5, radius=R, press_friction=True, steps=8,
-            out_dir=None, element="tet1", size_far=None):  # fmt: skip
+            out_dir=None, element="tet1", size_far=None, fine_radius=None):  # fmt: skip
     """One FE press, shear to Q* and cycle at (ν, μ, a/h, x, H, R, the press's friction
-    1 or 0; the mesh's ``element`` and ``size_far``, :func:`fe_scene`): a row of COLUMNS."""
+    1 or 0; the mesh's ``element``, ``size_far`` and ``fine_radius``, :func:`fe_scene`): a
+    row of COLUMNS."""
     import meshio
 
     from fefric.io.history import read_history
@@ -206,7 +209,17 @@ def fe_case(nu, mu, a_over_h, x, height=0.5, radius=R, press_friction=True, step
     out_dir = Path(out_dir)
     t0 = time.perf_counter()
     scene = fe_scene(
-        nu, mu, a_over_h, x, height, steps, radius, bool(press_friction), element, size_far
+        nu,
+        mu,
+        a_over_h,
+        x,
+        height,
+        steps,
+        radius,
+        bool(press_friction),
+        element,
+        size_far,
+        fine_radius,
     )
     summary = run_scene(scene_from_dict(scene),
                         out_dir, overwrite=True)  # fmt: skip
@@ -235,6 +248,7 @@ def fe_case(nu, mu, a_over_h, x, height=0.5, radius=R, press_friction=True, step
     row |= {
         "kind": "fe" if press_friction else "fe-frictionless-press",
         "element": element, "size_far": scene["mesh"]["size_far"],
+        "fine_radius": scene["mesh"]["fine_radius"],
         "nu": nu, "mu": mu, "a_over_h": a_over_h, "height": height, "x": x,
         "a_over_R": A / radius,
         "W": float(W), "W_MD": W_MD, "W_error": W / W_MD - 1.0,
@@ -722,13 +736,16 @@ if __name__ == "__main__":
                         help="with 'one': the sphere's elements")  # fmt: skip
     parser.add_argument("--size-far", type=float, default=None,
                         help="with 'one': mesh.size_far (default R/4)")  # fmt: skip
+    parser.add_argument("--fine-radius", type=float, default=None,
+                        help="with 'one': mesh.fine_radius (default 1.5 a)")  # fmt: skip
     args = parser.parse_args()
     if args.kind == "press":
         row = _stamp(press_case(*args.case))
         table([row], ["kind", "nu", "mu", "a_over_h", "a_over_R", "press_qr_mid",
                       "press_qr_edge", "commit", "load"])  # fmt: skip
     elif args.kind == "one":
-        row = _stamp(fe_case(*args.case, element=args.element, size_far=args.size_far))
+        mesh = {"element": args.element, "size_far": args.size_far, "fine_radius": args.fine_radius}
+        row = _stamp(fe_case(*args.case, **mesh))
         append_csv(row)
         table([row], COLUMNS)
     elif args.kind == "bem":
