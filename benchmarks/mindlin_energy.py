@@ -108,10 +108,8 @@ def hertz_load(nu, radius=R):
 
 
 def md_energy(x, nu, mu, P, a):
-    """Mindlin–Deresiewicz's W per cycle, an elastic sphere on a rigid flat."""
-    G = E / (2.0 * (1.0 + nu))
-    scale = 9.0 * mu**2 * P**2 * (2.0 - nu) / (10.0 * G * a)
-    return scale * (1.0 - (1.0 - x) ** (5 / 3) - (5.0 * x / 6.0) * (1.0 + (1.0 - x) ** (2 / 3)))
+    """Mindlin–Deresiewicz's W per cycle of the FE's sphere (E = 1) at ν."""
+    return mindlin_3d.mindlin_deresiewicz(x, mu, P, E / (2.0 * (1.0 + nu)), nu, a)
 
 
 def fe_scene(nu, mu, a_over_h, x, height=0.5, steps=8, radius=R, press_friction=True,
@@ -446,8 +444,7 @@ def bem_cycle(nu, x, n=24, mode="exact", steps=16, mu=1.0, a=1.0, G=1.0, rtol=1e
                 out["dev_sin2_deg"] = float(np.degrees(s2 @ dev / (s2 @ s2)))
                 tdev = np.arctan2(tau[1, sl], tau[0, sl])
                 out["trac_dev_mean_deg"] = float(np.degrees(np.abs(tdev).mean()))
-    f = 1.0 - (1.0 - x) ** (5 / 3) - (5.0 * x / 6.0) * (1.0 + (1.0 - x) ** (2 / 3))
-    W_MD = 9.0 * mu**2 * Pg**2 * (2.0 - nu) / (10.0 * G * a) * f
+    W_MD = mindlin_3d.mindlin_deresiewicz(x, mu, Pg, G, nu, a)
     out.update(W=W, loop=loop, W_MD=W_MD, W_error=W / W_MD - 1.0, N=len(p), iters=iters,
                c_theory=(1 - x) ** (1 / 3))  # fmt: skip
     return out
@@ -644,11 +641,7 @@ def bem_coupled_cycle(
             sl = on & ~stick
             tdev = np.arctan2(tau[1, sl], tau[0, sl])
             out["trac_dev_mean_deg"] = float(np.degrees(np.abs(tdev).mean()))
-        if k > len(ramp) - 1:
-            pass
-    xx = x
-    f = 1.0 - (1.0 - xx) ** (5 / 3) - (5.0 * xx / 6.0) * (1.0 + (1.0 - xx) ** (2 / 3))
-    W_MD = 9.0 * mu**2 * P**2 * (2.0 - nu) / (10.0 * G * a) * f
+    W_MD = mindlin_3d.mindlin_deresiewicz(x, mu, P, G, nu, a)
     out.update(W=W, loop=abs(loop), W_MD=W_MD, W_error=W / W_MD - 1.0)
     return out
 

@@ -62,11 +62,16 @@ def normal_load(radius=R):
     return P * R / radius
 
 
-def energy_per_cycle(x, radius=R):
-    """Mindlin–Deresiewicz's W of an elastic sphere on a rigid flat, 0 < x ≤ 1, under
-    :func:`normal_load`."""
-    scale = 9.0 * MU**2 * normal_load(radius) ** 2 * (2.0 - NU) / (10.0 * G * A)
+def mindlin_deresiewicz(x, mu, load, shear_modulus, nu, a):
+    """Mindlin–Deresiewicz's W of an elastic sphere on a rigid flat, 0 < x ≤ 1:
+    9 μ² P² (2 − ν) / (10 G a) · [1 − (1 − x)^(5/3) − (5x/6)(1 + (1 − x)^(2/3))]."""
+    scale = 9.0 * mu**2 * load**2 * (2.0 - nu) / (10.0 * shear_modulus * a)
     return scale * (1.0 - (1.0 - x) ** (5 / 3) - (5.0 * x / 6.0) * (1.0 + (1.0 - x) ** (2 / 3)))
+
+
+def energy_per_cycle(x, radius=R):
+    """:func:`mindlin_deresiewicz` of this sphere under :func:`normal_load`."""
+    return mindlin_deresiewicz(x, MU, normal_load(radius), G, NU, A)
 
 
 def onset_displacement(radius=R):

@@ -253,8 +253,7 @@ def _check_counterface_centres(loads, tables):
 
 def _check_frictionless_segments(loads, law, wear_law):
     """``[[load]] friction = false`` turns off a [friction] table that the scene has, and
-    not in a scene that wears (its wear is driven by the frictional dissipation, and a
-    frictionless segment would leave the wear's gap update without a step)."""
+    not in a scene that wears (its wear is driven by the frictional dissipation)."""
     for i, segment in enumerate(loads):
         if segment.friction:
             continue
