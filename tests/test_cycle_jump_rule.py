@@ -1,6 +1,7 @@
-"""The jump rule of fefric.solve.cycle_jumps (ROS2 with its embedded estimate) on model
-equations whose solutions are known: its order, its stability on stiff equations, the
-order of its error estimate, and the explicit jump's stability bound."""
+"""The jump rules of fefric.solve.cycle_jumps on model equations whose solutions are known:
+ROS2 (the integrator of a jump's F̃) with its order, its stability on stiff equations and
+its embedded estimate; the corrected jump with the order of its error and of its
+estimate; and the explicit jump's stability bound."""
 
 import numpy as np
 import pytest
@@ -106,32 +107,48 @@ def test_the_error_estimate_is_of_first_order_solution():
 
 
 def test_next_jump_follows_the_estimate():
-    """An error at the tolerance keeps the jump (times the safety factor); four times the
-    tolerance halves it (order 2); the change is bounded."""
+    """An error at the tolerance keeps the jump (times the safety factor); eight times the
+    tolerance halves it (the estimate grows as h³); four times halves a ROS2 step (its
+    estimate as h²); the change is bounded."""
     assert jumps.next_jump(10.0, 1e-2, 1e-2) == pytest.approx(10.0 * jumps.SAFETY)
-    assert jumps.next_jump(10.0, 4e-2, 1e-2) == pytest.approx(5.0 * jumps.SAFETY)
+    assert jumps.next_jump(10.0, 8e-2, 1e-2) == pytest.approx(5.0 * jumps.SAFETY)
+    assert jumps.next_jump(10.0, 4e-2, 1e-2, order=2) == pytest.approx(5.0 * jumps.SAFETY)
     assert jumps.next_jump(10.0, 1e-12, 1e-2) == pytest.approx(10.0 * jumps.GROW)
     assert jumps.next_jump(10.0, 1e6, 1e-2) == pytest.approx(10.0 * jumps.SHRINK)
 
 
-def test_next_jump_may_grow_back_to_a_larger_one():
-    """After a jump an entry shortened, the next may grow up to ``largest``."""
-    assert jumps.next_jump(4.0, 1e-12, 1e-2, largest=40.0) == pytest.approx(40.0)
-    assert jumps.next_jump(4.0, 1e-2, 1e-2, largest=40.0) == pytest.approx(4.0 * jumps.SAFETY)
+def _linearized_jump(y0, h):
+    """ỹ(h) of y' = F(y0) + A0 (y − y0), A0 = F'(y0), in closed form (the jump's F̃ when
+    nothing enters the contact)."""
+    from scipy.linalg import expm
+
+    a0 = _jacobian(y0)
+    return y0 + np.linalg.solve(a0, (expm(h * a0) - np.eye(len(y0))) @ _wear_like(y0))
 
 
-def test_the_entry_limit_is_the_first_predicted_touch_of_a_node_without_a_row():
-    """The cycles to the first open node's touch, its gap over its closing per cycle,
-    ENTRY_PAST past it; nodes in contact, opening, or with a row of the Jacobian (they
-    wore) do not count; without a closing rate, no limit."""
-    gap = np.array([0.3, 0.1, -0.01, 0.2])
-    closing = np.array([0.01, 0.02, 0.05, -0.1])
-    past = 1.0 + jumps.ENTRY_PAST
-    assert jumps.entry_limit(gap, closing) == pytest.approx(5.0 * past)  # node 1: 0.1 / 0.02
-    worn = np.array([False, True, True, False])  # node 1 wore: the Jacobian has its row
-    assert jumps.entry_limit(gap, closing, worn) == pytest.approx(30.0 * past)  # node 0
-    assert jumps.entry_limit(gap, None) == np.inf
-    assert jumps.entry_limit(gap, -closing) == pytest.approx(2.0 * past)  # node 3 closes in
+@pytest.mark.parametrize("y0", [np.array([1.0, 0.2]), np.array([1.0, 1.0])])
+def test_the_corrected_jump_is_of_third_order_and_its_estimate_is_the_error_of_the_predictor(
+    y0,
+):
+    """A jump from y0 with F̃ the linearization of the stiff model there: halving h divides
+    the error of ỹ(h) by 8 (the defect grows as h²), the estimate (h/3) d is that error
+    to within 15 %, and the corrected jump is more accurate still (fitted order ≥ 3.5):
+    the cycle at the jump's end is worth more than an estimate."""
+    hs = np.array([0.004, 0.002, 0.001, 0.0005])  # h |λ|max ≤ 0.4: the asymptotic range
+    predictor, corrected, ratio = [], [], []
+    for h in hs:
+        end = _linearized_jump(y0, h)
+        predicted = _wear_like(y0) + _jacobian(y0) @ (end - y0)
+        new, estimate = jumps.corrected_jump(end, _wear_like(end), predicted, _jacobian(end), h)
+        exact = _reference(y0, h)
+        predictor.append(np.max(np.abs(end - exact)))
+        corrected.append(np.max(np.abs(new - exact)))
+        ratio.append(np.max(np.abs(estimate)) / predictor[-1])
+    order_predictor = np.polyfit(np.log(hs), np.log(predictor), 1)[0]
+    order_corrected = np.polyfit(np.log(hs), np.log(corrected), 1)[0]
+    assert abs(order_predictor - 3.0) < 0.15
+    assert order_corrected >= 3.5
+    assert np.all(np.abs(np.array(ratio) - 1.0) < 0.15)
 
 
 def test_explicit_limit_is_where_euler_jumps_start_to_grow():

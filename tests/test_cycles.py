@@ -182,36 +182,24 @@ def _flattening_cylinder(cycles, count=150):
 
 
 @pytest.mark.slow
-def test_jumps_end_at_the_contacts_entries_instead_of_failing_across_them(out_dir):
-    """On a contact that spreads, each node entering it would reject the jump crossing
-    its entry (its row is missing from the cycle's Jacobian): the entries predicted from
-    the gaps' closing end the jumps there, so that few jumps are rejected (without the
-    prediction: 20 rejected for 38 accepted), and the profile stays within the
-    tolerance of the k = 1 run's."""
-    tolerance = 1e-2
-    run_scene(_flattening_cylinder({"tolerance": tolerance}), out_dir, write=False)
-    history = read_history(out_dir)
-    errors = history["jump_error"]
-    rejected = np.sum(errors > tolerance)
-    accepted = np.sum((errors > 0.0) & (errors <= tolerance))
-    assert rejected <= accepted / 4
+def test_jumps_cross_the_contacts_entries_with_the_tolerance_met(out_dir):
+    """On a contact that spreads, nodes enter it one by one (here more nodes than the run
+    computes cycles at 1e-2): the jumps cross their entries, their F̃ holding the
+    entering nodes' complementarity. The profile is within the tolerance of the k = 1
+    run's at 1e-2, within 3 times it at 1e-4 (the jumps' errors add up), and more
+    accurate by more than 3 times there."""
     reference = out_dir / "reference"
     run_scene(_flattening_cylinder({}), reference, write=False)
-    wear = read_checkpoint(out_dir)[0]["contact.wear"]
     exact = read_checkpoint(reference)[0]["contact.wear"]
-    assert np.max(np.abs(wear - exact)) <= tolerance * np.max(exact)
-
-
-def test_a_jump_is_retried_at_an_entry_once(out_dir):
-    """A jump rejected at its entering nodes alone is retried ending at the predicted
-    entry; when that retry fails too, the prediction was wrong and the next try is the
-    error's shorter jump, not another entry retry 0.9 times as long (which rejected 5
-    jumps in a row here at tolerance 0.1)."""
-    tolerance = 0.1
-    run_scene(_flattening_cylinder({"tolerance": tolerance}), out_dir, write=False)
-    errors = read_history(out_dir)["jump_error"]
-    longest = run = 0
-    for error in errors[errors > 0.0]:
-        run = run + 1 if error > tolerance else 0
-        longest = max(longest, run)
-    assert longest <= 2
+    entered = np.ptp(read_history(reference)["n_contact"][3:])  # after the press
+    errors = {}
+    for tolerance in (1e-2, 1e-4):
+        folder = out_dir / f"tolerance_{tolerance:g}"
+        summary = run_scene(_flattening_cylinder({"tolerance": tolerance}), folder, write=False)
+        wear = read_checkpoint(folder)[0]["contact.wear"]
+        errors[tolerance] = np.max(np.abs(wear - exact)) / np.max(exact)
+        assert errors[tolerance] <= (1.0 if tolerance == 1e-2 else 3.0) * tolerance
+        if tolerance == 1e-2:
+            computed = (summary.steps - 3) / 8
+            assert computed < entered
+    assert errors[1e-4] < errors[1e-2] / 3

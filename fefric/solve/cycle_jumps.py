@@ -1,5 +1,6 @@
 """Cycle jumping with an error estimate: the wear over many cycles as an ODE in the cycle
-count, integrated by an L-stable Rosenbrock method with an embedded error estimate.
+count, each jump integrating the wear per cycle of a computed cycle linearized with its
+contact's complementarity, corrected by the next computed cycle.
 
 The slow variable of a wear run is the wear profile y: the block's wear depth at its
 contact nodes (and the counterface's on its grid). One cycle computed from a profile y
@@ -13,35 +14,42 @@ as a whole evolves over hundreds of cycles. An explicit jump longer than 2/|λ| 
 node to node and grow; an explicit factor k on every step's wear (``cycles.accelerate``)
 is held below its own bound by the step cuts of ``solver.max_wear_increment``.
 
+Where the contact spreads (a worn cylinder flattening), nodes enter it one ring at a
+time and the wear rate has a kink at each entry, which no Jacobian of a cycle sees: a
+node that did not wear has no row. So a jump of h cycles from y_n integrates instead
+F̃, the cycle computed at y₀ (y_n, or the last jump's end) with each step linearized at
+its converged state and its contact's complementarity kept, open nodes that close
+taking pressure (:mod:`fefric.solve.wear_surrogate`; F̃ = F and ∂F̃/∂y = A at y₀):
+
+    ỹ(h) = y_n + ∫₀ʰ F̃(y) dn      (ROS2 steps with the exact Jacobian of F̃),
+
+within a share of the tolerance. A cycle computed from ỹ(h) gives the defect of F̃
+there, d = F(ỹ(h)) − F̃(ỹ(h)). F̃ is F to first order at y₀, so d grows as n² along the
+jump and its integral is (h/3) d, which corrects the jump,
+
+    y_{n+1} = ỹ(h) + (I − γ h A₂)⁻¹ (h/3) d     (:func:`corrected_jump`),
+
+the defect's stiff components relaxed (A₂ the Jacobian of that cycle, γ ROS2's: a
+node-to-node error is worn away within a cycle and is not added as if it lasted). The
+error estimate is the correction itself before that relaxation, (h/3) d: the error of
+ỹ(h), which grows as h³ (y_{n+1}'s, one order more). A jump is accepted when
+‖(h/3) d‖∞ ≤ tol · max|y_{n+1}|, the next h
+follows from the estimate's order (:func:`next_jump`), and the cycle computed from ỹ(h)
+is the next jump's F̃: a jump costs one computed cycle. A jump shorter than
+:data:`SHORTEST_JUMP` cycles is not worth it: the cycle from y_n is then kept as a
+computed cycle, and jumping is tried again after 1, 2, 4, ... computed cycles. Jumps are
+whole cycles. The counterface's wear and the dissipation, whose pressure feedback is
+spread over the track, follow Heun's rule from the two cycles' rates.
+
 ROS2 (Verwer, Spee, Blom & Hundsdorfer, SIAM J. Sci. Comput. 20 (1999)), γ = 1 + 1/√2,
-is L-stable and of second order for any A (a W-method). A jump of h cycles from y_n takes
-two computed cycles:
+is L-stable and of second order for any A (a W-method); a step of dt from z:
 
-    (I − γ h A) k1 = F(y_n),
-    (I − γ h A) k2 = F(y_n + h k1) − 2 k1,
-    y_{n+1} = y_n + (3/2) h k1 + (1/2) h k2,
+    (I − γ dt A) k1 = f(z),
+    (I − γ dt A) k2 = f(z + dt k1) − 2 k1,
+    z + (3/2) dt k1 + (1/2) dt k2,
 
-and the embedded first-order solution y_n + h k1 estimates its error, e = (h/2)(k1 + k2).
-The estimate is filtered through (I − γ h A₂)⁻¹, A₂ the Jacobian of the second cycle
-(Hairer & Wanner, Solving ODEs II, IV.8): a stiff component's error is relaxed by the wear
-itself within a cycle and is not counted as if it lasted. The counterface's wear, whose
-pressure feedback is spread over its track, is integrated explicitly (A = 0 on it: Heun's
-rule). A jump is accepted when ‖e‖∞ ≤ tol · max|y_{n+1}|, and the next h follows from the
-estimate's order (:func:`next_jump`). A jump shorter than :data:`SHORTEST_JUMP` cycles is
-not worth its two computed cycles: the first of them is then kept as a computed cycle,
-and jumping is tried again after 1, 2, 4, ... computed cycles. Jumps are whole cycles.
-
-Where the contact spreads (a worn cylinder flattening), nodes enter it one ring at a time,
-and the wear rate has a kink at each entry: the Jacobian of a cycle has no row for a node
-that did not wear, so a jump across an entry leaves that node unworn while its
-neighbours recede, and its second cycle loads it (the raw estimate rejects the jump).
-Such entries are events, located as an ODE solver locates them: the least gap of each open
-node over a cycle at y_n and at y_n + h k1 give its closing per cycle, and the next jump
-ends :data:`ENTRY_PAST` past the first entry they predict, so that its second cycle wears
-the entering node and the jump after it has the node's row; a jump rejected only at the
-nodes that entered is retried ending at the predicted entry, once (a retry that fails
-too means the prediction was wrong; the error chooses the next). These choose the jumps'
-lengths only: every jump is still accepted by its error estimate.
+with the embedded first-order solution z + dt k1 and its error (dt/2)(k1 + k2), filtered
+through (I − γ dt A)⁻¹ (Hairer & Wanner, Solving ODEs II, IV.8).
 """
 
 import numpy as np
@@ -54,18 +62,15 @@ __all__ = [
     "filtered_error",
     "next_jump",
     "explicit_limit",
-    "entry_limit",
+    "corrected_jump",
 ]
 
 #: ROS2's γ: L-stable
 GAMMA = 1.0 + 1.0 / np.sqrt(2.0)
-#: the shortest jump, in cycles (a jump costs two computed cycles)
+#: the shortest jump, in cycles
 SHORTEST_JUMP = 2.0
 #: the safety factor of the jump's size and the bounds of its change from jump to jump
 SAFETY, SHRINK, GROW = 0.8, 0.2, 2.0
-#: a jump predicted to cross a node's entry into the contact ends this fraction of the
-#: time to it past it; retried after only its entering nodes erred, SHRINK_ENTRY shorter
-ENTRY_PAST, SHRINK_ENTRY = 0.25, 0.9
 
 
 def _solve(jacobian, h, rhs):
@@ -109,19 +114,18 @@ def filtered_error(raw, jacobian, h):
     return _solve(jacobian, h, raw)
 
 
-def next_jump(h, error, tolerance, order=2, largest=None):
+def next_jump(h, error, tolerance, order=3):
     """The jump after one of ``h`` cycles whose error (relative) was ``error``: h times
-    SAFETY (tol / error)^(1/order), within SHRINK h and ``largest`` (default GROW h). The
-    estimate is of the first-order solution, whose local error grows as h²: ``order`` 2.
+    SAFETY (tol / error)^(1/order), within SHRINK h and GROW h. The estimate is the error
+    of ỹ(h), which grows as h³ (:func:`corrected_jump`): ``order`` 3.
 
-    >>> next_jump(10.0, 0.04, 0.01)  # four times too large an error: half the jump, less
+    >>> next_jump(10.0, 0.08, 0.01)  # eight times too large an error: half the jump, less
     4.0
     """
-    largest = GROW * h if largest is None else largest
     if error <= 0.0:
-        return largest
+        return GROW * h
     factor = SAFETY * (tolerance / error) ** (1.0 / order)
-    return float(np.clip(h * factor, SHRINK * h, largest))
+    return float(np.clip(h * factor, SHRINK * h, GROW * h))
 
 
 def explicit_limit(jacobian):
@@ -136,20 +140,25 @@ def explicit_limit(jacobian):
     return np.inf if largest == 0.0 else float(2.0 / largest)
 
 
-def entry_limit(gap, closing, worn=None):
-    """The cycles until the first open node that did not wear (not in ``worn``) is
-    predicted to touch the plane, :data:`ENTRY_PAST` past it: its least gap over a cycle
-    at y_n over that gap's closing per cycle (∞: no node closes in, or ``closing`` is
-    None: not known).
+def corrected_jump(end, rate_end, predicted_end, jacobian_end, h):
+    """(y_{n+1}, the error estimate (h/3) d) of a jump of ``h`` cycles that integrated F̃
+    to ``end`` ỹ(h), where a computed cycle wore ``rate_end`` F(ỹ(h)) with the Jacobian
+    ``jacobian_end`` A₂ and F̃ predicted ``predicted_end``: ỹ(h) + (I − γ h A₂)⁻¹ (h/3) d,
+    d = F(ỹ(h)) − F̃(ỹ(h)). F̃ is F to first order at the jump's start, so the defect
+    grows as n² along the jump and ∫₀ʰ d dn = (h/3) d(h) + O(h⁴).
 
-    >>> entry_limit(np.array([0.3, 0.1, -0.01]), np.array([0.01, 0.02, 0.05])) / (1 + ENTRY_PAST)
-    5.0
+    On y' = −y² from y₀ = 1, F̃ its linearization there (ỹ(h) in closed form), the
+    estimate is the error of ỹ(h), and the corrected jump's error falls faster than h³:
+
+    >>> def jump(h):
+    ...     end = 1.0 + (np.exp(-2.0 * h) - 1.0) / 2.0  # y' = −1 − 2 (y − 1) integrated
+    ...     new, estimate = corrected_jump(
+    ...         np.array([end]), np.array([-end**2]), np.array([-1.0 - 2.0 * (end - 1.0)]),
+    ...         np.array([[-2.0 * end]]), h)
+    ...     exact = 1.0 / (1.0 + h)
+    ...     return abs(new[0] - exact), abs(estimate[0]) / abs(end - exact)
+    >>> bool(jump(0.1)[0] / jump(0.05)[0] > 8.0), bool(abs(jump(0.05)[1] - 1.0) < 0.01)
+    (True, True)
     """
-    if gap is None or closing is None:
-        return np.inf
-    closing_in = (gap > 0.0) & (closing > 0.0)
-    if worn is not None:
-        closing_in &= ~worn
-    if not closing_in.any():
-        return np.inf
-    return float(np.min(gap[closing_in] / closing[closing_in])) * (1.0 + ENTRY_PAST)
+    raw = h / 3.0 * (np.asarray(rate_end) - np.asarray(predicted_end))
+    return np.asarray(end) + filtered_error(raw, jacobian_end, h), raw

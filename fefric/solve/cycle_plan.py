@@ -18,6 +18,7 @@ import numpy as np
 from ..errors import ConvergenceError
 from ..validate import MAX_STEPS
 from . import cycle_jumps as jumps
+from . import wear_surrogate as surrogate
 from .cycle_state import (
     FIRST,
     PLAIN,
@@ -29,9 +30,12 @@ from .cycle_state import (
     with_profile,
 )
 from .schedule import computed_cycle_factors, segment_steps
-from .wear_sensitivity import pressure_sensitivity
+from .wear_sensitivity import step_response
 
 __all__ = ["CyclePlan", "is_steady"]
+
+#: the share of the tolerance the integration of a jump's F̃ may use
+INNER_SHARE = 0.1
 
 
 def is_steady(increment, areas, tolerance):
@@ -177,16 +181,12 @@ class CyclePlan:
                 cycle_start=None if cycles.kind == PLAIN else profile_of(before.contact),
                 cycle_offset=_copy(before.contact.gap_offset),  # None without wear
                 jacobian=None,
+                response=None,
                 last_jump=0.0,
                 last_error=0.0,
-                least_gap=None,
             )
         if cycles.kind != PLAIN:
-            cycles = replace(
-                cycles,
-                jacobian=_accumulate(model, stepper, before, step, report, cycles),
-                least_gap=_least_gap(model, step, report, cycles.least_gap),
-            )
+            cycles = _accumulate(model, stepper, before, step, report, cycles)
         cycles = replace(cycles, phase=cycles.phase + 1)
         if cycles.phase < self.length:
             return replace(after, cycles=cycles)
@@ -196,25 +196,18 @@ class CyclePlan:
 
 
 def _accumulate(model, stepper, before, step, report, cycles):
-    """The cycle's Σ diag(Δw/p) ∂p/∂o with this step's term."""
+    """``cycles`` with this step in the cycle's Jacobian Σ diag(Δw/p) ∂p/∂o and in its
+    piecewise-linear response (:mod:`fefric.solve.wear_surrogate`)."""
     result = report.result
-    pressure = result.response.pressure
     worn = result.state.wear - before.contact.wear
-    loaded = pressure > 0.0
-    scale = np.zeros_like(pressure)
-    scale[loaded] = worn[loaded] / pressure[loaded]
-    if not scale.any():
-        return cycles.jacobian
-    sensitivity = pressure_sensitivity(model, stepper, step, result.start, result)
+    if not (worn[result.response.pressure > 0.0] > 0.0).any():
+        return cycles
+    response = step_response(model, stepper, step, result.start, result, worn)
+    loaded = response.dp_dgap != 0.0
+    sensitivity = response.dp_dgap[:, None] * response.moved
     total = cycles.jacobian if cycles.jacobian is not None else 0.0
-    return total + scale[:, None] * sensitivity
-
-
-def _least_gap(model, step, report, least):
-    """The least gap of each contact node over the cycle's steps so far."""
-    result = report.result
-    gap = model.node_to_plane.gap(result.displacement[model.contact_dofs], step.time, result.start)
-    return gap if least is None else np.minimum(least, gap)
+    jacobian = total + np.where(loaded, response.scale, 0.0)[:, None] * sensitivity
+    return replace(cycles, jacobian=jacobian, response=surrogate.stack(cycles.response, response))
 
 
 def _end_of_cycle(plan, model, cycles, after):
@@ -251,53 +244,52 @@ def _first_done(plan, model, cycles, after):
     if cycles.steady or plan.cycles.count - base < jumps.SHORTEST_JUMP + 1.0:
         return replace(after, cycles=reset(cycles, kind=PLAIN))  # the rest cycle by cycle
     start = cycles.cycle_start
-    cycles = replace(cycles, jump_gap=cycles.least_gap, jump_closing=None)
-    return _begin_jump(plan, cycles, after, base, start, rate, cycles.jacobian, cycles.jump)
+    model = surrogate.CycleModel(cycles.response, rate.wear, start.wear)
+    cycles = replace(cycles, jump_model=model, jump_jacobian=cycles.jacobian)
+    return _begin_jump(plan, cycles, after, base, start, rate, cycles.jump)
 
 
-def _entry_limit(cycles, jacobian=None):
-    """:func:`~fefric.solve.cycle_jumps.entry_limit` of the jump's gaps, the nodes that
-    wore in the cycle of ``jacobian`` left out."""
-    gap = cycles.jump_gap
-    worn = None if jacobian is None or gap is None else _worn(jacobian, len(gap))
-    return jumps.entry_limit(gap, cycles.jump_closing, worn)
-
-
-def _begin_jump(plan, cycles, after, base, start, rate, jacobian, h, shown=None):
-    """A jump of ``h`` cycles from the profile ``start`` (``base`` cycles), whose wear per
-    cycle is ``rate`` with Jacobian ``jacobian``: its second cycle starts from y_n + h k1
-    (:meth:`CyclePlan.before_step`). Until then the state holds the profile ``shown``, one
-    the run represents (default: the state's own)."""
-    proposal = h
-    h = min(h, max(_entry_limit(cycles, jacobian), jumps.SHORTEST_JUMP))
+def _begin_jump(plan, cycles, after, base, start, rate, h, shown=None, retry=False):
+    """A jump of ``h`` cycles from the profile ``start`` (``base`` cycles): its second
+    cycle starts from ỹ(h), the solution of dy/dn = F̃(y) of the jump's model, whose wear
+    per cycle at its origin is ``rate`` (:meth:`CyclePlan.before_step`). Until then the
+    state holds the profile ``shown``, one the run represents (default: the state's
+    own). ``retry``: the jump again, shorter (the contact state it began with is kept)."""
     # whole cycles: the jumps and the computed cycles meet the count exactly
     h = min(float(max(math.floor(h), jumps.SHORTEST_JUMP)), plan.cycles.count - base)
-    k1 = replace(rate, wear=jumps.stage_one(rate.wear, jacobian, h))
-    middle = start.plus(k1, h)
+    wear, _ = surrogate.integrate(cycles.jump_model, start.wear, h, _inner(plan, start, rate, h))
+    middle = replace(start.plus(rate, h), wear=wear)
     contact = after.contact if shown is None else with_profile(after.contact, shown, plan.spacing)
+    if not retry:  # the contact state the jump's second cycle starts from, but its profile
+        cycles = replace(cycles, jump_contact=contact)
     cycles = replace(
         cycles,
         kind=SECOND,
         jump=h,
-        jump_proposal=proposal,
         jump_base=base,
         jump_start=start,
         jump_rate=rate,
-        jump_jacobian=jacobian,
         jump_middle=middle,
         jacobian=None,
+        response=None,
     )
     return replace(after, contact=contact, cycles=cycles)
 
 
+def _inner(plan, start, rate, h):
+    """The tolerance (absolute) of a jump's integrations of F̃: a share of the jump's."""
+    scale = np.max(np.abs(start.wear), initial=0.0) + h * np.max(np.abs(rate.wear), initial=0.0)
+    return INNER_SHARE * plan.cycles.tolerance * max(scale, 1e-300)
+
+
 def _second_done(plan, model, cycles, after, steady=False):
     """The end of a jump's second cycle: the jump accepted (and the next one begun from
-    its end, its first stage the second cycle's wear carried to it by the Jacobian), tried
-    again shorter, or (too short to be worth it) its first cycle kept as a computed one."""
+    its end, with the second cycle's response as its F̃), tried again shorter, or (too
+    short to be worth it) its first cycle kept as a computed one."""
     h, start, rate_one = cycles.jump, cycles.jump_start, cycles.jump_rate
     rate_two = profile_of(after.contact).minus(cycles.cycle_start)
     areas = model.node_to_plane.areas
-    new, error, errors, entering = _second_stage(cycles, rate_two)
+    new, error = _second_stage(plan, cycles, rate_two)
     reference = plan.reference_depth(new, cycles.jump_base + h, rate_one, rate_two, areas)
     relative = error / reference
     tolerance = plan.cycles.tolerance
@@ -305,32 +297,32 @@ def _second_done(plan, model, cycles, after, steady=False):
     if relative <= tolerance:
         after = replace(after, wear_volume=profile_volume(new, areas, plan.spacing))
         base = cycles.jump_base + h
-        cycles = replace(cycles, represented=base, wait_next=1, steady=steady, entry_retry=False)
+        cycles = replace(cycles, represented=base, wait_next=1, steady=steady)
         if steady or plan.cycles.count - base < jumps.SHORTEST_JUMP:  # done, or cycle by cycle
             contact = with_profile(after.contact, new, plan.spacing)
             return replace(after, contact=contact, cycles=reset(cycles, kind=PLAIN))
-        # the gaps at y_n + h k1 and their closing over the jump predict the next entry
-        closing = (cycles.jump_gap - cycles.least_gap) / h
-        cycles = replace(cycles, jump_gap=cycles.least_gap, jump_closing=closing)
-        carried = rate_two.wear + cycles.jacobian @ (new.wear - cycles.jump_middle.wear)
-        rate = replace(rate_two, wear=carried)
-        # a jump an entry shortened grows from the one its error asked for
-        largest = jumps.GROW * max(h, cycles.jump_proposal)
-        following = jumps.next_jump(h, relative, tolerance, largest=largest)
-        jacobian = cycles.jacobian
-        return _begin_jump(plan, cycles, after, base, new, rate, jacobian, following, new)
+        following = jumps.next_jump(h, relative, tolerance)
+        model = _end_model(cycles, rate_two)
+        cycles = replace(cycles, jump_model=model, jump_jacobian=cycles.jacobian)
+        return _begin_jump(plan, cycles, after, base, new, rate_two, following, new)
     shorter = jumps.next_jump(h, relative, tolerance)
-    entry, at_entry = _entry_limit(cycles), False
-    if entering.any() and np.isfinite(entry) and not cycles.entry_retry:
-        smooth = np.max(np.abs(errors[~entering]), initial=0.0) / reference
-        if smooth <= tolerance:  # only the nodes that entered the contact erred: end at them
-            shorter, at_entry = max(shorter, min(jumps.SHRINK_ENTRY * h, entry)), True
+    kept = start.plus(_rate_at(cycles, start))  # a cycle from y_n, as F̃ gives it
+    # the contact state the jump began with, not the rejected cycle's (the same point of
+    # the cycle, on another profile; its friction's memory), at the time and angle
+    # reached; the next step starts from the rejected cycle's displacement, moved by the
+    # gap offsets' change since it was solved (StepSolver._predict)
+    memory, reached = cycles.jump_contact, after.contact
+    contact = replace(
+        memory,
+        time=reached.time,
+        angle=reached.angle,
+        offset_increment=reached.offset_increment + memory.gap_offset - reached.gap_offset,
+    )
+    after = replace(after, contact=contact)
     if shorter >= jumps.SHORTEST_JUMP:
-        jacobian = cycles.jump_jacobian
-        base, kept = cycles.jump_base, start.plus(rate_one)  # the first cycle, as computed
-        cycles = replace(cycles, represented=base + 1.0, entry_retry=at_entry)
-        return _begin_jump(plan, cycles, after, base, start, rate_one, jacobian, shorter, kept)
-    kept = start.plus(rate_one)  # the first cycle, as it was computed
+        base = cycles.jump_base
+        cycles = replace(cycles, represented=base + 1.0)
+        return _begin_jump(plan, cycles, after, base, start, rate_one, shorter, kept, True)
     contact = with_profile(after.contact, kept, plan.spacing)
     wait = cycles.wait_next
     fallen = reset(
@@ -344,24 +336,30 @@ def _second_done(plan, model, cycles, after, steady=False):
     return replace(after, contact=contact, cycles=fallen)
 
 
-def _second_stage(cycles, rate_two):
-    """(y_{n+1}, its estimated error, ∞-norm) of a jump whose second cycle wore
-    ``rate_two``: ROS2 on the block's wear; Heun's rule on the dissipation and the
-    counterface's wear, whose error is (h/2)(F2 − F1)."""
+def _rate_at(cycles, profile):
+    """The jump's F̃ at ``profile`` (its wear; the rest as F(y₀)): F(y_n) itself where
+    y_n is the profile of the cycle computed."""
+    rate = surrogate.wear_rate(cycles.jump_model, profile.wear)[0]
+    return replace(cycles.jump_rate, wear=rate)
+
+
+def _end_model(cycles, rate_two):
+    """F̃ of the jump's second cycle, computed from ỹ(h)."""
+    return surrogate.CycleModel(cycles.response, rate_two.wear, cycles.jump_middle.wear)
+
+
+def _second_stage(plan, cycles, rate_two):
+    """(y_{n+1}, its estimated error, ∞-norm) of a jump whose second cycle, from ỹ(h),
+    wore ``rate_two``: ỹ(h) corrected by the defect of the jump's F̃ there
+    (:func:`~fefric.solve.cycle_jumps.corrected_jump`); Heun's rule on the dissipation and
+    the counterface's wear, whose error is (h/2)(F2 − F1)."""
     h, start, rate_one = cycles.jump, cycles.jump_start, cycles.jump_rate
-    wear, raw = jumps.stage_two(start.wear, rate_one.wear, rate_two.wear, cycles.jump_jacobian, h)
-    error = jumps.filtered_error(raw, cycles.jacobian, h)
-    worn_one, worn_two = _worn(cycles.jump_jacobian, len(wear)), _worn(cycles.jacobian, len(wear))
-    changed = worn_one != worn_two
-    error[changed] = raw[changed]  # the linear relaxation does not hold across a status change
+    middle = cycles.jump_middle
+    predicted = _rate_at(cycles, middle).wear
+    wear, raw = jumps.corrected_jump(middle.wear, rate_two.wear, predicted, cycles.jacobian, h)
     new = replace(start.plus(rate_one.plus(rate_two), 0.5 * h), wear=wear)
     grid_error = 0.5 * h * _largest(rate_two.plus(rate_one, -1.0).depth)
-    return new, max(np.max(np.abs(error), initial=0.0), grid_error), error, worn_two & ~worn_one
-
-
-def _worn(jacobian, size):
-    """The nodes (of ``size``) a cycle's Jacobian holds: those that wore in it."""
-    return np.zeros(size, bool) if jacobian is None else np.diag(jacobian) != 0.0
+    return new, max(np.max(np.abs(raw), initial=0.0), grid_error)
 
 
 def _copy(values):

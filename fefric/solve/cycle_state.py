@@ -12,6 +12,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..contact.counterface import combine, gap_offset
+from ..contact.nodes import ContactState
+from .wear_surrogate import CycleModel, CycleResponse
 
 __all__ = [
     "PLAIN",
@@ -68,12 +70,14 @@ class CycleState:
     ``last_error``: the jump the last second cycle tried and its estimated error (for the
     history). ``cycle_start``: the profile at the start of the current computed cycle;
     ``jacobian``: Σ diag(Δw/p) ∂p/∂o over its steps so far (jump cycles only). The jump in
-    progress: from ``jump_start`` y_n (``jump_base`` cycles), its wear per cycle
-    ``jump_rate`` F(y_n) and Jacobian ``jump_jacobian`` A, the second cycle from
-    ``jump_middle`` y_n + h k1. Where the contact spreads: ``least_gap``, each node's least
-    gap over the current cycle's steps so far; ``jump_gap`` that of a cycle at y_n and
-    ``jump_closing`` its decrease per cycle, which predict when an open node will touch;
-    ``jump_proposal``, the jump the error asked for before such an entry shortened it.
+    progress: from ``jump_start`` y_n (``jump_base`` cycles), the wear per cycle
+    ``jump_rate`` F(y₀) of the cycle computed at y₀ (y_n itself, or the last jump's
+    ỹ(h)), whose steps linearized give ``jump_model`` F̃ and the Jacobian
+    ``jump_jacobian`` A; the second cycle from ``jump_middle`` ỹ(h), the solution of
+    dy/dn = F̃(y). ``jump_contact``: the contact state the jump began with, which a retry
+    and a fall-back start from (the rejected cycle's friction memory belongs to another
+    profile). ``response``: the current cycle's steps linearized so far (jump cycles
+    only).
     """
 
     represented: float = 0.0
@@ -93,12 +97,10 @@ class CycleState:
     jump_start: Profile | None = None
     jump_rate: Profile | None = None
     jump_jacobian: np.ndarray | None = None
-    jump_middle: Profile | None = None  # y_n + h k1, the second cycle's start
-    least_gap: np.ndarray | None = None  # (nc,) the least gap of the current cycle's steps
-    jump_gap: np.ndarray | None = None  # (nc,) the least gap of a cycle at y_n
-    jump_closing: np.ndarray | None = None  # (nc,) its decrease per cycle (None: not known)
-    jump_proposal: float = 0.0  # the jump the error asked for, before an entry shortened it
-    entry_retry: bool = False  # the jump in progress is a rejected one's retry at an entry
+    jump_middle: Profile | None = None  # ỹ(h), the second cycle's start
+    response: CycleResponse | None = None  # the current cycle's steps linearized
+    jump_model: CycleModel | None = None  # F̃ of the cycle computed at y_n (or ỹ(h) before)
+    jump_contact: ContactState | None = None  # the contact state the jump started from
 
 
 def profile_of(contact):
@@ -146,8 +148,7 @@ def reset(cycles, **changes):
         "jump_rate": None,
         "jump_jacobian": None,
         "jump_middle": None,
-        "jump_gap": None,
-        "jump_closing": None,
-        "entry_retry": False,
+        "jump_model": None,
+        "jump_contact": None,
     }
-    return replace(cycles, jacobian=None, **cleared, **changes)
+    return replace(cycles, jacobian=None, response=None, **cleared, **changes)

@@ -18,14 +18,26 @@ load a uniform offset only moves the block (S 1 = 0); under a held one it unload
 import numpy as np
 
 from .equilibrium import ContactAtStep
+from .wear_surrogate import StepResponse
 
-__all__ = ["pressure_sensitivity"]
+__all__ = ["pressure_sensitivity", "step_response"]
 
 
 def pressure_sensitivity(model, stepper, step, start, result):
     """S = ∂p/∂o (nc, nc) at the converged ``result`` of ``step`` (a
     :class:`~fefric.solve.stepping.StepResult`), whose last (sub-)step started from the
     committed contact state ``start``."""
+    response = step_response(model, stepper, step, start, result, np.zeros(len(start.wear)))
+    return response.dp_dgap[:, None] * response.moved
+
+
+def step_response(model, stepper, step, start, result, worn):
+    """The :class:`~fefric.solve.wear_surrogate.StepResponse` of the converged ``result``
+    that wore ``worn`` (nc,): its pressures and gaps, G, the gaps' answer M to the offsets
+    (S = G M) and Φ to a pressure at each open node, at the tangent of the step, and
+    c = Δw/p. An open node that touches slides as the nearest loaded node does: its wear
+    per pressure is that node's, and its force per pressure A_j (n − R_Tᵀ T/p) has that
+    node's friction, T/p."""
     mode_system = model.system_for(step.modes)
     system, path = mode_system.system, mode_system.path
     displacement, _ = stepper.split(step.modes, step.values)
@@ -37,13 +49,48 @@ def pressure_sensitivity(model, stepper, step, start, result):
     normal = node_to_plane.plane.normal
     dp_dgap = linearization.dpressure_du @ normal  # G
     nc, dim = uc.shape
-    loaded = np.flatnonzero(dp_dgap)
-    forces = np.zeros((nc, dim, len(loaded)))
-    forces[loaded, :, np.arange(len(loaded))] = blocks[loaded] @ normal  # K_j n at node j
-    sensitivity = np.zeros((nc, nc))
-    if len(loaded):
-        answer = path.contact_compliance(blocks, forces)  # J⁻¹ P K N for the loaded j
-        moved = -np.einsum("idk,d->ik", answer, normal)  # −n·δu_i per unit offset at j
-        moved[loaded, np.arange(len(loaded))] += 1.0
-        sensitivity[:, loaded] = dp_dgap[:, None] * moved
-    return sensitivity
+    loaded = dp_dgap != 0.0
+    held, opened = np.flatnonzero(loaded), np.flatnonzero(~loaded)
+    pressure = result.response.pressure
+    near = _nearest_pressed(node_to_plane.coordinates, pressure)
+    scale = np.zeros(nc)
+    scale[near >= 0] = worn[near[near >= 0]] / pressure[near[near >= 0]]
+    friction = np.zeros((nc, dim))  # R_Tᵀ T/p of the nearest pressed node
+    pressed = near[opened] >= 0
+    source = near[opened][pressed]
+    tangents = node_to_plane.plane.tangents_at(step.angle)
+    friction[opened[pressed]] = (
+        result.response.traction[source] / pressure[source, None]
+    ) @ tangents
+    forces = np.zeros((nc, dim, nc))
+    forces[held, :, np.arange(len(held))] = blocks[held] @ normal  # K_j n: an offset
+    columns = len(held) + np.arange(len(opened))
+    areas = node_to_plane.areas[opened, None]
+    forces[opened, :, columns] = areas * (normal - friction[opened])  # A_j (n − R_Tᵀ T/p)
+    answer = np.einsum("idk,d->ik", path.contact_compliance(blocks, forces), normal)
+    moved = np.eye(nc)
+    moved[:, held] -= answer[:, : len(held)]  # −n·δu_i per unit offset at a loaded j
+    gap = node_to_plane.gap(result.displacement[model.contact_dofs], step.time, start)
+    return StepResponse(
+        pressure=pressure.copy(),
+        gap=gap,
+        dp_dgap=dp_dgap,
+        moved=moved,
+        entering=opened,
+        push=answer[:, len(held) :],  # n·δu_i per unit pressure at an open j
+        scale=scale,
+        penalty=float(node_to_plane.penalty_normal),
+    )
+
+
+def _nearest_pressed(coordinates, pressure):
+    """For each node, itself if it carries pressure, else the nearest node that does
+    (−1 where none does)."""
+    pressed = np.flatnonzero(pressure > 0.0)
+    near = np.arange(len(pressure))
+    if not len(pressed):
+        return np.full(len(pressure), -1)
+    free = np.flatnonzero(pressure <= 0.0)
+    distance = np.linalg.norm(coordinates[free, None, :] - coordinates[pressed][None], axis=-1)
+    near[free] = pressed[np.argmin(distance, axis=1)]
+    return near
