@@ -203,3 +203,19 @@ def test_jumps_cross_the_contacts_entries_with_the_tolerance_met(out_dir):
             computed = (summary.steps - 3) / 8
             assert computed < entered
     assert errors[1e-4] < errors[1e-2] / 3
+
+
+def test_rejected_jumps_leave_the_run_of_every_cycle(out_dir):
+    """At a tolerance no jump of the first 8 cycles meets, every jump is rejected and its
+    first cycle kept: the run is then the one that computes every cycle, to 1e-12 (a
+    rejected jump restarts from the state it began with, not from its second cycle's,
+    whose friction belongs to another profile: from there, 5.8e-4 apart)."""
+    every = out_dir / "every"
+    run_scene(_flattening_cylinder({}, count=8), every, write=False)
+    exact = read_checkpoint(every)[0]["contact.wear"]
+    jumping = out_dir / "jumping"
+    run_scene(_flattening_cylinder({"tolerance": 1e-4}, count=8), jumping, write=False)
+    errors = read_history(jumping)["jump_error"]
+    assert np.all(errors[errors > 0.0] > 1e-4)  # every jump tried was rejected
+    wear = read_checkpoint(jumping)[0]["contact.wear"]
+    assert np.max(np.abs(wear - exact)) <= 1e-12 * np.max(exact)

@@ -150,7 +150,7 @@ class CyclePlan:
 
     def before_step(self, state, step):
         """The state a step starts from: at the start of a jump's second cycle, with the
-        trial profile y_n + h k1 (until then the state holds a profile the run stands for,
+        trial profile ỹ(h) (until then the state holds a profile the run stands for,
         which its history row and checkpoint show)."""
         cycles = state.cycles
         second_begins = cycles is not None and cycles.kind == SECOND and not cycles.phase
@@ -236,7 +236,7 @@ def _end_of_cycle(plan, model, cycles, after):
 
 def _first_done(plan, model, cycles, after):
     """The end of a jump's first cycle, computed from y_n: with F(y_n) and its Jacobian
-    known, the second cycle is computed from y_n + h k1 (or, too near the count, the
+    known, the second cycle is computed from ỹ(h) (or, too near the count, the
     cycle is kept as a computed cycle)."""
     rate = profile_of(after.contact).minus(cycles.cycle_start)
     base = cycles.represented
@@ -254,14 +254,14 @@ def _begin_jump(plan, cycles, after, base, start, rate, h, shown=None, retry=Fal
     cycle starts from ỹ(h), the solution of dy/dn = F̃(y) of the jump's model, whose wear
     per cycle at its origin is ``rate`` (:meth:`CyclePlan.before_step`). Until then the
     state holds the profile ``shown``, one the run represents (default: the state's
-    own). ``retry``: the jump again, shorter (the contact state it began with is kept)."""
+    own). ``retry``: the jump again, shorter (the state it began with is kept)."""
     # whole cycles: the jumps and the computed cycles meet the count exactly
     h = min(float(max(math.floor(h), jumps.SHORTEST_JUMP)), plan.cycles.count - base)
     wear, _ = surrogate.integrate(cycles.jump_model, start.wear, h, _inner(plan, start, rate, h))
     middle = replace(start.plus(rate, h), wear=wear)
     contact = after.contact if shown is None else with_profile(after.contact, shown, plan.spacing)
-    if not retry:  # the contact state the jump's second cycle starts from, but its profile
-        cycles = replace(cycles, jump_contact=contact)
+    if not retry:  # the state the jump's second cycle starts from, but its profile
+        cycles = replace(cycles, jump_contact=contact, jump_displacement=after.displacement)
     cycles = replace(
         cycles,
         kind=SECOND,
@@ -307,18 +307,12 @@ def _second_done(plan, model, cycles, after, steady=False):
         return _begin_jump(plan, cycles, after, base, new, rate_two, following, new)
     shorter = jumps.next_jump(h, relative, tolerance)
     kept = start.plus(_rate_at(cycles, start))  # a cycle from y_n, as F̃ gives it
-    # the contact state the jump began with, not the rejected cycle's (the same point of
-    # the cycle, on another profile; its friction's memory), at the time and angle
-    # reached; the next step starts from the rejected cycle's displacement, moved by the
-    # gap offsets' change since it was solved (StepSolver._predict)
-    memory, reached = cycles.jump_contact, after.contact
-    contact = replace(
-        memory,
-        time=reached.time,
-        angle=reached.angle,
-        offset_increment=reached.offset_increment + memory.gap_offset - reached.gap_offset,
-    )
-    after = replace(after, contact=contact)
+    # the march state the jump began with, not the rejected cycle's (the same point of
+    # the cycle, on another profile, with its friction's memory), at the time and angle
+    # reached
+    memory = cycles.jump_contact
+    contact = replace(memory, time=after.contact.time, angle=after.contact.angle)
+    after = replace(after, contact=contact, displacement=cycles.jump_displacement)
     if shorter >= jumps.SHORTEST_JUMP:
         base = cycles.jump_base
         cycles = replace(cycles, represented=base + 1.0)

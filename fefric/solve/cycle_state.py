@@ -28,7 +28,7 @@ __all__ = [
 ]
 
 #: the kinds of computed cycle: a cycle of its own (it counts once, or for a fixed factor),
-#: the first of a jump (the wear per cycle at y_n), the second (at y_n + h k1)
+#: the first of a jump (the wear per cycle at y_n), the second (at the jump's end ỹ(h))
 PLAIN, FIRST, SECOND = 0, 1, 2
 
 
@@ -74,10 +74,10 @@ class CycleState:
     ``jump_rate`` F(y₀) of the cycle computed at y₀ (y_n itself, or the last jump's
     ỹ(h)), whose steps linearized give ``jump_model`` F̃ and the Jacobian
     ``jump_jacobian`` A; the second cycle from ``jump_middle`` ỹ(h), the solution of
-    dy/dn = F̃(y). ``jump_contact``: the contact state the jump began with, which a retry
-    and a fall-back start from (the rejected cycle's friction memory belongs to another
-    profile). ``response``: the current cycle's steps linearized so far (jump cycles
-    only).
+    dy/dn = F̃(y). ``jump_contact`` and ``jump_displacement``: the contact state
+    and the displacement the jump began with, which a retry and a fall-back start from
+    (the rejected cycle's friction memory belongs to another profile). ``response``: the
+    current cycle's steps linearized so far (jump cycles only).
     """
 
     represented: float = 0.0
@@ -101,6 +101,7 @@ class CycleState:
     response: CycleResponse | None = None  # the current cycle's steps linearized
     jump_model: CycleModel | None = None  # F̃ of the cycle computed at y_n (or ỹ(h) before)
     jump_contact: ContactState | None = None  # the contact state the jump started from
+    jump_displacement: np.ndarray | None = None  # (ndof,) and the displacement
 
 
 def profile_of(contact):
@@ -150,5 +151,6 @@ def reset(cycles, **changes):
         "jump_middle": None,
         "jump_model": None,
         "jump_contact": None,
+        "jump_displacement": None,
     }
     return replace(cycles, jacobian=None, response=None, **cleared, **changes)
