@@ -64,7 +64,7 @@ def _represented(model, scene, state, report):
 
 def _jump(model, scene, state, report):
     """The jump a row belongs to: h on the steps of a jump's second cycle (computed from
-    the trial profile y_n + h k1) and at its end; 0 elsewhere."""
+    the jump's end ỹ(h)) and at its end; 0 elsewhere."""
     cycles = state.cycles
     return cycles.jump if cycles.kind == SECOND and cycles.phase > 0 else cycles.last_jump
 

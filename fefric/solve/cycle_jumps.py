@@ -82,7 +82,7 @@ def _solve(jacobian, h, rhs):
 
 
 def stage_one(rate, jacobian, h):
-    """k1 = (I − γ h A)⁻¹ F(y_n): the second cycle is computed from y_n + h k1.
+    """k1 = (I − γ h A)⁻¹ f(z): the second stage is evaluated at z + h k1.
 
     >>> k1 = stage_one(np.array([1.0]), np.array([[-1.0]]), 2.0)
     >>> bool(np.isclose(k1[0], 1.0 / (1.0 + 2.0 * GAMMA)))
@@ -92,7 +92,7 @@ def stage_one(rate, jacobian, h):
 
 
 def stage_two(start, rate_one, rate_two, jacobian, h):
-    """(y_{n+1}, the raw error estimate (h/2)(k1 + k2)) from y_n, F(y_n), F(y_n + h k1).
+    """(z_{n+1}, the raw error estimate (h/2)(k1 + k2)) from z, f(z), f(z + h k1).
 
     A linear equation y' = λ y is integrated with ROS2's stability function R(hλ):
 
