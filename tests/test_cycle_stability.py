@@ -8,6 +8,7 @@ import numpy as np
 from test_cycles import block
 
 from fefric.solve import cycle_jumps as jumps
+from fefric.solve import wear_surrogate as surrogate
 from fefric.solve.cycle_state import SECOND, profile_of, with_profile
 from fefric.solve.march import advance, initial_state
 from fefric.solve.model import build_model
@@ -35,7 +36,8 @@ class _Run:
         """The press and the first cycle: the wear Jacobian A of that cycle."""
         while not (self.state.cycles.kind == SECOND and self.state.cycles.phase == 0):
             self.step()
-        return self.state.cycles.jump_jacobian
+        model = self.state.cycles.jump_model
+        return surrogate.wear_rate(model, model.origin)[1]
 
     def cycle(self):
         """One computed cycle: its wear per cycle F and the pressures of its last step."""

@@ -245,7 +245,7 @@ def _first_done(plan, model, cycles, after):
         return replace(after, cycles=reset(cycles, kind=PLAIN))  # the rest cycle by cycle
     start = cycles.cycle_start
     model = surrogate.CycleModel(cycles.response, rate.wear, start.wear)
-    cycles = replace(cycles, jump_model=model, jump_jacobian=cycles.jacobian)
+    cycles = replace(cycles, jump_model=model)
     return _begin_jump(plan, cycles, after, base, start, rate, cycles.jump)
 
 
@@ -303,7 +303,7 @@ def _second_done(plan, model, cycles, after, steady=False):
             return replace(after, contact=contact, cycles=reset(cycles, kind=PLAIN))
         following = jumps.next_jump(h, relative, tolerance)
         model = _end_model(cycles, rate_two)
-        cycles = replace(cycles, jump_model=model, jump_jacobian=cycles.jacobian)
+        cycles = replace(cycles, jump_model=model)
         return _begin_jump(plan, cycles, after, base, new, rate_two, following, new)
     shorter = jumps.next_jump(h, relative, tolerance)
     kept = start.plus(_rate_at(cycles, start))  # a cycle from y_n, as F̃ gives it

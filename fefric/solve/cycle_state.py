@@ -72,8 +72,8 @@ class CycleState:
     ``jacobian``: Σ diag(Δw/p) ∂p/∂o over its steps so far (jump cycles only). The jump in
     progress: from ``jump_start`` y_n (``jump_base`` cycles), the wear per cycle
     ``jump_rate`` F(y₀) of the cycle computed at y₀ (y_n itself, or the last jump's
-    ỹ(h)), whose steps linearized give ``jump_model`` F̃ and the Jacobian
-    ``jump_jacobian`` A; the second cycle from ``jump_middle`` ỹ(h), the solution of
+    ỹ(h)), whose steps linearized give ``jump_model`` F̃ (its Jacobian there
+    is the cycle's A); the second cycle from ``jump_middle`` ỹ(h), the solution of
     dy/dn = F̃(y). ``jump_contact`` and ``jump_displacement``: the contact state
     and the displacement the jump began with, which a retry and a fall-back start from
     (the rejected cycle's friction memory belongs to another profile). ``response``: the
@@ -96,7 +96,6 @@ class CycleState:
     jump_base: float = 0.0  # the cycles y_n represents
     jump_start: Profile | None = None
     jump_rate: Profile | None = None
-    jump_jacobian: np.ndarray | None = None
     jump_middle: Profile | None = None  # ỹ(h), the second cycle's start
     response: CycleResponse | None = None  # the current cycle's steps linearized
     jump_model: CycleModel | None = None  # F̃ of the cycle computed at y_n (or ỹ(h) before)
@@ -147,7 +146,6 @@ def reset(cycles, **changes):
     cleared = {
         "jump_start": None,
         "jump_rate": None,
-        "jump_jacobian": None,
         "jump_middle": None,
         "jump_model": None,
         "jump_contact": None,
