@@ -333,7 +333,7 @@ def _second_done(plan, model, cycles, after, steady=False):
 def _rate_at(cycles, profile):
     """The jump's F̃ at ``profile`` (its wear; the rest as F(y₀)): F(y_n) itself where
     y_n is the profile of the cycle computed."""
-    rate = surrogate.wear_rate(cycles.jump_model, profile.wear)[0]
+    rate = surrogate.wear_rate(cycles.jump_model, profile.wear, jacobian=False)[0]
     return replace(cycles.jump_rate, wear=rate)
 
 

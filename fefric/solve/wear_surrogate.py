@@ -104,8 +104,9 @@ def _entering(push, eps, free_gap, b):
     return np.linalg.solve(np.eye(len(b)) + eps * push[b], -eps * free_gap[b])
 
 
-def _step_pressure(cycle, s, delta, guess):
-    """(p(δ) (nc,), ∂p/∂δ (nc, nc), the open nodes that touch) of step ``s`` of ``cycle``."""
+def _step_pressure(cycle, s, delta, guess, derivatives=True):
+    """(p(δ) (nc,), ∂p/∂δ (nc, nc; None without ``derivatives``), the open nodes that
+    touch) of step ``s`` of ``cycle``."""
     moved, eps, dp_dgap = cycle.moved[s], cycle.penalty[s], cycle.dp_dgap[s]
     opened = cycle.entering[s]
     opened = opened[opened >= 0]
@@ -135,6 +136,10 @@ def _step_pressure(cycle, s, delta, guess):
     holds = loaded & (trial > 0.0)  # a loaded node whose pressure would fall below 0: 0
     pressure = np.where(holds, trial, 0.0)
     pressure[b] = pressure_b
+    switched = np.zeros(len(delta), bool)
+    switched[b] = True
+    if not derivatives:
+        return pressure, None, switched
     # ∂/∂δ at the set B: dp_B = −(I + ε Φ_BB)⁻¹ ε M_B, dg = M + Φ_:B dp_B
     dgap = moved.copy()
     derivative = np.zeros((len(delta), len(delta)))
@@ -143,29 +148,29 @@ def _step_pressure(cycle, s, delta, guess):
         derivative[b] = np.linalg.solve(matrix, -eps * moved[b])
         dgap += push[:, touching] @ derivative[b]
     derivative[holds] = dp_dgap[holds, None] * dgap[holds]
-    switched = np.zeros(len(delta), bool)
-    switched[b] = True
     return pressure, derivative, switched
 
 
-def wear_rate(model, y, guess=None):
-    """(F̃(y) (nc,), ∂F̃/∂y (nc, nc), the set B of each step (s, nc)) of the CycleModel
-    ``model`` at the profile ``y`` (``guess``: the sets to start from)."""
+def wear_rate(model, y, guess=None, jacobian=True):
+    """(F̃(y) (nc,), ∂F̃/∂y (nc, nc; None if not ``jacobian``), the set B of each step
+    (s, nc)) of the CycleModel ``model`` at the profile ``y`` (``guess``: the sets to
+    start from)."""
     delta = np.asarray(y, dtype=float) - model.origin
     rate = np.array(model.rate, dtype=float)
-    jacobian = np.zeros((len(delta), len(delta)))
+    derivative = np.zeros((len(delta), len(delta))) if jacobian else None
     cycle = model.response
     if cycle is None:
-        return rate, jacobian, guess
+        return rate, derivative, guess
     steps = len(cycle.penalty)
     guess = np.zeros((steps, len(delta)), bool) if guess is None else guess
     switched = np.zeros_like(guess)
     for s in range(steps):
-        pressure, derivative, switched[s] = _step_pressure(cycle, s, delta, guess[s])
+        pressure, step_derivative, switched[s] = _step_pressure(cycle, s, delta, guess[s], jacobian)
         c = cycle.scale[s]
         rate += c * (pressure - cycle.pressure[s])
-        jacobian += c[:, None] * derivative
-    return rate, jacobian, switched
+        if jacobian:
+            derivative += c[:, None] * step_derivative
+    return rate, derivative, switched
 
 
 def integrate(model, start, h, tolerance):
@@ -179,7 +184,7 @@ def integrate(model, start, h, tolerance):
         dt = min(dt, h - done)
         rate, jacobian, sets = wear_rate(model, y, sets)
         k1 = jumps.stage_one(rate, jacobian, dt)
-        rate_two, _, _ = wear_rate(model, y + dt * k1, sets)
+        rate_two, _, _ = wear_rate(model, y + dt * k1, sets, jacobian=False)
         new, raw = jumps.stage_two(y, rate, rate_two, jacobian, dt)
         error = float(np.max(np.abs(jumps.filtered_error(raw, jacobian, dt)), initial=0.0))
         steps += 1
