@@ -180,7 +180,6 @@ class CyclePlan:
                 # the profile a jump's cycle starts from (a plain cycle needs none)
                 cycle_start=None if cycles.kind == PLAIN else profile_of(before.contact),
                 cycle_offset=_copy(before.contact.gap_offset),  # None without wear
-                jacobian=None,
                 response=None,
                 last_jump=0.0,
                 last_error=0.0,
@@ -196,18 +195,15 @@ class CyclePlan:
 
 
 def _accumulate(model, stepper, before, step, report, cycles):
-    """``cycles`` with this step in the cycle's Jacobian Σ diag(Δw/p) ∂p/∂o and in its
-    piecewise-linear response (:mod:`fefric.solve.wear_surrogate`)."""
+    """``cycles`` with this step in the cycle's piecewise-linear response
+    (:mod:`fefric.solve.wear_surrogate`; its Jacobian at the cycle's profile is A =
+    Σ diag(Δw/p) ∂p/∂o)."""
     result = report.result
     worn = result.state.wear - before.contact.wear
     if not (worn[result.response.pressure > 0.0] > 0.0).any():
         return cycles
     response = step_response(model, stepper, step, result.start, result, worn)
-    loaded = response.dp_dgap != 0.0
-    sensitivity = response.dp_dgap[:, None] * response.moved
-    total = cycles.jacobian if cycles.jacobian is not None else 0.0
-    jacobian = total + np.where(loaded, response.scale, 0.0)[:, None] * sensitivity
-    return replace(cycles, jacobian=jacobian, response=surrogate.stack(cycles.response, response))
+    return replace(cycles, response=surrogate.stack(cycles.response, response))
 
 
 def _end_of_cycle(plan, model, cycles, after):
@@ -227,7 +223,7 @@ def _end_of_cycle(plan, model, cycles, after):
             wait=waiting,
             kind=kind,
             steady=steady,
-        )  # its last_jump, last_error and jacobian were cleared when it started
+        )  # its last_jump, last_error and response were cleared when it started
         return replace(after, cycles=cycles)
     if cycles.kind == FIRST:
         return _first_done(plan, model, replace(cycles, steady=steady), after)
@@ -270,7 +266,6 @@ def _begin_jump(plan, cycles, after, base, start, rate, h, shown=None, retry=Fal
         jump_start=start,
         jump_rate=rate,
         jump_middle=middle,
-        jacobian=None,
         response=None,
     )
     return replace(after, contact=contact, cycles=cycles)
@@ -289,7 +284,8 @@ def _second_done(plan, model, cycles, after, steady=False):
     h, start, rate_one = cycles.jump, cycles.jump_start, cycles.jump_rate
     rate_two = profile_of(after.contact).minus(cycles.cycle_start)
     areas = model.node_to_plane.areas
-    new, error = _second_stage(plan, cycles, rate_two)
+    end_model = _end_model(cycles, rate_two)
+    new, error = _second_stage(plan, cycles, rate_two, end_model)
     reference = plan.reference_depth(new, cycles.jump_base + h, rate_one, rate_two, areas)
     relative = error / reference
     tolerance = plan.cycles.tolerance
@@ -302,8 +298,7 @@ def _second_done(plan, model, cycles, after, steady=False):
             contact = with_profile(after.contact, new, plan.spacing)
             return replace(after, contact=contact, cycles=reset(cycles, kind=PLAIN))
         following = jumps.next_jump(h, relative, tolerance)
-        model = _end_model(cycles, rate_two)
-        cycles = replace(cycles, jump_model=model)
+        cycles = replace(cycles, jump_model=end_model)
         return _begin_jump(plan, cycles, after, base, new, rate_two, following, new)
     shorter = jumps.next_jump(h, relative, tolerance)
     kept = start.plus(_rate_at(cycles, start))  # a cycle from y_n, as F̃ gives it
@@ -342,15 +337,17 @@ def _end_model(cycles, rate_two):
     return surrogate.CycleModel(cycles.response, rate_two.wear, cycles.jump_middle.wear)
 
 
-def _second_stage(plan, cycles, rate_two):
+def _second_stage(plan, cycles, rate_two, end_model):
     """(y_{n+1}, its estimated error, ∞-norm) of a jump whose second cycle, from ỹ(h),
-    wore ``rate_two``: ỹ(h) corrected by the defect of the jump's F̃ there
+    wore ``rate_two`` (its F̃ ``end_model``): ỹ(h) corrected by the defect of the jump's
+    F̃ there, relaxed by A₂, ``end_model``'s Jacobian at ỹ(h)
     (:func:`~fefric.solve.cycle_jumps.corrected_jump`); Heun's rule on the dissipation and
     the counterface's wear, whose error is (h/2)(F2 − F1)."""
     h, start, rate_one = cycles.jump, cycles.jump_start, cycles.jump_rate
     middle = cycles.jump_middle
     predicted = _rate_at(cycles, middle).wear
-    wear, raw = jumps.corrected_jump(middle.wear, rate_two.wear, predicted, cycles.jacobian, h)
+    jacobian = surrogate.wear_rate(end_model, end_model.origin)[1]
+    wear, raw = jumps.corrected_jump(middle.wear, rate_two.wear, predicted, jacobian, h)
     new = replace(start.plus(rate_one.plus(rate_two), 0.5 * h), wear=wear)
     grid_error = 0.5 * h * _largest(rate_two.plus(rate_one, -1.0).depth)
     return new, max(np.max(np.abs(raw), initial=0.0), grid_error)

@@ -68,8 +68,7 @@ class CycleState:
     ``kind`` (PLAIN, FIRST, SECOND). ``jump`` is the jump to try next, after ``wait``
     more plain cycles (``wait_next`` after the next fall-back). ``last_jump`` and
     ``last_error``: the jump the last second cycle tried and its estimated error (for the
-    history). ``cycle_start``: the profile at the start of the current computed cycle;
-    ``jacobian``: Σ diag(Δw/p) ∂p/∂o over its steps so far (jump cycles only). The jump in
+    history). ``cycle_start``: the profile at the start of the current computed cycle. The jump in
     progress: from ``jump_start`` y_n (``jump_base`` cycles), the wear per cycle
     ``jump_rate`` F(y₀) of the cycle computed at y₀ (y_n itself, or the last jump's
     ỹ(h)), whose steps linearized give ``jump_model`` F̃ (its Jacobian there
@@ -92,7 +91,6 @@ class CycleState:
     last_error: float = 0.0
     cycle_start: Profile | None = None
     cycle_offset: np.ndarray | None = None  # (nc,) the gap offset at the cycle's start
-    jacobian: np.ndarray | None = None
     jump_base: float = 0.0  # the cycles y_n represents
     jump_start: Profile | None = None
     jump_rate: Profile | None = None
@@ -151,4 +149,4 @@ def reset(cycles, **changes):
         "jump_contact": None,
         "jump_displacement": None,
     }
-    return replace(cycles, jacobian=None, response=None, **cleared, **changes)
+    return replace(cycles, response=None, **cleared, **changes)

@@ -97,11 +97,13 @@ def stack(cycle, step):
     return CycleResponse(**{name: np.concatenate([kept[name], rows[name]]) for name in rows})
 
 
-def _entering(push, eps, free_gap, b):
-    """p_B: (I + ε Φ_BB) p_B = −ε (g₀ + M δ)_B; ``b`` the nodes of B, ``push`` Φ_:B."""
-    if not len(b):
-        return np.zeros(0)
-    return np.linalg.solve(np.eye(len(b)) + eps * push[b], -eps * free_gap[b])
+def _touching(push, eps, free_gap, opened, touching):
+    """(B, I + ε Φ_BB, p_B of (I + ε Φ_BB) p_B = −ε (g₀ + M δ)_B) of the open nodes
+    ``opened`` that ``touching`` marks; ``push`` Φ of the open nodes."""
+    b = opened[touching]
+    matrix = np.eye(len(b)) + eps * push[b][:, touching]
+    pressure_b = np.linalg.solve(matrix, -eps * free_gap[b]) if len(b) else np.zeros(0)
+    return b, matrix, pressure_b
 
 
 def _step_pressure(cycle, s, delta, guess, derivatives=True):
@@ -118,8 +120,7 @@ def _step_pressure(cycle, s, delta, guess, derivatives=True):
     # few iterations or cycles; then by Murty's least-index principal pivoting (one node
     # at a time), which ends: I + ε Φ_BB is a compliance (a P-matrix)
     for iteration in range(MAX_SET_ITERATIONS):
-        b = opened[touching]
-        pressure_b = _entering(push[:, touching], eps, free_gap, b)
+        b, matrix, pressure_b = _touching(push, eps, free_gap, opened, touching)
         gap = free_gap[opened] + push[opened][:, touching] @ pressure_b
         violated = np.where(touching, 0.0, gap) < 0.0  # off B, g < 0
         violated[touching] = pressure_b < 0.0  # on B, p < 0
@@ -129,11 +130,13 @@ def _step_pressure(cycle, s, delta, guess, derivatives=True):
             touching ^= violated
         else:
             touching[np.argmax(violated)] ^= True
-    b = opened[touching]
-    pressure_b = _entering(push[:, touching], eps, free_gap, b)
+    else:  # the last set tried
+        b, matrix, pressure_b = _touching(push, eps, free_gap, opened, touching)
     gap = free_gap + push[:, touching] @ pressure_b
     trial = cycle.pressure[s] + dp_dgap * (gap - cycle.gap[s])
-    holds = loaded & (trial > 0.0)  # a loaded node whose pressure would fall below 0: 0
+    # a loaded node whose pressure would fall below 0 carries 0; one at 0, as the penalty
+    # law's, holds (fefric.contact.complementarity)
+    holds = loaded & (trial >= 0.0)
     pressure = np.where(holds, trial, 0.0)
     pressure[b] = pressure_b
     switched = np.zeros(len(delta), bool)
@@ -144,7 +147,6 @@ def _step_pressure(cycle, s, delta, guess, derivatives=True):
     dgap = moved.copy()
     derivative = np.zeros((len(delta), len(delta)))
     if len(b):
-        matrix = np.eye(len(b)) + eps * push[b][:, touching]
         derivative[b] = np.linalg.solve(matrix, -eps * moved[b])
         dgap += push[:, touching] @ derivative[b]
     derivative[holds] = dp_dgap[holds, None] * dgap[holds]
