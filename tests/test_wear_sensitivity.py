@@ -11,7 +11,7 @@ from fefric.solve.march import advance, initial_state
 from fefric.solve.model import build_model
 from fefric.solve.plan import scene_plan
 from fefric.solve.stepping import StepSolver
-from fefric.solve.wear_sensitivity import pressure_sensitivity
+from fefric.solve.wear_sensitivity import step_response
 
 FORCE = 0.02
 
@@ -33,6 +33,12 @@ def _scene(vertical, linear="auto"):
     }
     d["friction"] = {"limit": "elliptic", "c1": 0.4, "c2": 0.2, "theta": 0.3}
     return scene_from_dict(d)
+
+
+def pressure_sensitivity(model, stepper, step, start, result):
+    """S = G M of the step's response (the rows of the wear Jacobian A before Δw/p)."""
+    response = step_response(model, stepper, step, start, result, np.zeros(len(start.wear)))
+    return response.dp_dgap[:, None] * response.moved
 
 
 def _solved(scene):

@@ -13,6 +13,9 @@ K̄ + P K_c Pᵀ of the converged step, N = blockdiag(n)), and the pressures cha
 
 Nodes out of contact have G = 0 and K = 0: their rows and columns are zero. Under a dead
 load a uniform offset only moves the block (S 1 = 0); under a held one it unloads it.
+:func:`step_response` gives G and M = I − Nᵀ Pᵀ J⁻¹ P K N of a step (S = G M), with the
+open nodes' answer to a pressure, the piecewise-linear wear of
+:mod:`fefric.solve.wear_surrogate`.
 """
 
 import numpy as np
@@ -20,15 +23,7 @@ import numpy as np
 from .equilibrium import ContactAtStep
 from .wear_surrogate import StepResponse
 
-__all__ = ["pressure_sensitivity", "step_response"]
-
-
-def pressure_sensitivity(model, stepper, step, start, result):
-    """S = ∂p/∂o (nc, nc) at the converged ``result`` of ``step`` (a
-    :class:`~fefric.solve.stepping.StepResult`), whose last (sub-)step started from the
-    committed contact state ``start``."""
-    response = step_response(model, stepper, step, start, result, np.zeros(len(start.wear)))
-    return response.dp_dgap[:, None] * response.moved
+__all__ = ["step_response"]
 
 
 def step_response(model, stepper, step, start, result, worn):
@@ -53,8 +48,8 @@ def step_response(model, stepper, step, start, result, worn):
     held, opened = np.flatnonzero(loaded), np.flatnonzero(~loaded)
     pressure = result.response.pressure
     near = _nearest_pressed(node_to_plane.coordinates, pressure)
-    scale = np.zeros(nc)
-    scale[near >= 0] = worn[near[near >= 0]] / pressure[near[near >= 0]]
+    scale, has = np.zeros(nc), near >= 0
+    scale[has] = worn[near[has]] / pressure[near[has]]
     friction = np.zeros((nc, dim))  # R_Tᵀ T/p of the nearest pressed node
     pressed = near[opened] >= 0
     source = near[opened][pressed]
