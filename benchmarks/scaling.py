@@ -115,14 +115,11 @@ def child(series, cells, path):
         stats["factorizations"] += p.statistics().factorizations
         stats["krylov"] += p.statistics().krylov_iterations
     paths = sorted({p.name for p in spy.solvers})
-    # the path's own setup (the condensed path's factor and Schur complement, the sparse
-    # path's analysis and first factor) is built at the first step, after setup_seconds
-    path_setup = sum(
-        p.statistics().seconds.get(k, 0.0)
-        for p in spy.solvers
-        for k in ("factor", "schur", "setup")
-    )
-    setup = s.setup_seconds + path_setup
+    # setup_seconds runs to the start of the march, so it holds the first path's own
+    # setup (the condensed path's factor and Schur complement, the sparse path's
+    # analysis), made before step 1 (``fefric.run._begin``)
+    path_setup = sum(spy.solvers[0].statistics().seconds.get(k, 0.0) for k in ("factor", "schur", "setup"))
+    setup = s.setup_seconds
     del spy
     A, idx, _ = condensed_matrix(d)
     factor_mb = factor_memory(A, symmetric=True) / 2**20
@@ -147,7 +144,7 @@ def child(series, cells, path):
                 run_over_factor=None if factor is None else wall / factor,
                 setup_s=setup,
                 setup_over_factor=None if factor is None else setup / factor,
-                setup_without_path_s=s.setup_seconds,
+                setup_without_path_s=setup - path_setup,
                 newton_total=int(its.sum()),
                 newton_max=int(its.max()),
                 newton_mean=float(its.mean()),

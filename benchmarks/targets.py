@@ -98,10 +98,11 @@ def main(argv=None):
             float(np.mean(last["newton_iterations"])),
         )
     its = np.array(summary.newton_iterations)
-    # the path's factor and Schur complement are built at the first step, after the
-    # summary's setup_seconds (the model and the folder)
+    # the summary's setup_seconds runs to the start of the march: the model, the folder
+    # and the first path, whose factor and Schur complement are made before step 1
+    # (``fefric.run._begin``); path_setup is that path's part of it
     path_setup = sum(newton_timings.get(k, 0.0) for k in ("factor", "schur", "setup"))
-    setup = summary.setup_seconds + path_setup
+    setup = summary.setup_seconds
     result = {
         "backend": backend,
         "dofs": ndof,
@@ -110,7 +111,8 @@ def main(argv=None):
         "run_s": t_run,
         "setup_s": setup,
         "setup_over_factor": setup / t_factor,
-        "setup_without_path_s": summary.setup_seconds,
+        "setup_path_s": path_setup,
+        "setup_without_path_s": setup - path_setup,
         "jacobian_s": newton_timings.get("jacobian", float("nan")),
         "jacobian_over_factor": newton_timings.get("jacobian", float("nan")) / t_factor,
         "run_over_factor": t_run / t_factor,
