@@ -118,7 +118,9 @@ def child(series, cells, path):
     # setup_seconds runs to the start of the march, so it holds the first path's own
     # setup (the condensed path's factor and Schur complement, the sparse path's
     # analysis), made before step 1 (``fefric.run._begin``)
-    path_setup = sum(spy.solvers[0].statistics().seconds.get(k, 0.0) for k in ("factor", "schur", "setup"))
+    path_setup = sum(
+        spy.solvers[0].statistics().seconds.get(k, 0.0) for k in ("factor", "schur", "setup")
+    )
     setup = s.setup_seconds
     del spy
     A, idx, _ = condensed_matrix(d)

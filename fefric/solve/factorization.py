@@ -38,6 +38,7 @@ __all__ = [
     "Refactorization",
     "factor_cost",
     "factor_memory",
+    "factor_threads",
 ]
 
 BACKENDS = ("auto", "pardiso", "superlu")
@@ -86,6 +87,19 @@ def _cores():
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not Linux
         return os.cpu_count() or 1
+
+
+def factor_threads():
+    """The threads a factorization takes: ``MKL_NUM_THREADS``, else ``OMP_NUM_THREADS``
+    (MKL's order), else every processor this process may use; at most those. PARDISO
+    takes them (MKL's own rule), and so does a large dense LU of the contact Jacobian
+    (:mod:`fefric.solve.jacobian_bases`); a sweep's workers set them to 1."""
+    cores = _cores()
+    for name in ("MKL_NUM_THREADS", "OMP_NUM_THREADS"):
+        value = os.environ.get(name, "").strip()
+        if value.isdigit() and int(value) >= 1:
+            return min(int(value), cores)
+    return cores
 
 
 def _bound_mkl_threads():

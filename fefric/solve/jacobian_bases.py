@@ -12,16 +12,38 @@ between updating a kept factorization and factoring afresh: the contact rows
 factorization and of a solve.
 """
 
+import functools
+from contextlib import nullcontext
+
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
+from threadpoolctl import ThreadpoolController
 
-from .factorization import PardisoError, Refactorization
+from .factorization import PardisoError, Refactorization, factor_threads
 
-__all__ = ["DENSE_KEPT_BYTES", "DenseBase", "SparseBase", "dense_capacity"]
+__all__ = ["DENSE_KEPT_BYTES", "THREADED_ORDER", "DenseBase", "SparseBase", "dense_capacity"]
 
 #: the memory the kept dense factorizations of J may take together
 DENSE_KEPT_BYTES = 2.0 * 2**30
+#: a dense J of this order or more is factored (and solved for many right-hand sides)
+#: on :func:`~fefric.solve.factorization.factor_threads` OpenBLAS threads, a smaller one
+#: on the run's (one by default): BENCHMARKS.md, the contact Jacobian's threads
+THREADED_ORDER = 1800
+
+
+@functools.cache
+def _openblas():
+    return ThreadpoolController().select(internal_api="openblas")
+
+
+def dense_threads(n):
+    """OpenBLAS's threads within the block for dense work of order ``n`` on J: the
+    factorizations' from :data:`THREADED_ORDER` on, else unchanged."""
+    threads = factor_threads()
+    if n < THREADED_ORDER or threads == 1:
+        return nullcontext()
+    return _openblas().limit(limits=threads)
 
 
 def dense_capacity(n):
@@ -37,21 +59,26 @@ class _DenseFactor:
 
     def __init__(self, matrix, symmetric):
         self.cholesky = False
-        if symmetric:
-            try:
-                self._f = sla.cho_factor(matrix, check_finite=False)
-                self.cholesky = True
-            except np.linalg.LinAlgError:
-                pass
-        if not self.cholesky:
-            self._f = sla.lu_factor(matrix, overwrite_a=True, check_finite=False)
+        self.n = matrix.shape[0]
+        with dense_threads(self.n):
+            if symmetric:
+                try:
+                    self._f = sla.cho_factor(matrix, check_finite=False)
+                    self.cholesky = True
+                except np.linalg.LinAlgError:
+                    pass
+            if not self.cholesky:
+                self._f = sla.lu_factor(matrix, overwrite_a=True, check_finite=False)
         if not np.all(np.isfinite(np.diagonal(self._f[0]))):
             raise sla.LinAlgError("non-finite pivot in the contact Jacobian")
 
     def solve(self, b):
-        if self.cholesky:
-            return sla.cho_solve(self._f, b, check_finite=False)
-        return sla.lu_solve(self._f, b, check_finite=False)
+        # one right-hand side is memory-bound: more threads do not pay for their start
+        many = np.ndim(b) == 2 and b.shape[1] > 1
+        with dense_threads(self.n) if many else nullcontext():
+            if self.cholesky:
+                return sla.cho_solve(self._f, b, check_finite=False)
+            return sla.lu_solve(self._f, b, check_finite=False)
 
 
 class DenseBase:
