@@ -8,8 +8,9 @@ the condensed path factorizes: K̄ + contact springs):
 * the setup (the model, the folder, the path's factor with its Schur complement) ≤ 1
 * Newton iterations per step ≤ 6 on average
 * a wear step (a step of steady sliding with wear on, in a longer run) ≤ 0.05, with VTU
-  output every step (zlib, and ``output.compression = "none"``) and on a step without
-  output (``output.every = 10``); a step's time
+  output every step (zlib, and ``output.compression = "none"``), on a step without
+  output (``output.every = 10``) and on a step that writes its contact face only
+  (``output.every = 10``, ``output.face_every = 1``); a step's time
   runs from the end of the step before to its own end (solve, files, history row)
 
 Run: ``.venv/bin/python benchmarks/targets.py [--cells 20,20,10] [--backend auto|superlu]``
@@ -80,8 +81,13 @@ def main(argv=None):
         t_run, summary = timed(run_scene, scene(d), out, write=True)
         newton_timings = spy.solvers[0].statistics().seconds
     wear = {}
-    for every, compression in ((1, "zlib"), (1, "none"), (10, "zlib")):
-        d_long["output"] = {"every": every, "compression": compression}
+    for every, compression, face_every in (
+        (1, "zlib", 1),
+        (1, "none", 1),
+        (10, "zlib", 10),
+        (10, "zlib", 1),
+    ):
+        d_long["output"] = {"every": every, "compression": compression, "face_every": face_every}
         clock = StepClock()
         with tempfile.TemporaryDirectory() as out:
             run_scene(scene(d_long), out, write=True, progress=clock)
@@ -90,10 +96,10 @@ def main(argv=None):
         # VTU file and checkpoint (at output steps) and its history row
         seconds = np.diff(clock.stamps)[-extra:]
         last = rows[-extra:]
-        if every > 1:  # the steps that write no VTU (the last step always writes)
+        if every > 1:  # the steps between outputs (the last step always writes)
             keep = (last["step"] % every != 0) & (last["step"] != rows["step"][-1])
             seconds, last = seconds[keep], last[keep]
-        wear[every, compression] = (
+        wear[every, compression, face_every] = (
             float(np.median(seconds)),
             float(np.mean(last["newton_iterations"])),
         )
@@ -118,13 +124,15 @@ def main(argv=None):
         "run_over_factor": t_run / t_factor,
         "newton_per_step": float(its.mean()),
         "newton_max": int(its.max()),
-        "wear_step_s": wear[1, "zlib"][0],
-        "wear_step_iterations": wear[1, "zlib"][1],
-        "wear_over_factor": wear[1, "zlib"][0] / t_factor,
-        "wear_step_raw_vtu_s": wear[1, "none"][0],
-        "wear_raw_vtu_over_factor": wear[1, "none"][0] / t_factor,
-        "wear_step_no_output_s": wear[10, "zlib"][0],
-        "wear_no_output_over_factor": wear[10, "zlib"][0] / t_factor,
+        "wear_step_s": wear[1, "zlib", 1][0],
+        "wear_step_iterations": wear[1, "zlib", 1][1],
+        "wear_over_factor": wear[1, "zlib", 1][0] / t_factor,
+        "wear_step_raw_vtu_s": wear[1, "none", 1][0],
+        "wear_raw_vtu_over_factor": wear[1, "none", 1][0] / t_factor,
+        "wear_step_no_output_s": wear[10, "zlib", 10][0],
+        "wear_no_output_over_factor": wear[10, "zlib", 10][0] / t_factor,
+        "wear_step_face_only_s": wear[10, "zlib", 1][0],
+        "wear_face_only_over_factor": wear[10, "zlib", 1][0] / t_factor,
         **{f"newton_{k}_s": v for k, v in newton_timings.items()},
     }
     columns = list(result)
@@ -147,6 +155,11 @@ def main(argv=None):
         (
             "wear step / factorization ≤ 0.05 (a step without VTU, every = 10)",
             "wear_no_output_over_factor",
+            0.05,
+        ),
+        (
+            "wear step / factorization ≤ 0.05 (its contact face's VTU, face_every = 1)",
+            "wear_face_only_over_factor",
             0.05,
         ),
     ]

@@ -32,7 +32,7 @@ from .preflight import preflight
 from .run_history import FRICTION_COLUMNS, HISTORY_COLUMNS, WEAR_COLUMNS, columns, history_row
 from .run_resume import restore, starts_again
 from .solve.fields import counterface_mesh, point_fields
-from .solve.march import initial_state, march
+from .solve.march import ALL, FACE, initial_state, march
 from .solve.model import build_model
 from .solve.plan import scene_plan
 from .solve.stepping import StepSolver
@@ -136,8 +136,9 @@ def _run_in(folder, scene, solver, progress, options, write, wall_start):
     summary.setup_seconds = _time.perf_counter() - wall_start
     try:
         with np.errstate(over="raise", divide="raise", invalid="raise"):
-            every = scene.output.every
-            for state, report, output in march(model, stepper, plan, start, every, notify):
+            every, face_every = scene.output.every, scene.output.face_every
+            steps = march(model, stepper, plan, start, every, notify, face_every)
+            for state, report, output in steps:
                 _record(folder, scene, model, stepper, state, report, output, write)
                 _count(summary, plan, state, report, progress)
     except ConvergenceError as err:
@@ -221,18 +222,22 @@ def _report_initial_gap(model, notify):
 
 
 def _record(folder, scene, model, stepper, state, report, output, write):
-    """A step's files: its row, then (at output steps) its fields and checkpoint."""
-    fields = track = checkpoint = None
-    if output and write:
+    """A step's files: its row, then at output steps (``output`` ALL) its fields and
+    checkpoint, or (FACE) the contact face's fields without the stress (which needs the
+    interior's displacement)."""
+    fields = face = track = checkpoint = None
+    if output == ALL and write:
         fields = point_fields(model, report.result, state.contact)
         if state.contact.counterface_keys is not None:
             spacing = stepper.counterface_spacing
             track = counterface_mesh(model, state.contact, state.time, spacing)
-    if output:
+    elif output == FACE and write:
+        face = point_fields(model, report.result, state.contact, stress=False)
+    if output == ALL:
         arrays, tree = encode(state)
         checkpoint = ({**arrays, **model.solver_arrays()}, tree)
     row = history_row(model, scene, state, report)
-    folder.record(state.step, state.time, row, fields, track, checkpoint)
+    folder.record(state.step, state.time, row, fields, track, checkpoint, face)
 
 
 def _count(summary, plan, state, report, progress):

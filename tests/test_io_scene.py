@@ -220,6 +220,7 @@ BAD = [
         ["mesh.file = 'nowhere.msh'", "no such file"],
     ),
     ("every_zero", _set("output.every", 0), ["output.every = 0", "integer >= 1"]),
+    ("face_every_half", _set("output.face_every", 0.5), ["output.face_every = 0.5", ">= 1"]),
     (
         "compression_unknown",
         _set("output.compression", "gzip"),
@@ -318,7 +319,7 @@ def test_defaults_filled():
     assert s.contact.tolerance == 1e-4 and s.contact.max_augmentations == 20
     assert s.solver.tolerance == 1e-10 and s.solver.max_iterations == 25
     assert s.solver.max_cuts == 6 and s.solver.linear == "auto"
-    assert s.output.every == 1
+    assert s.output.every == s.output.face_every == 1
     assert s.friction is None and s.law is None and s.wear_law is None
     segment = s.loads[0]
     assert segment.duration == 1.0 and segment.arc is None and s.cycles is None
@@ -553,3 +554,15 @@ def test_cli_print_default_is_a_valid_scene(tmp_path, capsys):
     path = tmp_path / "default.toml"
     path.write_text(capsys.readouterr().out, encoding="utf-8")
     assert load_scene(path) == default_scene()
+
+
+def test_output_face_every_follows_every_unless_given(tmp_path):
+    """``output.face_every`` is ``output.every`` when left out; given, it is kept, and
+    both round-trip through the saved scene."""
+    load = [{"steps": 1, "displacement": [0, 0, -0.01]}]
+    implied = scene_from_dict({"load": load, "output": {"every": 4}})
+    given = scene_from_dict({"load": load, "output": {"every": 4, "face_every": 2}})
+    assert (implied.output.every, implied.output.face_every) == (4, 4)
+    assert (given.output.every, given.output.face_every) == (4, 2)
+    for s in (implied, given):
+        assert load_scene(_write(tmp_path, scene_to_dict(s), "c.toml")) == s

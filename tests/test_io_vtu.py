@@ -98,8 +98,9 @@ def test_compression_shrinks_the_files_of_a_run_not_their_data(tmp_path):
             np.testing.assert_array_equal(data[compression][name], values)
 
 
-def _scene(compression, steps=3):
-    """A small 3D block with friction and wear, part of it on the counterface."""
+def _scene(compression, steps=3, **output):
+    """A small 3D block with friction and wear, part of it on the counterface; ``output``:
+    more keys of its ``[output]``."""
     return scene_from_dict(
         {
             "mesh": {"box": [1.0, 1.0, 0.5], "cells": [4, 4, 2]},
@@ -109,7 +110,7 @@ def _scene(compression, steps=3):
                 {"steps": 1, "displacement": [0.0, 0.0, -0.01]},
                 {"steps": steps, "displacement": [0.1, 0.0, -0.01]},
             ],
-            "output": {"compression": compression},
+            "output": {"compression": compression, **output},
         }
     )
 
@@ -141,15 +142,21 @@ with open(sys.argv[-1], "w") as f:
 """
 
 
-@pytest.mark.parametrize("compression", COMPRESSIONS)
-def test_a_run_folder_opens_in_paraview(tmp_path, compression):
+@pytest.mark.parametrize(
+    "compression, output",
+    [*((c, {}) for c in COMPRESSIONS), ("zlib", {"every": 3, "face_every": 1})],
+)
+def test_a_run_folder_opens_in_paraview(tmp_path, compression, output):
     """ParaView (pvpython) opens each series of a run's folder, the block's, the contact
-    face's and the counterface's, at every step, with the values written there."""
+    face's and the counterface's, at every step, with the values written there; so it
+    does with the face written at steps between outputs, without the stress there."""
     pvpython = shutil.which("pvpython")
     if pvpython is None:
         pytest.skip("pvpython (Debian: apt-get install paraview python3-paraview) is not installed")
     out = tmp_path / "run"
-    run_scene(_scene(compression), out)
+    run_scene(_scene(compression, steps=4, **output), out)
+    if output:  # the face at each of the 5 steps, the block at steps 3 and 5
+        assert len(read_pvd(out / "contact_face")) == 5 and len(read_pvd(out)) == 2
     collections = [
         out / "results.pvd",
         out / "contact_face/results.pvd",
@@ -175,7 +182,7 @@ def test_a_run_folder_opens_in_paraview(tmp_path, compression):
     seen = json.loads(result.read_text())
     for pvd in collections:
         written = read_series(pvd.parent)
-        assert len(seen[str(pvd)]) == len(written) == len(read_pvd(pvd.parent)) >= 3
+        assert len(seen[str(pvd)]) == len(written) == len(read_pvd(pvd.parent)) >= 2
         for step, (time, mesh) in zip(seen[str(pvd)], written, strict=True):
             assert step["time"] == pytest.approx(time)
             assert step["cells"] == sum(len(c.data) for c in mesh.cells)

@@ -101,11 +101,13 @@ def test_killed_run_resumes_identically(tmp_path, sig):
     _resume_matches(scene, full, cut, [sorted(full.glob("step_*.vtu"))[-1].name])
 
 
-def _scene_dict(every):
+def _scene_dict(every, face_every=None):
     import tomllib
 
     d = tomllib.loads(SCENE)
     d["output"] = {"every": every}
+    if face_every is not None:
+        d["output"]["face_every"] = face_every
     return d
 
 
@@ -149,3 +151,50 @@ def test_killed_run_with_sparse_output_resumes_identically(tmp_path):
     if kept % 4:
         assert f"continues from the checkpoint of step {kept - kept % 4}" in message, message
     _resume_matches(scene, full, cut, ["step_00040.vtu", "step_00043.vtu"])
+
+
+def test_the_contact_face_between_outputs_has_the_fields_of_every_step(tmp_path):
+    """``face_every = 1`` with ``every = 4``: the block's series and checkpoints as with
+    ``every = 4`` alone, and the face at every step, solved on the contact DOFs only.
+    Its fields equal those of the run writing everything every step (to rounding), less
+    the stress between outputs, which needs the interior."""
+    from fefric.io.folder import CONTACT_FACE_FOLDER
+    from fefric.io.output import read_series
+    from fefric.io.scene import scene_from_dict
+    from fefric.run import run_scene
+
+    face, every = tmp_path / "face", tmp_path / "every"
+    run_scene(scene_from_dict(_scene_dict(4, face_every=1)), face)
+    run_scene(scene_from_dict(_scene_dict(1)), every)
+    np.testing.assert_allclose(
+        _numbers(_rows(face)), _numbers(_rows(every)), rtol=1e-12, atol=1e-15
+    )
+    outputs = (*range(4, 43, 4), 43)
+    assert sorted(p.name for p in face.glob("step_*.vtu")) == [f"step_{n:05d}.vtu" for n in outputs]
+    written = read_series(face / CONTACT_FACE_FOLDER)
+    reference = read_series(every / CONTACT_FACE_FOLDER)
+    assert [t for t, _ in written] == [t for t, _ in reference] and len(written) == 43
+    for step, ((_, mesh), (_, ref)) in enumerate(zip(written, reference, strict=True), 1):
+        with_stress = set(ref.point_data)
+        expected = with_stress if step in outputs else with_stress - {"stress", "von_mises"}
+        assert set(mesh.point_data) == expected, step
+        for key, value in mesh.point_data.items():
+            scale = max(np.abs(ref.point_data[key]).max(), 1e-300)
+            np.testing.assert_allclose(
+                value, ref.point_data[key], rtol=0, atol=1e-12 * scale, err_msg=f"{key} {step}"
+            )
+
+
+def test_killed_run_with_the_face_every_step_resumes_identically(tmp_path):
+    """The face's files after the last checkpoint are dropped on resume and written
+    again: every step's face once, equal to the uninterrupted run's."""
+    from fefric.io.folder import CONTACT_FACE_FOLDER
+    from fefric.io.output import read_pvd, step_file
+
+    text = SCENE + "[output]\nevery = 4\nface_every = 1\n"
+    scene, full, cut, kept, err = _full_and_killed(tmp_path, text, 14, signal.SIGINT)
+    assert len(read_pvd(cut / CONTACT_FACE_FOLDER)) == kept
+    faces = [f"{CONTACT_FACE_FOLDER}/{step_file(n)}" for n in range(kept - 3, 44)]
+    _resume_matches(scene, full, cut, ["step_00040.vtu", "step_00043.vtu", *faces])
+    assert read_pvd(cut / CONTACT_FACE_FOLDER) == read_pvd(full / CONTACT_FACE_FOLDER)
+    assert len(read_pvd(cut / CONTACT_FACE_FOLDER)) == 43

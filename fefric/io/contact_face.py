@@ -6,7 +6,9 @@ the interpolation). The face series holds, at every written step, the contact
 boundary's facets (lines in 2D, triangles or quadrilaterals in 3D) with the block's
 point data at their nodes, and ``block_node``, each point's node number in the block's
 series. It is written beside ``results.pvd`` with the same step numbers and times:
-``contact_face/results.pvd``, ``contact_face/step_NNNNN.vtu``.
+``contact_face/results.pvd``, ``contact_face/step_NNNNN.vtu``; with ``output.face_every``
+below ``output.every`` also at the steps between, with the contact fields and the
+displacement (no stress: that needs the interior's displacement, not solved there).
 """
 
 from pathlib import Path

@@ -161,16 +161,19 @@ class RunFolder:
             raise damaged(self.path, f"{CONTACT_FACE_FOLDER}/{SERIES_FILE}", err) from None
         self.history = HistoryWriter(self.path, columns)
 
-    def record(self, step, time, row, fields=None, track=None, checkpoint=None):
+    def record(self, step, time, row, fields=None, track=None, checkpoint=None, face=None):
         """A converged step's files, in order: its history ``row`` (fsynced with a
         checkpoint: the steps after the last one are recomputed on resume anyway), its
-        ``fields`` (point data, on the block and on its contact face), the counterface's
-        wear ``track`` ((points, cells, cell type, depth)), the ``checkpoint`` ((arrays,
-        tree), the tree with ``"step"``)."""
+        ``fields`` (point data, on the block and on its contact face) or its ``face``
+        fields alone (point data over the block's nodes, written at the face's), the
+        counterface's wear ``track`` ((points, cells, cell type, depth)), the
+        ``checkpoint`` ((arrays, tree), the tree with ``"step"``)."""
         self.history.append(row, sync=checkpoint is not None)
         if fields is not None:
             self.series.write_step(step, time, fields)
             self.face.write_step(step, time, fields)
+        elif face is not None:
+            self.face.write_step(step, time, face)
         if track is not None and len(track[1]):
             points, cells, kind, depth = track
             writer = SeriesWriter(

@@ -99,11 +99,18 @@ class SolverSettings:
 @dataclass(frozen=True)
 class OutputSettings:
     """Write the mesh fields and a checkpoint every ``every``-th step and at the last
-    (history.csv: every step); ``compression`` of the VTU files (one of
+    (history.csv: every step); the contact face's fields also every ``face_every``-th
+    step (``None`` in the table: as ``every``), which costs no solve of the block's
+    interior; ``compression`` of the VTU files (one of
     :data:`fefric.io.output.COMPRESSIONS`; sizes and write times in BENCHMARKS.md)."""
 
     every: int = 1
+    face_every: int | None = None
     compression: str = "zlib"
+
+    def __post_init__(self):
+        if self.face_every is None:
+            object.__setattr__(self, "face_every", self.every)
 
 
 def material_settings(t):
@@ -202,7 +209,9 @@ def output_settings(t):
     """The ``[output]`` table ``t`` checked: an :class:`OutputSettings`."""
     d = OutputSettings()
     check_keys(t, tuple(asdict(d)), "output")
+    every = integer(t.get("every", d.every), "output.every", low=1)
     return OutputSettings(
-        every=integer(t.get("every", d.every), "output.every", low=1),
+        every=every,
+        face_every=integer(t.get("face_every", every), "output.face_every", low=1),
         compression=choice(t.get("compression", d.compression), "output.compression", COMPRESSIONS),
     )

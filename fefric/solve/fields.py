@@ -42,18 +42,19 @@ def symmetric_components(tensor):
     return tensor[..., rows, columns]
 
 
-def point_fields(model, step_result, contact=None):
+def point_fields(model, step_result, contact=None, stress=True):
     """Point data of a step (arrays over all nodes); only what the scene has.
 
     A frictionless scene has no slip, dissipation or stick/slip state; wear fields
     appear only with wear. The Cauchy stress is symmetric: its six components, in the
     order of :data:`STRESS_COMPONENTS` (plane strain has σzz = ν(σxx + σyy)).
     ``contact``: the contact state whose slip, dissipation and wear are shown (default
-    the step's; a cycle jump after the step changes them).
+    the step's; a cycle jump after the step changes them). ``stress=False``: without
+    the stress and the von Mises stress, for the contact face of a step solved on the
+    contact DOFs only (the displacement is then right at the contact nodes alone).
     """
     dim = model.dim
     u = step_result.displacement.reshape(-1, dim)
-    stress = model.stress_recovery(step_result.displacement)
     resp = step_result.response
     state = step_result.state if contact is None else contact
     node_to_plane = model.node_to_plane
@@ -61,10 +62,12 @@ def point_fields(model, step_result, contact=None):
     traction = pressure[:, None] * node_to_plane.plane.normal - node_to_plane.global_vectors(
         resp.traction, state.angle
     )
-    fields = {
-        "displacement": u,
-        "stress": symmetric_components(stress),
-        "von_mises": von_mises(stress),
+    fields = {"displacement": u}
+    if stress:
+        sigma = model.stress_recovery(step_result.displacement)
+        fields["stress"] = symmetric_components(sigma)
+        fields["von_mises"] = von_mises(sigma)
+    fields |= {
         "contact_pressure": _on_contact(model, pressure),
         "contact_traction": _on_contact(model, traction, dim),
         "contact_status": _on_contact(model, resp.status.astype(np.int32)),

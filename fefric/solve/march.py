@@ -24,7 +24,11 @@ from .fields import contact_measures, resultants
 from .stepping import StepResult, Trend
 from .wear_depth import check_wear_depth, wear_limits
 
-__all__ = ["MarchState", "StepReport", "initial_state", "advance", "march"]
+__all__ = ["ALL", "FACE", "MarchState", "StepReport", "initial_state", "advance", "march"]
+
+#: what :func:`march` says is written of a step: the fields everywhere and a checkpoint,
+#: or the contact face's fields alone
+ALL, FACE = "all", "face"
 
 
 @dataclass(frozen=True)
@@ -113,18 +117,21 @@ def advance(model, stepper, state, step, interior=True):
     return after, StepReport(result, columns, wall)
 
 
-def march(model, stepper, plan, state, every=1, notify=None):
+def march(model, stepper, plan, state, every=1, notify=None, face_every=None):
     """The steps of ``plan`` after ``state``, solved one by one: yields (the state after
-    each step, its report, whether it is an output step). Output steps (every ``every``-th
-    and the last) have the displacement everywhere; the others on the contact DOFs only
-    (``advance(interior=False)``). A step the plan says may be the last is solved
-    everywhere, and is an output step when it is. Before and after each step the plan
-    updates its own part of the state (``plan.before_step``, ``plan.after_step``: a
-    cycle's bookkeeping, a jump). A Ctrl-C
+    each step, its report, what is written of it: :data:`ALL` at an output step, every
+    ``every``-th and the last; :data:`FACE` at the other ``face_every``-th steps
+    (default ``every``), whose contact face's fields need the contact DOFs only; else
+    None). Output steps have the displacement everywhere; the others on the contact
+    DOFs only (``advance(interior=False)``). A step the plan says may be the last is
+    solved everywhere, and is an output step when it is. Before and after each step the
+    plan updates its own part of the state (``plan.before_step``, ``plan.after_step``:
+    a cycle's bookkeeping, a jump). A Ctrl-C
     or SIGTERM of the run stops it before a step (:mod:`fefric.interrupts`); wear past the
     elements at the face, and past the block, is said through ``notify`` (default: the
     stepper's messages; :mod:`fefric.solve.wear_depth`)."""
     limits = wear_limits(model.block, model.node_to_plane.plane.normal)
+    face_every = every if face_every is None else face_every
     while (step := plan.next_step(state)) is not None:
         check_interrupt()
         every_th = step.number % every == 0
@@ -137,4 +144,7 @@ def march(model, stepper, plan, state, every=1, notify=None):
         after = plan.after_step(model, stepper, state, after, step, report)
         check_wear_depth(limits, state, after, step, notify or stepper.on_message)
         state = after
-        yield state, report, every_th or plan.next_step(state) is None
+        if every_th or plan.next_step(state) is None:
+            yield state, report, ALL
+        else:
+            yield state, report, FACE if step.number % face_every == 0 else None
