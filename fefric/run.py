@@ -88,9 +88,8 @@ def run_scene(
         ``output.every`` steps and at the last, whether or not VTU files are)
     blas_threads : threads of OpenBLAS during the run (None: leave them as they are).
         The contact Newton solves many small dense systems, for which one thread is
-        fastest (BENCHMARKS.md); the command line uses the same default. A dense contact
-        Jacobian of ``jacobian_bases.THREADED_ORDER`` DOFs or more is factored on the
-        factorization threads all the same (``factorization.factor_threads``).
+        fastest (BENCHMARKS.md; a large one takes ``jacobian_bases.dense_threads``); the
+        command line uses the same default.
     options : a :class:`fefric.solve.stepping.StepOptions` (the predictor, Newton's line
         search, an observer of the Newton iterations), default the solver's
 
