@@ -79,3 +79,17 @@ def test_the_threaded_factorization_solves_as_the_single_threaded_one(monkeypatc
     np.testing.assert_allclose(
         solutions[1], solutions[0], rtol=0, atol=1e-10 * np.abs(solutions[0]).max()
     )
+
+
+def test_the_kept_dense_factorizations_fit_the_memory_left():
+    """As many n × n factorizations as fit in DENSE_KEPT_BYTES and in DENSE_KEPT_SHARE of
+    the memory given, never none: at 10,443 contact DOFs (0.81 GiB each) 4 with 16 GiB
+    left, 2 with 8 GiB, 1 with 2 GiB (and with less)."""
+    from fefric.solve.jacobian_bases import DENSE_KEPT_BYTES, DENSE_KEPT_SHARE, dense_capacity
+
+    gib = 2.0**30
+    each = 8.0 * 10443**2
+    for memory, expected in ((16 * gib, 4), (8 * gib, 2), (2 * gib, 1), (0.1 * gib, 1)):
+        assert dense_capacity(10443, memory) == expected
+        assert expected == 1 or expected * each <= min(DENSE_KEPT_BYTES, DENSE_KEPT_SHARE * memory)
+    assert dense_capacity(10443, 1e15) == int(DENSE_KEPT_BYTES // each)

@@ -162,8 +162,7 @@ def test_auto_takes_the_cheaper_path_that_fits(monkeypatch):
     # with it, the choice follows PARDISO's estimates (stood in for below)
     monkeypatch.setattr(paths, "resolve_backend", lambda backend: "pardiso")
     matrices = 3 * 12.0 * A.nnz
-    kept = min(paths.KEEP, paths.dense_capacity(n))  # factorizations of J
-    dense = (2 + 7 / 6 * kept) * 8.0 * n**2  # H, its copy, the kept ones
+    dense = (2 + 7 / 6) * 8.0 * n**2  # H, its copy, one kept factorization of J
     lu = 0.2 * dense  # a large contact face: the dense arrays rule
     sparse_flops = {"3d": n**3, "strip": 1e-3 * n**3}  # against the dense LU's (2/3) n³
     expected = "iterative" if importlib.util.find_spec("pyamg") else "sparse"

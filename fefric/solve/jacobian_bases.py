@@ -20,12 +20,24 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 from threadpoolctl import ThreadpoolController
 
+from ..machine import available_memory
 from .factorization import PardisoError, Refactorization, factor_threads
 
-__all__ = ["DENSE_KEPT_BYTES", "THREADED_ORDER", "DenseBase", "SparseBase", "dense_capacity"]
+__all__ = [
+    "DENSE_KEPT_BYTES",
+    "DENSE_KEPT_SHARE",
+    "THREADED_ORDER",
+    "DenseBase",
+    "SparseBase",
+    "dense_capacity",
+]
 
-#: the memory the kept dense factorizations of J may take together
-DENSE_KEPT_BYTES = 2.0 * 2**30
+#: the memory the kept dense factorizations of J may take together: 4 of 10,443 contact
+#: DOFs (3·10⁵ DOFs in 3D), whose reversing slides return to earlier slip patterns
+#: (BENCHMARKS.md: 10 LUs instead of 15 with 2 kept) ...
+DENSE_KEPT_BYTES = 4.0 * 2**30
+#: ... and at most this share of the memory available when the path is made
+DENSE_KEPT_SHARE = 0.25
 #: a dense J of this order or more is factored (and solved for many right-hand sides)
 #: on :func:`~fefric.solve.factorization.factor_threads` OpenBLAS threads, a smaller one
 #: on the run's (one by default): BENCHMARKS.md, the contact Jacobian's threads
@@ -46,10 +58,16 @@ def dense_threads(n):
     return _openblas().limit(limits=threads)
 
 
-def dense_capacity(n):
-    """How many dense n × n factorizations of J fit in :data:`DENSE_KEPT_BYTES` (at
-    least one)."""
-    return max(1, int(DENSE_KEPT_BYTES // (8.0 * n * n)))
+def dense_capacity(n, memory=None):
+    """How many dense n × n factorizations of J may be kept: as many as fit in
+    :data:`DENSE_KEPT_BYTES` and in :data:`DENSE_KEPT_SHARE` of ``memory`` (bytes;
+    default the memory available now, :func:`fefric.machine.available_memory`), at least
+    one."""
+    memory = available_memory() if memory is None else memory
+    budget = (
+        DENSE_KEPT_BYTES if memory is None else min(DENSE_KEPT_BYTES, DENSE_KEPT_SHARE * memory)
+    )
+    return max(1, int(budget // (8.0 * n * n)))
 
 
 class _DenseFactor:

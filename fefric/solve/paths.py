@@ -12,9 +12,9 @@ or the sparse path, then the iterative one. Up to :data:`AUTO_ANALYSIS_LIMIT` co
 DOFs the condensed path is taken; above, PARDISO's analysis of J's pattern gives the
 flops and bytes of its sparse factor, and the condensed path needs a Cholesky factor of
 the same pattern (its Schur complement session) and dense n_c × n_c arrays: H, the
-session's own copy of H and the kept factorizations of J
-(``fefric.solve.jacobian_bases.dense_capacity``), each with the columns of its update (a
-sixth of its size at most).
+session's own copy of H and one kept factorization of J with the columns of its update
+(a sixth of its size at most); it keeps more where the memory left then allows
+(``fefric.solve.jacobian_bases.dense_capacity``).
 """
 
 from typing import Protocol, runtime_checkable
@@ -24,9 +24,7 @@ import scipy.sparse as sp
 
 from ..machine import available_memory
 from .condensed import CondensedPath
-from .contact_jacobian import KEEP
 from .factorization import factor_cost, resolve_backend
-from .jacobian_bases import dense_capacity
 from .sparse import SparsePath
 from .statistics import PathStatistics
 
@@ -136,7 +134,9 @@ def auto_path(stiffness, contact_index, symmetric, backend="auto", memory=None, 
     memory = available_memory() if memory is None else memory
     budget = _MEMORY_SHARE * (float("inf") if memory is None else memory)
     matrices = 3 * 12.0 * sp.csr_matrix(stiffness).nnz  # K, K̄ and J's values and pattern
-    dense = 2 + 7 / 6 * min(KEEP, dense_capacity(n_c))
+    # H, J's copy and one kept factorization with its columns: more are kept only where
+    # the memory left then allows (``dense_capacity``)
+    dense = 2 + 7 / 6
     condensed = cholesky + dense * 8.0 * n_c**2 + matrices <= budget
     # the cheaper factorization of J: the dense one of n_c DOFs or the sparse one (in a
     # 3D block the dense LU is about 0.3 of the sparse, in a strip one element thick
