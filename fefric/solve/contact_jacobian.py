@@ -45,8 +45,8 @@ __all__ = ["KEEP", "MEMORY_BOUND", "ROUNDING", "ROW_CHANGE", "UPDATE_SHARE", "Co
 ROW_CHANGE = 0.1
 #: an update that alone costs this share of a factorization is not made
 UPDATE_SHARE = 0.5
-#: factorizations kept at once, at most (a dense one is n² doubles: as many as fit in
-#: ``jacobian_bases.DENSE_KEPT_BYTES``; one sparse one)
+#: factorizations kept at once, at most (a dense one is n² doubles: as many as
+#: ``jacobian_bases.dense_capacity`` lets the memory hold; one sparse one)
 KEEP = 4
 #: a solve of one right-hand side streams the factor from memory: it takes this many
 #: times the time per flop of a factorization (many right-hand sides at once do not)
