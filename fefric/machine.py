@@ -5,7 +5,15 @@ validates the same everywhere); :mod:`fefric.preflight` and the solver's choices
 import importlib.util
 import os
 
-__all__ = ["available_memory", "pyamg_installed"]
+__all__ = ["available_memory", "processors", "pyamg_installed"]
+
+
+def processors():
+    """The processors this process may run on (its CPU affinity where the OS tells it)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
 
 
 def available_memory():

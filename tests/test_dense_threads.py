@@ -4,22 +4,14 @@ A large dense J is factored on the factorization threads (MKL_NUM_THREADS, else
 OMP_NUM_THREADS, else the processors), a small one on the run's; the threaded
 factorization solves J x = r as the single-threaded one does, to rounding."""
 
-import os
-
 import numpy as np
 import pytest
 from threadpoolctl import threadpool_info
 
+from fefric.machine import processors
 from fefric.solve import jacobian_bases
 from fefric.solve.factorization import factor_threads
 from fefric.solve.jacobian_bases import THREADED_ORDER, DenseBase, dense_threads
-
-
-def _cores():
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
 
 
 def _openblas_threads():
@@ -40,7 +32,7 @@ def test_factor_threads_follow_mkls_rule(monkeypatch, env, expected):
         monkeypatch.delenv(name, raising=False)
     for name, value in env.items():
         monkeypatch.setenv(name, value)
-    assert factor_threads() == (_cores() if expected is None else expected)
+    assert factor_threads() == (processors() if expected is None else expected)
 
 
 def test_a_large_dense_jacobian_takes_the_factorization_threads(monkeypatch):

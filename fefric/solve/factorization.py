@@ -25,6 +25,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from ..errors import ConvergenceError
+from ..machine import processors
 
 __all__ = [
     "BACKENDS",
@@ -81,20 +82,12 @@ def _pardiso_function():
     return None
 
 
-def _cores():
-    """The processors this process may run on."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
-
-
 def factor_threads():
     """The threads a factorization takes: ``MKL_NUM_THREADS``, else ``OMP_NUM_THREADS``
     (MKL's order), else every processor this process may use; at most those. PARDISO
     takes them (MKL's own rule), and so does a large dense LU of the contact Jacobian
     (:mod:`fefric.solve.jacobian_bases`); a sweep's workers set them to 1."""
-    cores = _cores()
+    cores = processors()
     for name in ("MKL_NUM_THREADS", "OMP_NUM_THREADS"):
         value = os.environ.get(name, "").strip()
         if value.isdigit() and int(value) >= 1:
@@ -108,7 +101,7 @@ def _bound_mkl_threads():
     segfaults. A number above the processors this process may use is cut to them, in
     this process's environment, before the runtime reads it (more threads than
     processors would only share them)."""
-    cores = _cores()
+    cores = processors()
     for name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         value = os.environ.get(name, "").strip()
         if value.isdigit() and int(value) > cores:

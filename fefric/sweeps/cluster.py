@@ -22,6 +22,7 @@ from pathlib import Path
 
 from fefric.errors import InputError
 from fefric.interrupts import handlers, recorded
+from fefric.machine import processors as local_cores
 
 __all__ = [
     "local_client",
@@ -70,14 +71,6 @@ def _distributed():
             f"fefric sweep needs dask.distributed: pip install 'fefric[cluster]' ({err})"
         ) from None
     return distributed
-
-
-def local_cores():
-    """The cores this process may run on (its CPU affinity where the OS tells it)."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:
-        return os.cpu_count() or 1
 
 
 @contextlib.contextmanager
