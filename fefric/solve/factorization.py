@@ -82,6 +82,12 @@ def _pardiso_function():
     return None
 
 
+def _threads_set(name):
+    """The thread count the environment variable ``name`` sets (None: unset or no count)."""
+    value = os.environ.get(name, "").strip()
+    return int(value) if value.isdigit() else None
+
+
 def factor_threads():
     """The threads a factorization takes: ``MKL_NUM_THREADS``, else ``OMP_NUM_THREADS``
     (MKL's order), else every processor this process may use; at most those. PARDISO
@@ -89,9 +95,9 @@ def factor_threads():
     (:mod:`fefric.solve.jacobian_bases`); a sweep's workers set them to 1."""
     cores = processors()
     for name in ("MKL_NUM_THREADS", "OMP_NUM_THREADS"):
-        value = os.environ.get(name, "").strip()
-        if value.isdigit() and int(value) >= 1:
-            return min(int(value), cores)
+        threads = _threads_set(name)
+        if threads is not None and threads >= 1:
+            return min(threads, cores)
     return cores
 
 
@@ -103,8 +109,8 @@ def _bound_mkl_threads():
     processors would only share them)."""
     cores = processors()
     for name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-        value = os.environ.get(name, "").strip()
-        if value.isdigit() and int(value) > cores:
+        threads = _threads_set(name)
+        if threads is not None and threads > cores:
             os.environ[name] = str(cores)
 
 
