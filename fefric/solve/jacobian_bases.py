@@ -52,10 +52,10 @@ def _openblas():
 def dense_threads(n):
     """OpenBLAS's threads within the block for dense work of order ``n`` on J: the
     factorizations' from :data:`THREADED_ORDER` on, else unchanged."""
-    threads = factor_threads()
-    if n < THREADED_ORDER or threads == 1:
+    if n < THREADED_ORDER:  # the common case: no environment read, no system call
         return nullcontext()
-    return _openblas().limit(limits=threads)
+    threads = factor_threads()
+    return nullcontext() if threads == 1 else _openblas().limit(limits=threads)
 
 
 def dense_capacity(n, memory=None):
