@@ -32,9 +32,8 @@ __all__ = [
     "dense_capacity",
 ]
 
-#: the memory the kept dense factorizations of J may take together: 4 of 10,443 contact
-#: DOFs (3·10⁵ DOFs in 3D), whose reversing slides return to earlier slip patterns
-#: (BENCHMARKS.md: 10 LUs instead of 15 with 2 kept) ...
+#: the memory the kept dense factorizations of J may take together: 4 at 3·10⁵ DOFs in
+#: 3D, whose reversing slides return to earlier slip patterns (BENCHMARKS.md) ...
 DENSE_KEPT_BYTES = 4.0 * 2**30
 #: ... and at most this share of the memory available when the path is made
 DENSE_KEPT_SHARE = 0.25
